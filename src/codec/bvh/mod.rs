@@ -1,0 +1,96 @@
+//! BVH (Biovision Hierarchy) text: parse from bytes, write to any `io::Write`. No I/O inside.
+//!
+//! Written by us because the published crates panic on real exporter output or store `f32`.
+//! The reader accepts what real exporters produce:
+//! - `ROOT` with any name (several roots too), `JOINT`, `End Site` in any case, keywords in any
+//!   case, names with spaces or colons (`mixamorig:Hips`), `{` on the name's line or the next;
+//! - `CHANNELS` with 0 to 6 channels in any order per joint;
+//! - tabs or spaces, LF or CRLF, a UTF-8 byte-order mark;
+//! - `Frames:` / `Frame Time:` with loose spacing, values like `.0083333`;
+//! - motion rows wrapped across lines (a row must still end at a line end);
+//! - a `Frames:` count that is off: the rows present are kept and a
+//!   [`BvhWarning::FrameCountMismatch`] is reported, unless far fewer rows are present than
+//!   declared (see [`FrameCountPolicy`]).
+//!
+//! Values are `f64`. Every error is a [`BvhError`] with line, column and joint; nothing panics
+//! on any input. The writer round-trips: with [`Precision::Exact`],
+//! `parse(write(clip)) == clip` bit for bit; with the default six decimals, every value comes
+//! back rounded to six decimals.
+
+mod cursor;
+mod error;
+mod parse;
+mod write;
+
+pub use error::{BvhError, BvhErrorKind, BvhWarning};
+pub use write::{Precision, WriteOptions, to_string, write};
+
+use crate::frame::Motion;
+use crate::skeleton::Skeleton;
+
+/// A parsed BVH text.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bvh {
+    /// The hierarchy.
+    pub skeleton: Skeleton,
+    /// The frames, with `skeleton.channel_count()` values each.
+    pub motion: Motion,
+    /// Oddities that did not stop the read.
+    pub warnings: Vec<BvhWarning>,
+}
+
+/// What to do when `Frames:` disagrees with the rows present.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FrameCountPolicy {
+    /// Any disagreement is an error.
+    Strict,
+    /// Keep the rows present and warn, unless the shortfall exceeds
+    /// `max(2, max_missing_fraction × declared)` frames, which means a truncated file
+    /// (or a corrupt count such as `Frames: 99999999` over two rows) and is an error.
+    /// Extra rows are always kept.
+    Tolerant {
+        /// The largest shortfall accepted, as a fraction of the declared count.
+        max_missing_fraction: f64,
+    },
+    /// Keep whatever rows are present and warn.
+    AcceptRows,
+}
+
+/// Reader settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParseOptions {
+    /// What to do when `Frames:` disagrees with the rows present.
+    pub frame_count: FrameCountPolicy,
+    /// The deepest joint nesting accepted. Real skeletons are under 30 deep.
+    pub max_depth: usize,
+}
+
+impl Default for ParseOptions {
+    /// Tolerant of a shortfall up to 10% (at least 2 frames); nesting up to 256 levels.
+    fn default() -> Self {
+        ParseOptions {
+            frame_count: FrameCountPolicy::Tolerant {
+                max_missing_fraction: 0.1,
+            },
+            max_depth: 256,
+        }
+    }
+}
+
+/// Parses BVH text with the default options.
+pub fn parse(text: &str) -> Result<Bvh, BvhError> {
+    parse_bytes(text.as_bytes())
+}
+
+/// Parses BVH bytes (ASCII or UTF-8, with or without a byte-order mark) with default options.
+pub fn parse_bytes(bytes: &[u8]) -> Result<Bvh, BvhError> {
+    parse_with(bytes, &ParseOptions::default())
+}
+
+/// Parses BVH bytes with the given options.
+pub fn parse_with(bytes: &[u8], options: &ParseOptions) -> Result<Bvh, BvhError> {
+    parse::parse(bytes, options)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,3 @@
+//! Codecs: bytes ⇄ values, no I/O. Files and sockets are opened by the caller.
+
+pub mod bvh;

@@ -1,0 +1,32 @@
+//! motif: real-time segmentation, classification and re-stylisation of human motion capture.
+//!
+//! # Architecture
+//! A live stream flows through a pipeline of stages:
+//! - **sources** turn bytes from a socket or a file into frames (OSC/UDP, Vicon UDP, BVH replay);
+//! - **transforms** are synchronous, allocation-free per frame: filter → features → HMM scoring
+//!   → segmentation → re-stylisation;
+//! - **sinks** send events and frames out (WebSocket, OSC, JSON lines, BVH).
+//!
+//! Beside the live pipeline, offline **training** (Baum-Welch, RPROP) and **evaluation** read
+//! labelled clips from disk and produce model files and the thesis's tables.
+//!
+//! # Modules today
+//! - [`codec`]: BVH text ⇄ [`skeleton::Skeleton`] + [`frame::Motion`], no I/O.
+//! - [`skeleton`]: joints and channels, forward kinematics, canonical joint maps.
+//! - [`frame`]: frames of channel values at a fixed rate.
+//! - [`clip`]: a skeleton + motion read from a `.bvh` or `.bvh.gz` file.
+//! - [`dataset`]: label schemes (file name → action, style, take) and folder loading.
+//! - [`summary`]: what `motif inspect` reports about a clip.
+//! - [`config`]: loading and validating TOML configuration.
+//!
+//! Dependencies point down: `dataset`/`summary` → `clip` → `codec` → `skeleton`, `frame`.
+
+#![warn(missing_docs)]
+
+pub mod clip;
+pub mod codec;
+pub mod config;
+pub mod dataset;
+pub mod frame;
+pub mod skeleton;
+pub mod summary;

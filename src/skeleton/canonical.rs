@@ -1,0 +1,382 @@
+//! Canonical joints: the body parts motif reasons about, whatever a skeleton calls them.
+//!
+//! Models and features name joints canonically (`hips`, `left_upper_leg`, …) so a model trained
+//! on one skeleton can read another. A [`CanonicalMapsConfig`] (built in from
+//! `config/skeletons.toml`, extendable by the user) lists, per known skeleton, which joint
+//! name plays each part; [`CanonicalMaps::resolve`] picks the map that fits a skeleton.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::Skeleton;
+use crate::config::{self, ConfigError};
+
+/// The built-in maps (Bandai, CMU 31-joint / Xia, Character Creator).
+pub const BUILTIN_SKELETONS_TOML: &str = include_str!("../../config/skeletons.toml");
+
+/// A body part with the same meaning on every skeleton.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[allow(missing_docs)]
+pub enum CanonicalJoint {
+    Hips,
+    Spine,
+    Chest,
+    Neck,
+    Head,
+    LeftShoulder,
+    LeftUpperArm,
+    LeftLowerArm,
+    LeftHand,
+    RightShoulder,
+    RightUpperArm,
+    RightLowerArm,
+    RightHand,
+    LeftUpperLeg,
+    LeftLowerLeg,
+    LeftFoot,
+    LeftToe,
+    RightUpperLeg,
+    RightLowerLeg,
+    RightFoot,
+    RightToe,
+}
+
+impl CanonicalJoint {
+    /// Every canonical joint, in a fixed order (torso, left arm, right arm, left leg, right leg).
+    pub const ALL: [CanonicalJoint; 21] = {
+        use CanonicalJoint::*;
+        [
+            Hips,
+            Spine,
+            Chest,
+            Neck,
+            Head,
+            LeftShoulder,
+            LeftUpperArm,
+            LeftLowerArm,
+            LeftHand,
+            RightShoulder,
+            RightUpperArm,
+            RightLowerArm,
+            RightHand,
+            LeftUpperLeg,
+            LeftLowerLeg,
+            LeftFoot,
+            LeftToe,
+            RightUpperLeg,
+            RightLowerLeg,
+            RightFoot,
+            RightToe,
+        ]
+    };
+
+    /// The thesis's lower body: hips and both legs down to the feet (METHOD.md §1).
+    pub const LOWER7: [CanonicalJoint; 7] = {
+        use CanonicalJoint::*;
+        [
+            Hips,
+            LeftUpperLeg,
+            LeftLowerLeg,
+            LeftFoot,
+            RightUpperLeg,
+            RightLowerLeg,
+            RightFoot,
+        ]
+    };
+
+    /// Position of this joint in [`Self::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The snake_case name used in config files and feature columns (`left_upper_leg`).
+    pub fn name(self) -> &'static str {
+        use CanonicalJoint::*;
+        match self {
+            Hips => "hips",
+            Spine => "spine",
+            Chest => "chest",
+            Neck => "neck",
+            Head => "head",
+            LeftShoulder => "left_shoulder",
+            LeftUpperArm => "left_upper_arm",
+            LeftLowerArm => "left_lower_arm",
+            LeftHand => "left_hand",
+            RightShoulder => "right_shoulder",
+            RightUpperArm => "right_upper_arm",
+            RightLowerArm => "right_lower_arm",
+            RightHand => "right_hand",
+            LeftUpperLeg => "left_upper_leg",
+            LeftLowerLeg => "left_lower_leg",
+            LeftFoot => "left_foot",
+            LeftToe => "left_toe",
+            RightUpperLeg => "right_upper_leg",
+            RightLowerLeg => "right_lower_leg",
+            RightFoot => "right_foot",
+            RightToe => "right_toe",
+        }
+    }
+
+    /// Parses a canonical name (`hips`, `left_foot`).
+    pub fn from_name(name: &str) -> Option<CanonicalJoint> {
+        CanonicalJoint::ALL.into_iter().find(|j| j.name() == name)
+    }
+}
+
+/// One skeleton's map, as written in a config file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CanonicalMapConfig {
+    /// A short name for the skeleton (`bandai`), shown by `motif inspect`.
+    pub name: String,
+    /// What the skeleton is.
+    #[serde(default)]
+    pub description: String,
+    /// Canonical joint → the joint's name in this skeleton.
+    pub joints: BTreeMap<CanonicalJoint, String>,
+}
+
+/// A list of maps, as written in `config/skeletons.toml` (`[[map]]` tables).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CanonicalMapsConfig {
+    /// The maps, tried in order.
+    #[serde(rename = "map")]
+    pub maps: Vec<CanonicalMapConfig>,
+}
+
+impl CanonicalMapsConfig {
+    /// The built-in maps from `config/skeletons.toml`.
+    pub fn builtin() -> CanonicalMapsConfig {
+        // The embedded file is checked by this module's tests, so failing here is a build bug.
+        config::from_toml(BUILTIN_SKELETONS_TOML, "built-in skeletons.toml")
+            .expect("the embedded config/skeletons.toml is valid")
+    }
+
+    /// These maps, then the built-in ones (so a user file overrides or extends them).
+    pub fn before_builtin(mut self) -> CanonicalMapsConfig {
+        self.maps.extend(CanonicalMapsConfig::builtin().maps);
+        self
+    }
+
+    /// Every problem in the maps: empty or repeated map names, empty joint names, one joint
+    /// name given to two canonical parts.
+    pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+        let mut problems = Vec::new();
+        for (i, map) in self.maps.iter().enumerate() {
+            let label = format!("map {} ({:?})", i + 1, map.name);
+            if map.name.trim().is_empty() {
+                problems.push(format!("{label}: name is empty"));
+            }
+            if self.maps[..i].iter().any(|m| m.name == map.name) {
+                problems.push(format!("{label}: the name is used by an earlier map"));
+            }
+            if map.joints.is_empty() {
+                problems.push(format!("{label}: names no joints"));
+            }
+            let mut seen: BTreeMap<&str, CanonicalJoint> = BTreeMap::new();
+            for (canonical, joint) in &map.joints {
+                if joint.trim().is_empty() {
+                    problems.push(format!(
+                        "{label}: {} has an empty joint name",
+                        canonical.name()
+                    ));
+                } else if let Some(other) = seen.insert(joint, *canonical) {
+                    problems.push(format!(
+                        "{label}: joint {joint:?} is given to both {} and {}",
+                        other.name(),
+                        canonical.name()
+                    ));
+                }
+            }
+        }
+        config::problems_to_result(origin, problems)
+    }
+
+    /// Validates and builds the runtime maps.
+    pub fn build(self, origin: &str) -> Result<CanonicalMaps, ConfigError> {
+        self.validate(origin)?;
+        Ok(CanonicalMaps { maps: self.maps })
+    }
+}
+
+/// Validated maps, ready to resolve skeletons.
+#[derive(Debug, Clone)]
+pub struct CanonicalMaps {
+    maps: Vec<CanonicalMapConfig>,
+}
+
+/// No map fits a skeleton.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "no canonical joint map fits this skeleton; closest is {closest:?}, which needs {}",
+    missing.join(", ")
+)]
+pub struct UnknownSkeleton {
+    /// The map that matched the most joint names.
+    pub closest: String,
+    /// The joint names it needs that the skeleton lacks.
+    pub missing: Vec<String>,
+}
+
+impl CanonicalMaps {
+    /// The built-in maps.
+    pub fn builtin() -> CanonicalMaps {
+        CanonicalMaps {
+            maps: CanonicalMapsConfig::builtin().maps,
+        }
+    }
+
+    /// The map that fits `skeleton`: every joint it names exists; the most joints wins.
+    pub fn resolve(&self, skeleton: &Skeleton) -> Result<CanonicalMap, UnknownSkeleton> {
+        let mut best: Option<(&CanonicalMapConfig, usize)> = None;
+        let mut closest: Option<(&CanonicalMapConfig, Vec<String>)> = None;
+        for map in &self.maps {
+            let missing: Vec<String> = map
+                .joints
+                .values()
+                .filter(|name| skeleton.find(name).is_none())
+                .cloned()
+                .collect();
+            if missing.is_empty() {
+                if best.is_none_or(|(_, n)| map.joints.len() > n) {
+                    best = Some((map, map.joints.len()));
+                }
+            } else if closest
+                .as_ref()
+                .is_none_or(|(_, m)| missing.len() < m.len())
+            {
+                closest = Some((map, missing));
+            }
+        }
+        if let Some((map, _)) = best {
+            let mut indices = [None; CanonicalJoint::ALL.len()];
+            for (canonical, name) in &map.joints {
+                indices[canonical.index()] = skeleton.find(name);
+            }
+            return Ok(CanonicalMap {
+                name: map.name.clone(),
+                indices,
+            });
+        }
+        let (map, missing) = closest.map_or((String::new(), Vec::new()), |(m, missing)| {
+            (m.name.clone(), missing)
+        });
+        Err(UnknownSkeleton {
+            closest: map,
+            missing,
+        })
+    }
+}
+
+/// Where each canonical joint is in one skeleton.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CanonicalMap {
+    /// The name of the map that was applied (`bandai`, `cmu`, `character-creator`).
+    pub name: String,
+    indices: [Option<usize>; CanonicalJoint::ALL.len()],
+}
+
+impl CanonicalMap {
+    /// The skeleton joint index that plays `joint`, if the map names it.
+    pub fn get(&self, joint: CanonicalJoint) -> Option<usize> {
+        self.indices[joint.index()]
+    }
+
+    /// The joint indices for a set of canonical joints, or the canonical joints the map lacks.
+    pub fn indices(&self, set: &[CanonicalJoint]) -> Result<Vec<usize>, Vec<CanonicalJoint>> {
+        let missing: Vec<_> = set
+            .iter()
+            .copied()
+            .filter(|j| self.get(*j).is_none())
+            .collect();
+        if missing.is_empty() {
+            Ok(set.iter().filter_map(|j| self.get(*j)).collect())
+        } else {
+            Err(missing)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::skeleton::Joint;
+    use nalgebra::Vector3;
+
+    fn skeleton(names: &[&str]) -> Skeleton {
+        let joints = names
+            .iter()
+            .enumerate()
+            .map(|(i, name)| Joint {
+                name: name.to_string(),
+                parent: i.checked_sub(1),
+                offset: Vector3::zeros(),
+                channels: vec![],
+                first_channel: 0,
+                end_site: None,
+            })
+            .collect();
+        Skeleton::new(joints).unwrap()
+    }
+
+    #[test]
+    fn builtin_file_is_valid_and_names_every_joint_for_each_skeleton() {
+        let config = CanonicalMapsConfig::builtin();
+        config.validate("built-in").unwrap();
+        for map in &config.maps {
+            assert_eq!(map.joints.len(), CanonicalJoint::ALL.len(), "{}", map.name);
+        }
+        for joint in CanonicalJoint::ALL {
+            assert_eq!(CanonicalJoint::from_name(joint.name()), Some(joint));
+        }
+    }
+
+    #[test]
+    fn resolve_picks_the_fitting_map_and_reports_the_closest_otherwise() {
+        let maps = CanonicalMaps::builtin();
+        let bandai = CanonicalMapsConfig::builtin().maps[0].clone();
+        let mut names: Vec<&str> = vec!["joint_Root"];
+        names.extend(bandai.joints.values().map(String::as_str));
+        let map = maps.resolve(&skeleton(&names)).unwrap();
+        assert_eq!(map.name, "bandai");
+        assert_eq!(
+            map.get(CanonicalJoint::Hips),
+            Some(1 + names[1..].iter().position(|n| *n == "Hips").unwrap())
+        );
+        assert_eq!(map.indices(&CanonicalJoint::LOWER7).unwrap().len(), 7);
+
+        let err = maps
+            .resolve(&skeleton(&names[..names.len() - 1]))
+            .unwrap_err();
+        assert_eq!(err.closest, "bandai");
+        assert_eq!(err.missing.len(), 1);
+    }
+
+    #[test]
+    fn validate_collects_every_problem_and_unknown_keys_fail() {
+        let text = r#"
+            [[map]]
+            name = ""
+            [map.joints]
+            hips = "A"
+            spine = "A"
+            [[map]]
+            name = ""
+            [map.joints]
+            head = " "
+        "#;
+        let config: CanonicalMapsConfig = config::from_toml(text, "t").unwrap();
+        let ConfigError::Invalid { problems, .. } = config.validate("t").unwrap_err() else {
+            panic!("expected Invalid");
+        };
+        assert_eq!(problems.len(), 5, "{problems:?}");
+
+        let unknown = "[[map]]\nname = \"x\"\ncolour = 1\n[map.joints]\nhips = \"H\"\n";
+        assert!(config::from_toml::<CanonicalMapsConfig>(unknown, "t").is_err());
+        let bad_joint = "[[map]]\nname = \"x\"\n[map.joints]\nbelly = \"H\"\n";
+        assert!(config::from_toml::<CanonicalMapsConfig>(bad_joint, "t").is_err());
+    }
+}
