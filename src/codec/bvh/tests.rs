@@ -86,7 +86,13 @@ fn accepts_what_real_exporters_write() {
 #[test]
 fn frame_count_policy_decides_between_warning_and_error() {
     // Two rows short is within the tolerance (at least 2 frames); three is not.
-    assert_eq!(parse(&SMALL.replace("Frames: 2", "Frames: 4")).unwrap().warnings.len(), 1);
+    assert_eq!(
+        parse(&SMALL.replace("Frames: 2", "Frames: 4"))
+            .unwrap()
+            .warnings
+            .len(),
+        1
+    );
     let short = SMALL.replace("Frames: 2", "Frames: 5");
     let err = parse(&short).unwrap_err();
     assert_eq!(
@@ -224,7 +230,10 @@ fn round_trips_exactly_and_at_six_decimals() {
     );
     for (a, b) in back.motion.values().iter().zip(awkward.values()) {
         // Half a unit in the sixth decimal, plus the rounding of the f64s themselves.
-        assert!((a - b).abs() <= 0.5e-6 + 4.0 * f64::EPSILON * b.abs(), "{a} vs {b}");
+        assert!(
+            (a - b).abs() <= 0.5e-6 + 4.0 * f64::EPSILON * b.abs(),
+            "{a} vs {b}"
+        );
     }
     assert_eq!(back.motion.values()[0], 0.333333);
     // Writing what was read back changes nothing more.

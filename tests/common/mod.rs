@@ -1,0 +1,89 @@
+//! Helpers shared by the integration tests: where the real data and reference tools are, and
+//! how a test skips (with a printed reason) when they are absent.
+//!
+//! Outside CI a test whose data is missing prints `skipped: …` and passes. CI sets
+//! `MOTIF_REQUIRE_DATA=1` and `MOTIF_REQUIRE_REFERENCE=1` (see `.ci/run`), which turn those
+//! skips into failures, so a broken CI setup cannot pass by skipping.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+/// The repository root.
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn required(var: &str) -> bool {
+    std::env::var(var).is_ok_and(|v| v == "1")
+}
+
+/// Skips (returns `None` after printing why) or, when `require_var` is set, fails.
+pub fn skip<T>(require_var: &str, reason: &str) -> Option<T> {
+    if required(require_var) {
+        panic!("{reason}, and {require_var}=1 says it must be there");
+    }
+    println!("skipped: {reason}");
+    eprintln!("skipped: {reason}");
+    None
+}
+
+/// `../shared/data` (or `$MOTIF_SHARED_DATA`), if it exists.
+pub fn shared_data() -> Option<PathBuf> {
+    let dir = std::env::var_os("MOTIF_SHARED_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo().join("../shared/data"));
+    if dir.join("MANIFEST.md").is_file() {
+        Some(dir)
+    } else {
+        skip(
+            "MOTIF_REQUIRE_DATA",
+            &format!("no shared data at {}", dir.display()),
+        )
+    }
+}
+
+/// Every `.bvh.gz` / `.bvh` file under `dir`, sorted.
+pub fn bvh_files(dir: &Path) -> Vec<PathBuf> {
+    let schemes = motif::dataset::labels::LabelSchemes::builtin();
+    motif::dataset::scan(dir, &schemes)
+        .expect("shared data is listable")
+        .into_iter()
+        .map(|e| e.path)
+        .collect()
+}
+
+/// The Python interpreter of the reference venv (`$MOTIF_REFERENCE_PYTHON`, else
+/// `.venv-reference/bin/python`), if it exists.
+pub fn reference_python() -> Option<PathBuf> {
+    let python = std::env::var_os("MOTIF_REFERENCE_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo().join(".venv-reference/bin/python"));
+    if python.is_file() {
+        Some(python)
+    } else {
+        skip(
+            "MOTIF_REQUIRE_REFERENCE",
+            &format!(
+                "no reference Python at {} (create it with tests/reference/setup.sh)",
+                python.display()
+            ),
+        )
+    }
+}
+
+/// Runs `f` over `items` on every core, collecting results in order.
+pub fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let chunk = items.len().div_ceil(threads).max(1);
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = items
+            .chunks(chunk)
+            .map(|part| scope.spawn(|| part.iter().map(&f).collect::<Vec<R>>()))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("worker panicked"))
+            .collect()
+    })
+}
