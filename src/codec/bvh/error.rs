@@ -54,6 +54,16 @@ pub enum BvhErrorKind {
         /// The name (quoted, shortened).
         name: String,
     },
+    /// `CHANNELS n` followed by fewer than n channel names (the next keyword came early).
+    #[error("CHANNELS {declared} lists only {found} channel names before {next}")]
+    TooFewChannelNames {
+        /// The declared count.
+        declared: usize,
+        /// The names present.
+        found: usize,
+        /// The keyword that came instead (quoted).
+        next: String,
+    },
     /// A `CHANNELS` count that is not a whole number from 0 to 6.
     #[error("channel count {text} is not a number from 0 to 6")]
     ChannelCount {
@@ -81,6 +91,9 @@ pub enum BvhErrorKind {
     /// `ROOT` or `JOINT` with no name after it.
     #[error("missing joint name")]
     MissingName,
+    /// A joint name that ends in `{` after the opening brace is taken off.
+    #[error("a joint name must not end in {{")]
+    BraceInName,
     /// A second `End Site` in one joint.
     #[error("a joint has at most one End Site")]
     SecondEndSite,

@@ -6,6 +6,8 @@
 //! across lines but must end at a line end, which is what catches a row with a value missing
 //! or one too many at the line where it happens.
 
+use std::collections::HashSet;
+
 use nalgebra::Vector3;
 
 use super::cursor::{Cursor, Word};
@@ -79,6 +81,8 @@ struct HierarchyReader<'c, 'a> {
     options: &'c ParseOptions,
     joints: Vec<Joint>,
     stack: Vec<Open>,
+    /// Names seen so far, to warn about duplicates in O(1).
+    names: HashSet<String>,
     channel_count: usize,
     warnings: Vec<BvhWarning>,
 }
@@ -112,8 +116,12 @@ impl HierarchyReader<'_, '_> {
         if name.is_empty() {
             return Err(self.in_joint(word_error(&line, BvhErrorKind::MissingName)));
         }
+        if name.ends_with(b"{") {
+            // `JOINT a{ {`: the name cannot be written back unambiguously.
+            return Err(self.in_joint(word_error(&line, BvhErrorKind::BraceInName)));
+        }
         let name = String::from_utf8_lossy(name).into_owned();
-        if self.joints.iter().any(|j| j.name == name) {
+        if !self.names.insert(name.clone()) {
             self.warnings.push(BvhWarning::DuplicateJointName {
                 line: line.line,
                 name: name.clone(),
@@ -171,6 +179,19 @@ impl HierarchyReader<'_, '_> {
         for _ in 0..count {
             let word = self.cursor.word();
             let w = word.ok_or_else(|| expected(None, self.cursor, "a channel name"))?;
+            let is_keyword = ["JOINT", "End", "OFFSET", "CHANNELS", "}", "MOTION", "ROOT"]
+                .iter()
+                .any(|k| eq_keyword(&w, k));
+            if is_keyword {
+                return Err(word_error(
+                    &w,
+                    BvhErrorKind::TooFewChannelNames {
+                        declared: count,
+                        found: channels.len(),
+                        next: quote(w.text),
+                    },
+                ));
+            }
             let kind = std::str::from_utf8(w.text)
                 .ok()
                 .and_then(ChannelKind::from_bvh_name)
@@ -297,6 +318,7 @@ fn hierarchy(
         options,
         joints: Vec::new(),
         stack: Vec::new(),
+        names: HashSet::new(),
         channel_count: 0,
         warnings: Vec::new(),
     };

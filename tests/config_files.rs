@@ -1,0 +1,37 @@
+//! Every file in `config/` loads and validates, and the built-in defaults are exactly these
+//! files (they are embedded, so the two cannot drift).
+
+mod common;
+
+use motif::config;
+use motif::dataset::labels::{BUILTIN_LABELS_TOML, LabelsConfig};
+use motif::skeleton::canonical::{BUILTIN_SKELETONS_TOML, CanonicalMapsConfig};
+
+#[test]
+fn every_config_file_loads_and_validates() {
+    let dir = common::repo().join("config");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_str().unwrap().to_string();
+        let origin = path.display().to_string();
+        match name.as_str() {
+            "skeletons.toml" => {
+                let maps: CanonicalMapsConfig = config::read_toml(&path).unwrap();
+                maps.validate(&origin).unwrap();
+                assert_eq!(
+                    std::fs::read_to_string(&path).unwrap(),
+                    BUILTIN_SKELETONS_TOML
+                );
+            }
+            "labels.toml" => {
+                let labels: LabelsConfig = config::read_toml(&path).unwrap();
+                labels.build(&origin).unwrap();
+                assert_eq!(std::fs::read_to_string(&path).unwrap(), BUILTIN_LABELS_TOML);
+            }
+            other => panic!("config/{other} has no loader in this test: add one"),
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, 2);
+}
