@@ -196,3 +196,57 @@ fn default_precision_round_trip_on_one_file_per_skeleton() {
         );
     }
 }
+
+/// Debian's `assimp-testmodels` BVH files (BSD-3-Clause, CMU source), installed by `.ci/run`:
+/// classic CMU BVH with `Frame Time: .0083333`, and `Boxing_Toes.bvh`, whose `Frames:` is one
+/// less than its rows (kept, with a warning).
+#[test]
+fn assimp_test_models_read_with_the_expected_counts_and_warnings() {
+    let dir = std::path::Path::new("/usr/share/assimp/models/BVH");
+    if !dir.is_dir() {
+        common::skip::<()>(
+            "MOTIF_REQUIRE_REFERENCE",
+            "assimp-testmodels is not installed",
+        );
+        return;
+    }
+    let clip = Clip::read(dir.join("01_01.bvh")).unwrap();
+    assert_eq!((clip.skeleton.len(), clip.motion.len()), (31, 2752));
+    assert_eq!(
+        (clip.motion.frame_time(), nominal_fps(clip.motion.fps())),
+        (0.0083333, 120.0)
+    );
+    assert!(clip.warnings.is_empty());
+
+    let boxing = Clip::read(dir.join("Boxing_Toes.bvh")).unwrap();
+    assert_eq!(boxing.motion.len(), 3070);
+    assert_eq!(
+        boxing.warnings,
+        vec![bvh::BvhWarning::FrameCountMismatch {
+            line: 128,
+            declared: 3069,
+            found: 3070
+        }]
+    );
+    let strict = bvh::ParseOptions {
+        frame_count: bvh::FrameCountPolicy::Strict,
+        ..Default::default()
+    };
+    let bytes = read_maybe_gzipped(&dir.join("Boxing_Toes.bvh")).unwrap();
+    assert!(bvh::parse_with(&bytes, &strict).is_err());
+    for file in ["01_01.bvh", "01_03.bvh", "Boxing_Toes.bvh"] {
+        let clip = Clip::read(dir.join(file)).unwrap();
+        let text = bvh::to_string(
+            &clip.skeleton,
+            &clip.motion,
+            &WriteOptions {
+                precision: Precision::Exact,
+            },
+        );
+        let back = bvh::parse(&text).unwrap();
+        assert!(
+            back.skeleton == clip.skeleton && back.motion == clip.motion,
+            "{file}"
+        );
+    }
+}
