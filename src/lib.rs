@@ -19,7 +19,8 @@
 //! - [`summary`]: what `motif inspect` reports about a clip.
 //! - [`config`]: loading and validating TOML configuration.
 //!
-//! Dependencies point down: `dataset`/`summary` → `clip` → `codec` → `skeleton`, `frame`.
+//! Dependencies point down: `summary` → `dataset` → `clip` → `codec` → `skeleton`, `frame`;
+//! `config` (TOML loading) sits below `skeleton::canonical` and `dataset::labels`.
 
 #![warn(missing_docs)]
 

@@ -348,48 +348,69 @@ fn strip_label<'t>(text: &'t [u8], label: &str) -> Option<&'t [u8]> {
     (text.len() >= n && text[..n].eq_ignore_ascii_case(label.as_bytes())).then(|| &text[n..])
 }
 
-/// Reads `Frames: N` and `Frame Time: T` (loose spacing, colon optional).
-fn motion_header(cursor: &mut Cursor) -> Result<(u64, usize, f64), BvhError> {
+/// Reads the next non-empty line as `label words`, then an optional `:`, then a value, with any
+/// spacing (`Frames:\t250`, `Frame   Time: .0083333`, `Frames:250`). Returns the value's text
+/// and its position as a [`Word`], so errors about the value point at it.
+fn header_value<'a>(
+    cursor: &mut Cursor<'a>,
+    words: &[&str],
+    expected: &'static str,
+) -> Result<Word<'a>, BvhError> {
     cursor.skip_whitespace();
     let line = cursor.rest_of_line();
-    let value = strip_label(line.text, "Frames")
-        .map(|rest| rest.trim_ascii_start())
-        .map(|rest| rest.strip_prefix(b":").unwrap_or(rest).trim_ascii())
+    let mut rest = Some(line.text);
+    for word in words {
+        rest = rest.and_then(|r| strip_label(r.trim_ascii_start(), word));
+    }
+    let value = rest
+        .map(|r| r.trim_ascii_start())
+        .map(|r| r.strip_prefix(b":").unwrap_or(r).trim_ascii())
         .ok_or_else(|| {
             word_error(
                 &line,
                 BvhErrorKind::Expected {
-                    expected: "Frames:",
+                    expected,
                     found: quote(line.text),
                 },
             )
         })?;
-    let frames: u64 = std::str::from_utf8(value)
+    // The header is ASCII in practice; a byte offset is the character offset there.
+    let offset = value.as_ptr() as usize - line.text.as_ptr() as usize;
+    Ok(Word {
+        text: value,
+        line: line.line,
+        column: line.column + offset,
+    })
+}
+
+/// Reads `Frames: N` and `Frame Time: T`.
+fn motion_header(cursor: &mut Cursor) -> Result<(u64, usize, f64), BvhError> {
+    let value = header_value(cursor, &["Frames"], "Frames:")?;
+    let frames: u64 = std::str::from_utf8(value.text)
         .ok()
         .and_then(|s| s.parse().ok())
-        .ok_or_else(|| word_error(&line, BvhErrorKind::FrameCountSyntax { text: quote(value) }))?;
-    let frames_line = line.line;
-
-    cursor.skip_whitespace();
-    let line = cursor.rest_of_line();
-    let value = strip_label(line.text, "Frame")
-        .map(|rest| rest.trim_ascii_start())
-        .and_then(|rest| strip_label(rest, "Time"))
-        .map(|rest| rest.trim_ascii_start())
-        .map(|rest| rest.strip_prefix(b":").unwrap_or(rest).trim_ascii())
         .ok_or_else(|| {
             word_error(
-                &line,
-                BvhErrorKind::Expected {
-                    expected: "Frame Time:",
-                    found: quote(line.text),
+                &value,
+                BvhErrorKind::FrameCountSyntax {
+                    text: quote(value.text),
                 },
             )
         })?;
-    let frame_time = fast_float2::parse::<f64, _>(value)
+    let frames_line = value.line;
+
+    let value = header_value(cursor, &["Frame", "Time"], "Frame Time:")?;
+    let frame_time = fast_float2::parse::<f64, _>(value.text)
         .ok()
         .filter(|t| *t > 0.0 && t.is_finite())
-        .ok_or_else(|| word_error(&line, BvhErrorKind::FrameTime { text: quote(value) }))?;
+        .ok_or_else(|| {
+            word_error(
+                &value,
+                BvhErrorKind::FrameTime {
+                    text: quote(value.text),
+                },
+            )
+        })?;
     Ok((frames, frames_line, frame_time))
 }
 

@@ -172,7 +172,7 @@ pub fn write(
     out.flush()
 }
 
-/// [`write`] into a `String`.
+/// [`write()`] into a `String`.
 pub fn to_string(skeleton: &Skeleton, motion: &Motion, options: &WriteOptions) -> String {
     let mut bytes = Vec::new();
     // Writing to a Vec only fails on a channel mismatch, which yields the empty string here.
