@@ -31,3 +31,4 @@ pub mod dataset;
 pub mod frame;
 pub mod skeleton;
 pub mod summary;
+pub mod transforms;

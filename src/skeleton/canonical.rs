@@ -134,8 +134,43 @@ pub struct CanonicalMapConfig {
     /// What the skeleton is.
     #[serde(default)]
     pub description: String,
+    /// Centimetres per unit of the skeleton's offsets and positions (1 for cm; CMU's
+    /// `inch / 0.45` units are 5.644). Features in cm/s use it.
+    #[serde(default = "one")]
+    pub length_unit_cm: f64,
+    /// The world's up axis after forward kinematics (`y` for all the built-in skeletons).
+    #[serde(default)]
+    pub up: UpAxis,
     /// Canonical joint → the joint's name in this skeleton.
     pub joints: BTreeMap<CanonicalJoint, String>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// The world axis that points up.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UpAxis {
+    /// +x is up.
+    X,
+    /// +y is up (the BVH convention).
+    #[default]
+    Y,
+    /// +z is up.
+    Z,
+}
+
+impl UpAxis {
+    /// The axis.
+    pub fn axis(self) -> super::Axis {
+        match self {
+            UpAxis::X => super::Axis::X,
+            UpAxis::Y => super::Axis::Y,
+            UpAxis::Z => super::Axis::Z,
+        }
+    }
 }
 
 /// A list of maps, as written in `config/skeletons.toml` (`[[map]]` tables).
@@ -175,6 +210,9 @@ impl CanonicalMapsConfig {
             }
             if map.joints.is_empty() {
                 problems.push(format!("{label}: names no joints"));
+            }
+            if !(map.length_unit_cm > 0.0 && map.length_unit_cm.is_finite()) {
+                problems.push(format!("{label}: length_unit_cm must be a positive number"));
             }
             let mut seen: BTreeMap<&str, CanonicalJoint> = BTreeMap::new();
             for (canonical, joint) in &map.joints {
@@ -258,6 +296,8 @@ impl CanonicalMaps {
             }
             return Ok(CanonicalMap {
                 name: map.name.clone(),
+                length_unit_cm: map.length_unit_cm,
+                up: map.up,
                 indices,
             });
         }
@@ -272,10 +312,14 @@ impl CanonicalMaps {
 }
 
 /// Where each canonical joint is in one skeleton.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CanonicalMap {
     /// The name of the map that was applied (`bandai`, `cmu`, `character-creator`).
     pub name: String,
+    /// Centimetres per length unit of the skeleton.
+    pub length_unit_cm: f64,
+    /// The world's up axis.
+    pub up: UpAxis,
     indices: [Option<usize>; CanonicalJoint::ALL.len()],
 }
 

@@ -6,6 +6,7 @@
 //! [`kinematics`]; the mapping from joint names to the canonical body parts in [`canonical`].
 
 pub mod canonical;
+pub mod euler;
 pub mod kinematics;
 
 use nalgebra::Vector3;
@@ -123,6 +124,18 @@ impl Joint {
         self.channels
             .iter()
             .any(|c| matches!(c, ChannelKind::Position(_)))
+    }
+
+    /// `(axis, frame index)` of each rotation channel, in listed order.
+    pub fn rotation_channels(&self) -> Vec<(Axis, usize)> {
+        self.channels
+            .iter()
+            .enumerate()
+            .filter_map(|(i, c)| match c {
+                ChannelKind::Rotation(axis) => Some((*axis, self.first_channel + i)),
+                ChannelKind::Position(_) => None,
+            })
+            .collect()
     }
 
     /// The rotation axes in the order they are listed, e.g. `[Z, X, Y]` for Bandai joints.

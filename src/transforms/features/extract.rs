@@ -1,0 +1,311 @@
+//! The feature extractor: built once per skeleton, then one frame in, one feature row out.
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+use super::{Column, FeatureConfig, FeatureError, FeatureKind, JointSelection, Unit};
+use crate::skeleton::canonical::{CanonicalJoint, CanonicalMap};
+use crate::skeleton::euler::{to_matrix, wrap_degrees};
+use crate::skeleton::kinematics::{ForwardKinematics, Pose};
+use crate::skeleton::{Axis, Skeleton};
+
+/// A selected joint: its canonical name, skeleton index and rotation channels.
+#[derive(Debug, Clone)]
+struct Selected {
+    canonical: CanonicalJoint,
+    index: usize,
+    axes: Vec<Axis>,
+    channels: Vec<usize>,
+}
+
+/// Turns frames into feature rows. [`Self::process`] allocates nothing.
+#[derive(Debug, Clone)]
+pub struct FeatureExtractor {
+    kind: FeatureKind,
+    fps: f64,
+    unit_cm: f64,
+    up: usize,
+    joints: Vec<Selected>,
+    hips: usize,
+    /// Left upper, lower leg, foot; right upper, lower leg, foot (position mode).
+    legs: [usize; 6],
+    root: bool,
+    body: bool,
+    columns: Vec<Column>,
+    fk: ForwardKinematics,
+    pose: Pose,
+    started: bool,
+    previous_frame: Vec<f64>,
+    previous_hips: Vector3<f64>,
+    previous_rotations: Vec<Matrix3<f64>>,
+    rotations: Vec<Matrix3<f64>>,
+    previous_relative: Vec<Vector3<f64>>,
+    relative: Vec<Vector3<f64>>,
+    right: Vector3<f64>,
+    leg_length: f64,
+}
+
+fn column(name: String, unit: Unit) -> Column {
+    Column { name, unit }
+}
+
+impl FeatureExtractor {
+    /// Builds the extractor for `skeleton` (resolved by `map`) at `fps` frames per second.
+    pub fn new(
+        config: &FeatureConfig,
+        skeleton: &Skeleton,
+        map: &CanonicalMap,
+        fps: f64,
+    ) -> Result<FeatureExtractor, FeatureError> {
+        if !(fps > 0.0 && fps.is_finite()) {
+            return Err(FeatureError::Rate(fps));
+        }
+        let wanted: Vec<CanonicalJoint> = match &config.joints {
+            JointSelection::Lower7 => CanonicalJoint::LOWER7.to_vec(),
+            JointSelection::All => CanonicalJoint::ALL
+                .into_iter()
+                .filter(|j| map.get(*j).is_some())
+                .collect(),
+            JointSelection::List(list) => list.clone(),
+        };
+        use CanonicalJoint::*;
+        let legs = [
+            LeftUpperLeg,
+            LeftLowerLeg,
+            LeftFoot,
+            RightUpperLeg,
+            RightLowerLeg,
+            RightFoot,
+        ];
+        let mut needed = wanted.clone();
+        needed.push(Hips);
+        if config.kind == FeatureKind::Position {
+            needed.extend(legs);
+        }
+        map.indices(&needed).map_err(FeatureError::MissingJoints)?;
+        let index = |j: CanonicalJoint| map.get(j).unwrap_or(0);
+        let mut joints: Vec<Selected> = wanted
+            .iter()
+            .map(|&canonical| {
+                let i = index(canonical);
+                let (axes, channels) = skeleton.joints()[i].rotation_channels().into_iter().unzip();
+                Selected {
+                    canonical,
+                    index: i,
+                    axes,
+                    channels,
+                }
+            })
+            .collect();
+        if config.kind == FeatureKind::Position {
+            joints.retain(|j| j.canonical != Hips);
+        }
+        let mut columns = Vec::new();
+        for joint in &joints {
+            let name = joint.canonical.name();
+            match config.kind {
+                FeatureKind::Thesis => {
+                    for axis in &joint.axes {
+                        columns.push(column(
+                            format!("{name}.vel_{}rot", axis.letter()),
+                            Unit::DegPerSec,
+                        ));
+                    }
+                    if joint.canonical == Hips {
+                        for axis in ["x", "y", "z"] {
+                            columns.push(column(format!("{name}.vel_{axis}pos"), Unit::CmPerSec));
+                        }
+                    }
+                }
+                FeatureKind::Rotvec => {
+                    for axis in ["x", "y", "z"] {
+                        columns.push(column(format!("{name}.angvel_{axis}"), Unit::DegPerSec));
+                    }
+                }
+                FeatureKind::Position => {
+                    for axis in ["right", "up", "fwd"] {
+                        columns.push(column(format!("{name}.pos_{axis}"), Unit::LegLengths));
+                    }
+                    for axis in ["right", "up", "fwd"] {
+                        columns.push(column(format!("{name}.vel_{axis}"), Unit::LegLengthsPerSec));
+                    }
+                }
+            }
+        }
+        let (linear, speed) = match config.kind {
+            FeatureKind::Position => (Unit::LegLengthsPerSec, Unit::LegLengthsPerSec),
+            FeatureKind::Rotvec | FeatureKind::Thesis => (Unit::CmPerSec, Unit::DegPerSec),
+        };
+        if config.root {
+            columns.push(column("root.speed".into(), linear));
+            columns.push(column("root.vel_up".into(), linear));
+        }
+        if config.body {
+            columns.push(column("body.mean_speed".into(), speed));
+            columns.push(column("body.net_velocity".into(), speed));
+        }
+        let fk = ForwardKinematics::new(skeleton);
+        let pose = fk.new_pose();
+        let n = joints.len();
+        Ok(FeatureExtractor {
+            kind: config.kind,
+            fps,
+            unit_cm: map.length_unit_cm,
+            up: map.up.axis().index(),
+            joints,
+            hips: index(Hips),
+            legs: legs.map(index),
+            root: config.root,
+            body: config.body,
+            columns,
+            fk,
+            pose,
+            started: false,
+            previous_frame: vec![0.0; skeleton.channel_count()],
+            previous_hips: Vector3::zeros(),
+            previous_rotations: vec![Matrix3::identity(); n],
+            rotations: vec![Matrix3::identity(); n],
+            previous_relative: vec![Vector3::zeros(); n],
+            relative: vec![Vector3::zeros(); n],
+            right: Vector3::x(),
+            leg_length: 1.0,
+        })
+    }
+
+    /// The output columns, in order.
+    pub fn columns(&self) -> &[Column] {
+        &self.columns
+    }
+
+    /// Forgets the previous frame (after a gap): the next frame yields no row.
+    pub fn reset(&mut self) {
+        self.started = false;
+    }
+
+    /// The leg length used to scale position features (file units), once a frame was seen.
+    pub fn leg_length(&self) -> f64 {
+        self.leg_length
+    }
+
+    fn up_vector(&self) -> Vector3<f64> {
+        let mut up = Vector3::zeros();
+        up[self.up] = 1.0;
+        up
+    }
+
+    /// Body-frame positions relative to the hips, scaled by leg length, into `self.relative`.
+    fn body_frame(&mut self) {
+        let p = &self.pose.positions;
+        let up = self.up_vector();
+        if !self.started {
+            let [lu, ll, lf, ru, rl, rf] = self.legs;
+            let leg = |a: usize, b: usize, c: usize| (p[b] - p[a]).norm() + (p[c] - p[b]).norm();
+            let length = 0.5 * (leg(lu, ll, lf) + leg(ru, rl, rf));
+            self.leg_length = if length > 1e-9 { length } else { 1.0 };
+        }
+        let across = p[self.legs[3]] - p[self.legs[0]];
+        let level = across - up * across.dot(&up);
+        if level.norm() > 1e-9 * self.leg_length {
+            self.right = level.normalize();
+        }
+        let forward = up.cross(&self.right);
+        let hips = p[self.hips];
+        for (slot, joint) in self.relative.iter_mut().zip(&self.joints) {
+            let d = (p[joint.index] - hips) / self.leg_length;
+            *slot = Vector3::new(d.dot(&self.right), d.dot(&up), d.dot(&forward));
+        }
+    }
+
+    /// Computes one row into `out` (of [`Self::columns`] length). Returns `false`, writing
+    /// nothing, for the first frame after build or reset (a velocity needs two frames).
+    pub fn process(&mut self, frame: &[f64], out: &mut [f64]) -> bool {
+        let hips = match self.kind {
+            FeatureKind::Position => {
+                self.fk.solve(frame, &mut self.pose);
+                self.body_frame();
+                self.pose.positions[self.hips]
+            }
+            FeatureKind::Rotvec | FeatureKind::Thesis => self.fk.solve_joint(frame, self.hips).1,
+        };
+        if self.kind == FeatureKind::Rotvec {
+            let mut angles = [0.0; 3];
+            for (rotation, joint) in self.rotations.iter_mut().zip(&self.joints) {
+                let n = joint.channels.len();
+                for (k, &c) in joint.channels.iter().enumerate() {
+                    angles[k] = frame[c];
+                }
+                *rotation = to_matrix(&joint.axes, &angles[..n]);
+            }
+        }
+        let fresh = !self.started;
+        self.started = true;
+        if !fresh {
+            self.write_row(frame, hips, out);
+        }
+        self.previous_frame.copy_from_slice(frame);
+        self.previous_hips = hips;
+        std::mem::swap(&mut self.previous_rotations, &mut self.rotations);
+        std::mem::swap(&mut self.previous_relative, &mut self.relative);
+        !fresh
+    }
+
+    fn write_row(&self, frame: &[f64], hips: Vector3<f64>, out: &mut [f64]) {
+        let fps = self.fps;
+        let mut col = 0;
+        let mut put = |v: f64| {
+            out[col] = v;
+            col += 1;
+        };
+        let (mut speed_sum, mut speed_count) = (0.0, 0usize);
+        for (j, joint) in self.joints.iter().enumerate() {
+            let speed = match self.kind {
+                FeatureKind::Thesis => {
+                    let mut square = 0.0;
+                    for &c in &joint.channels {
+                        let v = fps * wrap_degrees(frame[c] - self.previous_frame[c]);
+                        square += v * v;
+                        put(v);
+                    }
+                    if joint.canonical == CanonicalJoint::Hips {
+                        let v = (hips - self.previous_hips) * fps * self.unit_cm;
+                        v.iter().for_each(|x| put(*x));
+                    }
+                    square.sqrt()
+                }
+                FeatureKind::Rotvec => {
+                    let delta = self.previous_rotations[j].transpose() * self.rotations[j];
+                    let omega = Rotation3::from_matrix_unchecked(delta).scaled_axis() * fps;
+                    let omega = omega.map(f64::to_degrees);
+                    omega.iter().for_each(|x| put(*x));
+                    omega.norm()
+                }
+                FeatureKind::Position => {
+                    let p = self.relative[j];
+                    let v = (p - self.previous_relative[j]) * fps;
+                    p.iter().chain(v.iter()).for_each(|x| put(*x));
+                    v.norm()
+                }
+            };
+            speed_sum += speed;
+            speed_count += 1;
+        }
+        if self.root {
+            let scale = match self.kind {
+                FeatureKind::Position => 1.0 / self.leg_length,
+                FeatureKind::Rotvec | FeatureKind::Thesis => self.unit_cm,
+            };
+            let v = (hips - self.previous_hips) * fps * scale;
+            let vertical = v[self.up];
+            let horizontal = (v.norm_squared() - vertical * vertical).max(0.0).sqrt();
+            put(horizontal);
+            put(vertical);
+        }
+        if self.body {
+            put(if speed_count > 0 {
+                speed_sum / speed_count as f64
+            } else {
+                0.0
+            });
+            put(speed_sum);
+        }
+    }
+}

@@ -1,0 +1,180 @@
+//! Features: what the models see of each frame.
+//!
+//! Three kinds, chosen by [`FeatureConfig::kind`], over a set of canonical joints
+//! ([`JointSelection`]: `lower7`, `all`, or a list). Velocities at frame `t` use frames `t−1`
+//! and `t` (causal), so the first frame of a stream has none; with the thesis's forward
+//! difference `v[t] = fr·(x[t+1] − x[t])` (eq. 3.6–3.10) our row `t` is its `v[t−1]`.
+//!
+//! - **thesis**: per joint, the velocity of each Euler rotation channel,
+//!   `fr · wrap(θ[t] − θ[t−1])` in deg/s (`wrap` into ±180°, so crossing ±180° gives no spike);
+//!   and for the hips the velocity of its global position `fr · (D[t] − D[t−1])` in cm/s
+//!   (composed through any dummy root). Columns `hips.vel_zrot`, `hips.vel_xpos`, …
+//! - **rotvec**: per joint, the angular velocity `fr · log(R[t−1]ᵀ · R[t])` of its local
+//!   rotation, in deg/s about the joint's own axes: no Euler order or wrap-around artefacts.
+//!   Columns `left_foot.angvel_x`, …
+//! - **position**: per joint (hips excluded), its position relative to the hips in a
+//!   heading-aligned body frame (right = hip-to-hip across, projected level; up = world up;
+//!   forward = up × right), divided by the leg length (hip→knee→ankle, mean of both legs,
+//!   measured on the first frame), and the velocity of that in leg lengths per second. The same
+//!   numbers for any skeleton size, naming, heading or rotation order. Columns
+//!   `left_foot.pos_right`, `left_foot.vel_fwd`, …
+//!
+//! Optional extras ([`FeatureConfig::root`], [`FeatureConfig::body`]):
+//! - `root.speed` (horizontal speed of the hips) and `root.vel_up` (vertical velocity): cm/s in
+//!   thesis and rotvec modes, leg lengths/s in position mode. Never absolute positions or header
+//!   offsets, which leak the capture session (MANIFEST caveats).
+//! - `body.mean_speed`: the mean over the joints of each joint's speed, the norm of its
+//!   velocity vector (eq. 3.13); `body.net_velocity`: their sum, Φ (eq. 5.3–5.4).
+
+mod extract;
+
+pub use extract::FeatureExtractor;
+
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::skeleton::canonical::CanonicalJoint;
+
+/// Which features to compute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FeatureKind {
+    /// Euler-angle and hip-position velocities (thesis eq. 3.6–3.10).
+    #[default]
+    Thesis,
+    /// Angular velocity vectors from consecutive rotations.
+    Rotvec,
+    /// Body-frame joint positions relative to the hips, scaled by leg length, and velocities.
+    Position,
+}
+
+impl FromStr for FeatureKind {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<FeatureKind, String> {
+        match s {
+            "thesis" => Ok(FeatureKind::Thesis),
+            "rotvec" => Ok(FeatureKind::Rotvec),
+            "position" => Ok(FeatureKind::Position),
+            _ => Err(format!("features {s:?} is not thesis, rotvec or position")),
+        }
+    }
+}
+
+/// Which canonical joints the features cover.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointSelection {
+    /// Hips, both upper legs, lower legs and feet (the thesis's 7).
+    #[default]
+    Lower7,
+    /// Every canonical joint the skeleton's map names.
+    All,
+    /// These joints, in this order.
+    List(Vec<CanonicalJoint>),
+}
+
+impl FromStr for JointSelection {
+    type Err = String;
+
+    /// `lower7`, `all`, or a comma-separated list of canonical names (`hips,left_foot`).
+    fn from_str(s: &str) -> Result<JointSelection, String> {
+        match s {
+            "lower7" => Ok(JointSelection::Lower7),
+            "all" => Ok(JointSelection::All),
+            list => list
+                .split(',')
+                .map(|name| {
+                    CanonicalJoint::from_name(name.trim())
+                        .ok_or_else(|| format!("{name:?} is not a canonical joint name"))
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map(JointSelection::List),
+        }
+    }
+}
+
+/// Feature settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeatureConfig {
+    /// Which features.
+    #[serde(default)]
+    pub kind: FeatureKind,
+    /// Over which joints.
+    #[serde(default)]
+    pub joints: JointSelection,
+    /// Add `root.speed` and `root.vel_up`.
+    #[serde(default = "yes")]
+    pub root: bool,
+    /// Add `body.mean_speed` and `body.net_velocity`.
+    #[serde(default = "yes")]
+    pub body: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for FeatureConfig {
+    fn default() -> Self {
+        FeatureConfig {
+            kind: FeatureKind::default(),
+            joints: JointSelection::default(),
+            root: true,
+            body: true,
+        }
+    }
+}
+
+/// What a feature column measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Unit {
+    /// Degrees per second.
+    DegPerSec,
+    /// Centimetres per second.
+    CmPerSec,
+    /// Leg lengths.
+    LegLengths,
+    /// Leg lengths per second.
+    LegLengthsPerSec,
+}
+
+impl Unit {
+    /// The unit's symbol (`deg/s`).
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Unit::DegPerSec => "deg/s",
+            Unit::CmPerSec => "cm/s",
+            Unit::LegLengths => "leg",
+            Unit::LegLengthsPerSec => "leg/s",
+        }
+    }
+
+    /// Whether the unit is angular (quantised with the angular step).
+    pub fn is_angular(self) -> bool {
+        matches!(self, Unit::DegPerSec)
+    }
+}
+
+/// One output column.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Column {
+    /// `joint.quantity`, e.g. `hips.vel_zrot`.
+    pub name: String,
+    /// Its unit.
+    pub unit: Unit,
+}
+
+/// Why features cannot be built for a skeleton.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FeatureError {
+    /// The skeleton's canonical map lacks joints the features need.
+    #[error("the skeleton's canonical map lacks {}", .0.iter().map(|j| j.name()).collect::<Vec<_>>().join(", "))]
+    MissingJoints(Vec<CanonicalJoint>),
+    /// The frame rate is not a positive finite number.
+    #[error("frame rate must be positive, got {0}")]
+    Rate(f64),
+}
