@@ -17,9 +17,12 @@
 //! - [`clip`]: a skeleton + motion read from a `.bvh` or `.bvh.gz` file.
 //! - [`dataset`]: label schemes (file name → action, style, take) and folder loading.
 //! - [`summary`]: what `motif inspect` reports about a clip.
+//! - [`transforms`]: the per-frame stages so far: low-pass filters (Butterworth, One Euro;
+//!   causal and zero-phase), resampling, features (thesis, rotvec, position), quantisation.
 //! - [`config`]: loading and validating TOML configuration.
 //!
 //! Dependencies point down: `summary` → `dataset` → `clip` → `codec` → `skeleton`, `frame`;
+//! `transforms` → `skeleton`, `frame` (a transform knows no files or sockets);
 //! `config` (TOML loading) sits below `skeleton::canonical` and `dataset::labels`.
 
 #![warn(missing_docs)]

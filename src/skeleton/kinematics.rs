@@ -11,6 +11,12 @@
 //! - `global(j) = global(parent) · T(translation) · R`, so a joint's global position is
 //!   `p(parent) + R(parent) · translation`, and an end site is at `p(j) + R(j) · end_offset`.
 //!
+//! The replace rule is what `bvhio` and the PyPI `bvh`-based reference do too. One exporter
+//! disagrees: the 100-joint Character Creator files store the root's position channels as a
+//! displacement from its `OFFSET` (`Yposition ≈ 0.6` under `OFFSET 0 105.2 0`), so their
+//! global heights come out 105 cm low. Features are hips-relative or velocities, which a
+//! constant root offset does not change.
+//!
 //! [`ForwardKinematics`] is compiled once from a [`Skeleton`]; [`ForwardKinematics::solve`]
 //! then fills a preallocated [`Pose`] with no allocation, so the live pipeline can call it per
 //! frame.

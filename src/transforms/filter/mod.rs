@@ -323,6 +323,30 @@ mod tests {
     use super::*;
 
     #[test]
+    fn rotation_channels_are_filtered_unwrapped_across_180_degrees() {
+        let text = "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 2 Xposition Yrotation\n}\n\
+            MOTION\nFrames: 0\nFrame Time: 0.01\n";
+        let skeleton = crate::codec::bvh::parse(text).unwrap().skeleton;
+        for config in ["butter4:5", "oneeuro:1,0.5"] {
+            let config: FilterConfig = config.parse().unwrap();
+            let mut filter = config.build(&skeleton, 100.0).unwrap();
+            let mut out = [0.0; 2];
+            let mut previous = None;
+            // Turning at 200°/s through +180° → -180°: wrapped input, continuous output.
+            for i in 0..200 {
+                let angle = crate::skeleton::euler::wrap_degrees(100.0 + 2.0 * i as f64);
+                filter.process(&[0.0, angle], &mut out);
+                if let Some(p) = previous {
+                    let step: f64 = out[1] - p;
+                    assert!((0.0..=2.5).contains(&step), "{config}: step {step} at {i}");
+                }
+                previous = Some(out[1]);
+            }
+            assert!(out[1] > 400.0, "{config}: kept unwrapped, {}", out[1]);
+        }
+    }
+
+    #[test]
     fn parses_and_prints_the_cli_forms() {
         for text in [
             "none",

@@ -1,0 +1,85 @@
+//! Per-frame cost of the signal stage on the shipped Bandai clip (22 joints, 132 channels):
+//! filter + features, in frames per second. The baseline measured in the same run is one
+//! forward-kinematics solve of the whole skeleton per frame (`fk_solve`), the least any
+//! position-based stage must do, so figures can be quoted as ratios to it.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use motif::clip::Clip;
+use motif::skeleton::canonical::CanonicalMaps;
+use motif::skeleton::kinematics::ForwardKinematics;
+use motif::transforms::features::{FeatureConfig, FeatureExtractor, FeatureKind, JointSelection};
+use motif::transforms::filter::FilterConfig;
+
+fn stage(c: &mut Criterion) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let clip = Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz")).unwrap();
+    let map = CanonicalMaps::builtin().resolve(&clip.skeleton).unwrap();
+    let frames = clip.motion.len() as u64;
+    let mut group = c.benchmark_group("signal_stage/bandai_22j");
+    group.throughput(Throughput::Elements(frames));
+
+    let fk = ForwardKinematics::new(&clip.skeleton);
+    let mut pose = fk.new_pose();
+    group.bench_function("fk_solve", |b| {
+        b.iter(|| {
+            for frame in clip.motion.frames() {
+                fk.solve(black_box(frame), &mut pose);
+            }
+        })
+    });
+
+    let cases = [
+        (
+            "butter4+thesis_lower7",
+            "butter4:6",
+            FeatureKind::Thesis,
+            JointSelection::Lower7,
+        ),
+        (
+            "oneeuro+thesis_lower7",
+            "oneeuro:1,0.007",
+            FeatureKind::Thesis,
+            JointSelection::Lower7,
+        ),
+        (
+            "butter4+rotvec_all",
+            "butter4:6",
+            FeatureKind::Rotvec,
+            JointSelection::All,
+        ),
+        (
+            "butter4+position_all",
+            "butter4:6",
+            FeatureKind::Position,
+            JointSelection::All,
+        ),
+    ];
+    for (name, filter, kind, joints) in cases {
+        let filter: FilterConfig = filter.parse().unwrap();
+        let mut f = filter.build(&clip.skeleton, 30.0).unwrap();
+        let config = FeatureConfig {
+            kind,
+            joints,
+            root: true,
+            body: true,
+        };
+        let mut extractor = FeatureExtractor::new(&config, &clip.skeleton, &map, 30.0).unwrap();
+        let mut filtered = vec![0.0; clip.skeleton.channel_count()];
+        let mut row = vec![0.0; extractor.columns().len()];
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                for frame in clip.motion.frames() {
+                    f.process(black_box(frame), &mut filtered);
+                    extractor.process(&filtered, &mut row);
+                }
+                black_box(&row);
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, stage);
+criterion_main!(benches);

@@ -1,0 +1,130 @@
+//! The per-frame paths allocate nothing once built: a counting global allocator watches every
+//! `process` call of the filters, the stream resampler, the feature extractor, forward
+//! kinematics and the quantisers on a real clip.
+//!
+//! Counting is per thread (a `const` thread-local, which itself never allocates), so tests
+//! running in parallel do not disturb each other.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use motif::clip::Clip;
+use motif::skeleton::canonical::CanonicalMaps;
+use motif::skeleton::kinematics::ForwardKinematics;
+use motif::transforms::features::{FeatureConfig, FeatureExtractor, FeatureKind, JointSelection};
+use motif::transforms::filter::FilterConfig;
+use motif::transforms::quantize::{Codebook, FixedBins};
+use motif::transforms::resample::StreamResampler;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by `f` on this thread.
+fn allocations(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(Cell::get);
+    f();
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+#[test]
+fn per_frame_paths_allocate_nothing_after_build() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let clip = Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz")).unwrap();
+    let map = CanonicalMaps::builtin().resolve(&clip.skeleton).unwrap();
+    let fps = 30.0;
+    let channels = clip.skeleton.channel_count();
+    // The counter sees a real allocation, so the zeros below mean something.
+    assert!(allocations(|| drop(std::hint::black_box(vec![0u8; 16]))) >= 1);
+
+    for filter in ["none", "butter4:6", "oneeuro:1,0.007"] {
+        let config: FilterConfig = filter.parse().unwrap();
+        let mut f = config.build(&clip.skeleton, fps).unwrap();
+        let mut out = vec![0.0; channels];
+        let n = allocations(|| {
+            for frame in clip.motion.frames() {
+                f.process(frame, &mut out);
+            }
+            f.reset();
+            f.process(clip.motion.frame(0), &mut out);
+        });
+        assert_eq!(n, 0, "filter {filter}");
+    }
+
+    for kind in [
+        FeatureKind::Thesis,
+        FeatureKind::Rotvec,
+        FeatureKind::Position,
+    ] {
+        let config = FeatureConfig {
+            kind,
+            joints: JointSelection::All,
+            root: true,
+            body: true,
+        };
+        let mut extractor = FeatureExtractor::new(&config, &clip.skeleton, &map, fps).unwrap();
+        let mut row = vec![0.0; extractor.columns().len()];
+        let mut rows = 0;
+        let n = allocations(|| {
+            for frame in clip.motion.frames() {
+                rows += usize::from(extractor.process(frame, &mut row));
+            }
+        });
+        assert_eq!(n, 0, "features {kind:?}");
+        assert_eq!(rows, clip.motion.len() - 1);
+    }
+
+    for target in [120.0, 24.0] {
+        let mut resampler = StreamResampler::new(&clip.skeleton, fps, target).unwrap();
+        let mut emitted = 0;
+        let n = allocations(|| {
+            for frame in clip.motion.frames() {
+                resampler.process(frame, |_| emitted += 1);
+            }
+        });
+        assert_eq!(n, 0, "resampler to {target}");
+        assert!(emitted > 0);
+    }
+
+    let fk = ForwardKinematics::new(&clip.skeleton);
+    let mut pose = fk.new_pose();
+    assert_eq!(
+        allocations(|| clip.motion.frames().for_each(|f| fk.solve(f, &mut pose))),
+        0
+    );
+
+    let codebook = Codebook::fit(clip.motion.values(), channels, 8, 3, 1).unwrap();
+    let bins = FixedBins::thesis();
+    let column = motif::transforms::features::Column {
+        name: "x".into(),
+        unit: motif::transforms::features::Unit::DegPerSec,
+    };
+    let mut sum = 0usize;
+    let n = allocations(|| {
+        for frame in clip.motion.frames() {
+            sum += codebook.encode(frame);
+            sum += bins.symbol(frame[3], &column);
+        }
+    });
+    assert_eq!(n, 0, "quantisers");
+    assert!(sum > 0);
+}
