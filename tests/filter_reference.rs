@@ -18,12 +18,7 @@ const TOLERANCE: f64 = 1e-9;
 
 /// Every channel of the clip as a column, rotations unwrapped (what the filters see).
 fn columns(clip: &Clip) -> Vec<Vec<f64>> {
-    let kinds: Vec<ChannelKind> = clip
-        .skeleton
-        .joints()
-        .iter()
-        .flat_map(|j| j.channels.clone())
-        .collect();
+    let kinds: Vec<ChannelKind> = clip.skeleton.channel_kinds().collect();
     (0..clip.motion.channels())
         .map(|c| {
             let mut column: Vec<f64> = clip.motion.frames().map(|f| f[c]).collect();

@@ -271,6 +271,11 @@ impl Skeleton {
         self.channel_count
     }
 
+    /// The kind of every channel of a frame, in frame order.
+    pub fn channel_kinds(&self) -> impl Iterator<Item = ChannelKind> + '_ {
+        self.joints.iter().flat_map(|j| j.channels.iter().copied())
+    }
+
     /// Number of joints with an `End Site`.
     pub fn end_site_count(&self) -> usize {
         self.joints.iter().filter(|j| j.end_site.is_some()).count()

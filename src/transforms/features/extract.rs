@@ -68,14 +68,8 @@ impl FeatureExtractor {
             JointSelection::List(list) => list.clone(),
         };
         use CanonicalJoint::*;
-        let legs = [
-            LeftUpperLeg,
-            LeftLowerLeg,
-            LeftFoot,
-            RightUpperLeg,
-            RightLowerLeg,
-            RightFoot,
-        ];
+        // LOWER7 is the hips, then left upper leg, lower leg, foot, then the same on the right.
+        let legs: [CanonicalJoint; 6] = std::array::from_fn(|i| CanonicalJoint::LOWER7[i + 1]);
         let mut needed = wanted.clone();
         needed.push(Hips);
         if config.kind == FeatureKind::Position {

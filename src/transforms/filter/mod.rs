@@ -177,15 +177,7 @@ impl FilterConfig {
     pub fn build(&self, skeleton: &Skeleton, rate: f64) -> Result<ChannelFilter, FilterError> {
         let kind = self.design(rate)?;
         let channels = skeleton.channel_count();
-        let is_rotation: Vec<bool> = skeleton
-            .joints()
-            .iter()
-            .flat_map(|j| {
-                j.channels
-                    .iter()
-                    .map(|c| matches!(c, ChannelKind::Rotation(_)))
-            })
-            .collect();
+        let is_rotation = rotation_mask(skeleton);
         let sections = match &kind {
             Kind::Butterworth(b) => b.sections.len(),
             _ => 0,
@@ -259,6 +251,14 @@ impl ChannelFilter {
     }
 }
 
+/// For each channel of a frame, whether it is a rotation (filtered unwrapped).
+fn rotation_mask(skeleton: &Skeleton) -> Vec<bool> {
+    skeleton
+        .channel_kinds()
+        .map(|c| matches!(c, ChannelKind::Rotation(_)))
+        .collect()
+}
+
 /// Unwraps a sequence of angles (degrees) so no step exceeds 180°.
 pub fn unwrap_degrees(angles: &mut [f64]) {
     for i in 1..angles.len() {
@@ -279,15 +279,7 @@ pub fn zero_phase(
     let kind = config.design(rate)?;
     let channels = motion.channels();
     let frames = motion.len();
-    let is_rotation: Vec<bool> = skeleton
-        .joints()
-        .iter()
-        .flat_map(|j| {
-            j.channels
-                .iter()
-                .map(|c| matches!(c, ChannelKind::Rotation(_)))
-        })
-        .collect();
+    let is_rotation = rotation_mask(skeleton);
     let mut values = motion.values().to_vec();
     let mut column = vec![0.0; frames];
     for c in 0..channels {
