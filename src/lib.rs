@@ -32,6 +32,7 @@ pub mod codec;
 pub mod config;
 pub mod dataset;
 pub mod frame;
+pub mod model;
 pub mod skeleton;
 pub mod summary;
 pub mod transforms;

@@ -1,0 +1,131 @@
+//! HMM emission distributions: what a hidden state says about one frame's observation.
+//!
+//! Every observation is one frame as `&[f64]`: a symbol index for the single categorical
+//! (`[s]`), one symbol per dimension for the per-dimension categorical, or the values for the
+//! diagonal Gaussian. Log-probabilities below [`LOG_FLOOR`] (zeros, unseen or out-of-range
+//! symbols) are raised to it, so no score is ever `-inf` or `NaN`.
+
+use crate::model::logmath::LOG_FLOOR;
+
+const LN_2PI: f64 = 1.837_877_066_409_345_5;
+
+/// An emission distribution for every state of one HMM.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Emission {
+    /// One categorical over `symbols` per state; an observation is `[symbol]`.
+    Categorical {
+        /// Alphabet size.
+        symbols: usize,
+        /// `ln P(symbol | state)`, `states × symbols`, row-major.
+        log_probs: Vec<f64>,
+    },
+    /// Independent categoricals per dimension (the thesis's quantised velocities): an
+    /// observation is `[s_0, …, s_{dims−1}]`, each below `symbols`.
+    PerDimension {
+        /// Dimensions per frame.
+        dims: usize,
+        /// Alphabet size of every dimension.
+        symbols: usize,
+        /// `ln P(s_d = k | state)`, `states × dims × symbols`, row-major.
+        log_probs: Vec<f64>,
+    },
+    /// A Gaussian with diagonal covariance per state.
+    Gaussian {
+        /// Dimensions per frame.
+        dim: usize,
+        /// Means, `states × dim`.
+        means: Vec<f64>,
+        /// Variances, `states × dim`.
+        variances: Vec<f64>,
+        /// `−½ Σ_d ln(2π σ²_d)` per state, kept in step with `variances`.
+        log_norm: Vec<f64>,
+    },
+}
+
+/// A symbol index from an observation value (`None` when not a valid index below `limit`).
+#[inline]
+pub fn symbol(value: f64, limit: usize) -> Option<usize> {
+    (value >= 0.0 && value < limit as f64 && value.fract() == 0.0).then_some(value as usize)
+}
+
+impl Emission {
+    /// A diagonal Gaussian emission from means and variances (`states × dim` each).
+    pub fn gaussian(dim: usize, means: Vec<f64>, variances: Vec<f64>) -> Emission {
+        let log_norm = variances
+            .chunks_exact(dim.max(1))
+            .map(|v| -0.5 * v.iter().map(|s| LN_2PI + s.ln()).sum::<f64>())
+            .collect();
+        Emission::Gaussian {
+            dim,
+            means,
+            variances,
+            log_norm,
+        }
+    }
+
+    /// Recomputes the Gaussian normalisers after the variances changed.
+    pub(super) fn refresh(&mut self) {
+        if let Emission::Gaussian {
+            dim,
+            means,
+            variances,
+            ..
+        } = self
+        {
+            *self = Emission::gaussian(*dim, std::mem::take(means), std::mem::take(variances));
+        }
+    }
+
+    /// Values per observation frame.
+    pub fn dim(&self) -> usize {
+        match self {
+            Emission::Categorical { .. } => 1,
+            Emission::PerDimension { dims, .. } => *dims,
+            Emission::Gaussian { dim, .. } => *dim,
+        }
+    }
+
+    /// `ln P(observation | state)`, at least [`LOG_FLOOR`].
+    #[inline]
+    pub fn log_prob(&self, state: usize, obs: &[f64]) -> f64 {
+        let raw = match self {
+            Emission::Categorical { symbols, log_probs } => match symbol(obs[0], *symbols) {
+                Some(s) => log_probs[state * symbols + s],
+                None => LOG_FLOOR,
+            },
+            Emission::PerDimension {
+                dims,
+                symbols,
+                log_probs,
+            } => {
+                let base = state * dims * symbols;
+                obs.iter()
+                    .take(*dims)
+                    .enumerate()
+                    .map(|(d, &v)| match symbol(v, *symbols) {
+                        Some(s) => log_probs[base + d * symbols + s].max(LOG_FLOOR),
+                        None => LOG_FLOOR,
+                    })
+                    .sum()
+            }
+            Emission::Gaussian {
+                dim,
+                means,
+                variances,
+                log_norm,
+            } => {
+                let m = &means[state * dim..(state + 1) * dim];
+                let v = &variances[state * dim..(state + 1) * dim];
+                let quad: f64 = obs
+                    .iter()
+                    .zip(m)
+                    .zip(v)
+                    .map(|((x, mu), s)| (x - mu) * (x - mu) / s)
+                    .sum();
+                log_norm[state] - 0.5 * quad
+            }
+        };
+        // `max` also turns a NaN (from a NaN observation) into the floor.
+        raw.max(LOG_FLOOR)
+    }
+}

@@ -1,0 +1,54 @@
+//! Arithmetic on log-probabilities, with impossible events handled explicitly.
+//!
+//! `-inf` stands for probability 0 in transition and start tables (a left-right model forbids
+//! backward moves); [`log_sum_exp`] of all-`-inf` terms is `-inf`, never `NaN`
+//! (`-inf - -inf` is never computed). Emission scores are floored at [`LOG_FLOOR`] so a frame
+//! no model has seen cannot zero a whole sequence.
+
+/// The lowest emission log-probability used: `ln(f64::MIN_POSITIVE)`, about −708.4.
+pub const LOG_FLOOR: f64 = -708.396_418_532_264_1;
+
+/// `ln Σ exp(x_i)`, stable; `-inf` when every term is `-inf` (or there are none).
+#[inline]
+pub fn log_sum_exp(values: &[f64]) -> f64 {
+    let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if max == f64::NEG_INFINITY {
+        return f64::NEG_INFINITY;
+    }
+    max + values.iter().map(|v| (v - max).exp()).sum::<f64>().ln()
+}
+
+/// `ln(exp(a) + exp(b))`, stable, `-inf` only when both are.
+#[inline]
+pub fn log_add(a: f64, b: f64) -> f64 {
+    let (hi, lo) = if a > b { (a, b) } else { (b, a) };
+    if hi == f64::NEG_INFINITY {
+        return f64::NEG_INFINITY;
+    }
+    hi + (lo - hi).exp().ln_1p()
+}
+
+/// Natural log of a probability, with 0 → `-inf`.
+#[inline]
+pub fn ln(p: f64) -> f64 {
+    if p > 0.0 { p.ln() } else { f64::NEG_INFINITY }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn impossible_terms_never_make_nan() {
+        let inf = f64::NEG_INFINITY;
+        assert_eq!(log_sum_exp(&[inf, inf]), inf);
+        assert_eq!(log_sum_exp(&[]), inf);
+        assert!((log_sum_exp(&[0.0, 0.0]) - 2f64.ln()).abs() < 1e-15);
+        assert!((log_sum_exp(&[-1000.0, -1000.0]) - (-1000.0 + 2f64.ln())).abs() < 1e-12);
+        assert_eq!(log_add(inf, inf), inf);
+        assert_eq!(log_add(inf, -3.0), -3.0);
+        assert!((log_add(-1.0, -2.0) - ((-1f64).exp() + (-2f64).exp()).ln()).abs() < 1e-15);
+        assert_eq!(ln(0.0), inf);
+        assert!(LOG_FLOOR.exp() > 0.0);
+    }
+}
