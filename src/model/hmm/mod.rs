@@ -268,6 +268,73 @@ impl Hmm {
     }
 }
 
+impl Hmm {
+    /// Draws a state path and observations of `frames` frames (for tests and synthetic
+    /// streams). Gaussian values use the Box-Muller transform.
+    pub fn sample(&self, frames: usize, rng: &mut impl rand::RngExt) -> (Vec<usize>, Vec<f64>) {
+        let draw = |weights: &mut dyn Iterator<Item = f64>, rng: &mut dyn FnMut() -> f64| {
+            let mut target = rng();
+            let mut last = 0;
+            for (i, w) in weights.enumerate() {
+                last = i;
+                target -= w;
+                if target < 0.0 {
+                    return i;
+                }
+            }
+            last
+        };
+        let mut uniform = || rng.random::<f64>();
+        let n = self.states;
+        let mut states = Vec::with_capacity(frames);
+        let mut values = Vec::with_capacity(frames * self.emission.dim());
+        for t in 0..frames {
+            let state = if t == 0 {
+                draw(&mut self.log_start.iter().map(|l| l.exp()), &mut uniform)
+            } else {
+                let from = states[t - 1];
+                draw(
+                    &mut self.log_trans[from * n..(from + 1) * n]
+                        .iter()
+                        .map(|l| l.exp()),
+                    &mut uniform,
+                )
+            };
+            states.push(state);
+            match &self.emission {
+                Emission::Categorical { symbols, log_probs } => {
+                    let row = &log_probs[state * symbols..(state + 1) * symbols];
+                    values.push(draw(&mut row.iter().map(|l| l.exp()), &mut uniform) as f64);
+                }
+                Emission::PerDimension {
+                    dims,
+                    symbols,
+                    log_probs,
+                } => {
+                    for d in 0..*dims {
+                        let base = (state * dims + d) * symbols;
+                        let row = &log_probs[base..base + symbols];
+                        values.push(draw(&mut row.iter().map(|l| l.exp()), &mut uniform) as f64);
+                    }
+                }
+                Emission::Gaussian {
+                    dim,
+                    means,
+                    variances,
+                    ..
+                } => {
+                    for d in 0..*dim {
+                        let (u1, u2) = (1.0 - uniform(), uniform());
+                        let z = (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+                        values.push(means[state * dim + d] + z * variances[state * dim + d].sqrt());
+                    }
+                }
+            }
+        }
+        (states, values)
+    }
+}
+
 /// The incremental forward pass for a live stream: normalised `α` plus the accumulated log
 /// scale, so it never underflows however long the stream runs.
 #[derive(Debug, Clone)]
