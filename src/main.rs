@@ -20,6 +20,16 @@ enum Command {
     Inspect(cli::inspect::InspectArgs),
     /// Write the features the models see, one row per frame (CSV or JSON lines).
     Features(cli::features::FeaturesArgs),
+    /// Train action and style HMMs from labelled clips (config/train/*.toml).
+    Train(cli::models::TrainArgs),
+    /// Classify clips: action, style, per-class scores, confidence.
+    Classify(cli::models::ClassifyArgs),
+    /// Evaluate a model on labelled data.
+    #[command(subcommand)]
+    Eval(cli::models::EvalCommand),
+    /// Inspect or export a model file.
+    #[command(subcommand)]
+    Model(cli::models::ModelCommand),
 }
 
 /// Exit status for bad input (a malformed file, a bad config or option): 2, as for usage errors.
@@ -34,6 +44,10 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Inspect(args) => cli::inspect::run(args),
         Command::Features(args) => cli::features::run(args).map(|()| true),
+        Command::Train(args) => cli::models::train(args).map(|()| true),
+        Command::Classify(args) => cli::models::classify(args),
+        Command::Eval(command) => cli::models::eval(command).map(|()| true),
+        Command::Model(command) => cli::models::model(command).map(|()| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

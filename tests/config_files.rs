@@ -6,6 +6,7 @@ mod common;
 use motif::config;
 use motif::dataset::labels::{BUILTIN_LABELS_TOML, LabelsConfig};
 use motif::skeleton::canonical::{BUILTIN_SKELETONS_TOML, CanonicalMapsConfig};
+use motif::train::TrainConfig;
 
 #[test]
 fn every_config_file_loads_and_validates() {
@@ -29,9 +30,23 @@ fn every_config_file_loads_and_validates() {
                 labels.build(&origin).unwrap();
                 assert_eq!(std::fs::read_to_string(&path).unwrap(), BUILTIN_LABELS_TOML);
             }
+            "train" => {
+                for entry in std::fs::read_dir(&path).unwrap() {
+                    let file = entry.unwrap().path();
+                    assert_eq!(
+                        file.extension().and_then(|e| e.to_str()),
+                        Some("toml"),
+                        "{}",
+                        file.display()
+                    );
+                    TrainConfig::read(&file).unwrap_or_else(|e| panic!("{e}"));
+                    checked += 1;
+                }
+                continue;
+            }
             other => panic!("config/{other} has no loader in this test: add one"),
         }
         checked += 1;
     }
-    assert_eq!(checked, 2);
+    assert!(checked >= 6, "{checked}");
 }

@@ -2,6 +2,7 @@
 
 pub mod features;
 pub mod inspect;
+pub mod models;
 
 use std::path::PathBuf;
 

@@ -128,6 +128,12 @@ impl Codebook {
         Some(book)
     }
 
+    /// A codebook from stored centroids (`k × dim`, flat); `None` if they do not fit `dim`.
+    pub fn from_parts(dim: usize, centroids: Vec<f64>) -> Option<Codebook> {
+        (dim > 0 && !centroids.is_empty() && centroids.len() % dim == 0)
+            .then_some(Codebook { dim, centroids })
+    }
+
     /// Number of symbols.
     pub fn len(&self) -> usize {
         self.centroids.len() / self.dim

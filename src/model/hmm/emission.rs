@@ -2,8 +2,10 @@
 //!
 //! Every observation is one frame as `&[f64]`: a symbol index for the single categorical
 //! (`[s]`), one symbol per dimension for the per-dimension categorical, or the values for the
-//! diagonal Gaussian. Log-probabilities below [`LOG_FLOOR`] (zeros, unseen or out-of-range
-//! symbols) are raised to it, so no score is ever `-inf` or `NaN`.
+//! diagonal Gaussian. Categorical log-probabilities below [`LOG_FLOOR`] (zeros, unseen or
+//! out-of-range symbols) are raised to it, so no score is ever `-inf` or `NaN`. Gaussian
+//! densities are never zero and are not floored (a far-off frame keeps its finite score, so
+//! models still rank); only a NaN observation scores the floor.
 
 use crate::model::logmath::LOG_FLOOR;
 
@@ -122,10 +124,13 @@ impl Emission {
                     .zip(v)
                     .map(|((x, mu), s)| (x - mu) * (x - mu) / s)
                     .sum();
-                log_norm[state] - 0.5 * quad
+                // A density is never zero: far-off frames keep their (very negative) finite
+                // score, so models still rank; only a NaN observation falls to the floor.
+                let score = log_norm[state] - 0.5 * quad;
+                return if score.is_nan() { LOG_FLOOR } else { score };
             }
         };
-        // `max` also turns a NaN (from a NaN observation) into the floor.
+        // `max` also turns a NaN into the floor.
         raw.max(LOG_FLOOR)
     }
 }

@@ -1,0 +1,288 @@
+//! `motif train`, `motif classify`, `motif eval classify` and `motif model show|export`.
+
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::{ConfigArgs, Reported};
+use motif::clip::Clip;
+use motif::eval;
+use motif::recognizer::Recognizer;
+use motif::recognizer::file::read_document;
+use motif::train::{self, TrainConfig};
+
+/// Arguments of `motif train`.
+#[derive(Args)]
+pub struct TrainArgs {
+    /// The training config (see config/train/).
+    #[arg(long, value_name = "FILE")]
+    config: PathBuf,
+    /// Where to write the model file.
+    #[arg(short, long, value_name = "FILE")]
+    output: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    extra: ConfigArgs,
+}
+
+fn load(path: &std::path::Path) -> anyhow::Result<Recognizer> {
+    Recognizer::load(path).map_err(|e| Reported(format!("{}: {e}", path.display())).into())
+}
+
+/// Trains and writes a model; prints a summary table.
+pub fn train(args: &TrainArgs) -> anyhow::Result<()> {
+    let config = TrainConfig::read(&args.config)?;
+    let maps = args.extra.maps()?;
+    let schemes = args.extra.schemes()?;
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(0)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} models ({elapsed})")?
+            .progress_chars("=> "),
+    );
+    bar.set_message(format!("training {}", config.name));
+    let started = std::time::Instant::now();
+    let (recognizer, summaries) = train::train(&config, &maps, &schemes, &|done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
+    let mut file = std::fs::File::create(&args.output)
+        .with_context(|| format!("creating {}", args.output.display()))?;
+    recognizer.write_to(&mut file)?;
+    println!(
+        "{:<24} {:>9} {:>8} {:>10} {:>14}",
+        "model", "sequences", "frames", "iterations", "loglik/frame"
+    );
+    for s in &summaries {
+        println!(
+            "{:<24} {:>9} {:>8} {:>10} {:>14.3}",
+            s.name, s.sequences, s.frames, s.iterations, s.log_likelihood_per_frame
+        );
+    }
+    println!(
+        "{} models from {} clips ({} held out) in {:.1} s → {} ({} bytes)",
+        summaries.len(),
+        recognizer.info.training_files.len(),
+        recognizer.info.validation_files.len(),
+        started.elapsed().as_secs_f64(),
+        args.output.display(),
+        std::fs::metadata(&args.output)
+            .map(|m| m.len())
+            .unwrap_or(0)
+    );
+    Ok(())
+}
+
+/// Arguments of `motif classify`.
+#[derive(Args)]
+pub struct ClassifyArgs {
+    /// The model file.
+    #[arg(long, value_name = "FILE")]
+    model: PathBuf,
+    /// BVH files, plain or gzipped, at any rate.
+    #[arg(required = true, value_name = "FILE")]
+    files: Vec<PathBuf>,
+    /// One JSON object per file.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    extra: ConfigArgs,
+}
+
+/// Classifies clips; returns whether every file could be classified.
+pub fn classify(args: &ClassifyArgs) -> anyhow::Result<bool> {
+    let recognizer = load(&args.model)?;
+    let maps = args.extra.maps()?;
+    let mut all_ok = true;
+    for path in &args.files {
+        let shown = path.display().to_string();
+        let result = Clip::read(path)
+            .map_err(|e| e.to_string())
+            .and_then(|clip| {
+                recognizer
+                    .classify(&clip, &maps)
+                    .map_err(|e| format!("{shown}: {e}"))
+            });
+        match result {
+            Err(message) => {
+                eprintln!("{message}");
+                all_ok = false;
+            }
+            Ok(c) if args.json => {
+                let mut value = serde_json::to_value(&c)?;
+                value
+                    .as_object_mut()
+                    .map(|o| o.insert("file".into(), shown.clone().into()));
+                println!("{}", serde_json::to_string(&value)?);
+            }
+            Ok(c) => println!(
+                "{shown}: {} ({:.0}%), style {} ({:.0}%)",
+                c.action,
+                100.0 * c.confidence,
+                c.style.as_deref().unwrap_or("-"),
+                100.0 * c.style_confidence.unwrap_or(0.0)
+            ),
+        }
+    }
+    Ok(all_ok)
+}
+
+/// `motif eval …`.
+#[derive(Subcommand)]
+pub enum EvalCommand {
+    /// Classify every labelled clip in a folder and print the thesis's Table 7.5 layout.
+    Classify(EvalArgs),
+}
+
+/// Arguments of `motif eval classify`.
+#[derive(Args)]
+pub struct EvalArgs {
+    /// The model file.
+    #[arg(long, value_name = "FILE")]
+    model: PathBuf,
+    /// A folder of labelled clips (scanned recursively).
+    #[arg(long, value_name = "DIR")]
+    data: PathBuf,
+    /// Only the clips the model held out for validation.
+    #[arg(long)]
+    validation: bool,
+    /// Leave out the clips the model was trained on.
+    #[arg(long)]
+    exclude_training: bool,
+    /// The full report as JSON.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    extra: ConfigArgs,
+}
+
+/// Evaluates a model on a folder.
+pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
+    let EvalCommand::Classify(args) = command;
+    let recognizer = load(&args.model)?;
+    let maps = args.extra.maps()?;
+    let schemes = args.extra.schemes()?;
+    let styles: Vec<String> = recognizer
+        .styles
+        .values()
+        .flatten()
+        .map(|m| m.name.clone())
+        .collect::<BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    let mut clips = train::select(
+        std::slice::from_ref(&args.data),
+        &recognizer.info.action_map,
+        &styles,
+        &schemes,
+    )?;
+    let name = |c: &train::Selected| {
+        c.path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    if args.validation {
+        clips.retain(|c| recognizer.info.validation_files.contains(&name(c)));
+    }
+    if args.exclude_training {
+        clips.retain(|c| !recognizer.info.training_files.contains(&name(c)));
+    }
+    if clips.is_empty() {
+        return Err(Reported(format!(
+            "{}: no labelled clips of the model's classes to evaluate",
+            args.data.display()
+        ))
+        .into());
+    }
+    let report = eval::evaluate(&recognizer, &clips, &maps);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", report.to_text());
+    }
+    Ok(())
+}
+
+/// `motif model …`.
+#[derive(Subcommand)]
+pub enum ModelCommand {
+    /// Classes, states, features, training data and date of a model file.
+    Show {
+        /// The model file.
+        model: PathBuf,
+    },
+    /// Every HMM's parameters as JSON (the schema in the recognizer::params docs).
+    Export {
+        /// The model file.
+        model: PathBuf,
+        /// JSON (the only format).
+        #[arg(long, required = true)]
+        json: bool,
+    },
+}
+
+/// Shows or exports a model.
+pub fn model(command: &ModelCommand) -> anyhow::Result<()> {
+    match command {
+        ModelCommand::Show { model } => {
+            let r = load(model)?;
+            println!(
+                "model:      {} (trained {})",
+                r.info.name, r.info.trained_at
+            );
+            if !r.info.description.is_empty() {
+                println!("about:      {}", r.info.description);
+            }
+            let actions: Vec<&str> = r.actions.iter().map(|m| m.name.as_str()).collect();
+            println!("actions:    {}", actions.join(", "));
+            for (action, models) in &r.styles {
+                let names: Vec<&str> = models.iter().map(|m| m.name.as_str()).collect();
+                println!("styles:     {action}: {}", names.join(", "));
+            }
+            let states = r.actions.first().map_or(0, |m| m.hmm.states());
+            println!("states:     {states}");
+            for (k, v) in &r.info.settings {
+                println!("  {k}: {v}");
+            }
+            let p = &r.preprocess;
+            println!(
+                "preprocess: {} fps, filter {} ({}), features {:?} over {:?}",
+                p.fps,
+                p.filter,
+                if p.zero_phase {
+                    "zero phase offline"
+                } else {
+                    "causal"
+                },
+                p.features.kind,
+                p.features.joints
+            );
+            println!("columns:    {} ({})", r.columns.len(), r.columns.join(", "));
+            println!(
+                "data:       {} training clips, {} held out",
+                r.info.training_files.len(),
+                r.info.validation_files.len()
+            );
+            Ok(())
+        }
+        ModelCommand::Export { model, .. } => {
+            let bytes = std::fs::read(model).with_context(|| model.display().to_string())?;
+            let doc =
+                read_document(&bytes).map_err(|e| Reported(format!("{}: {e}", model.display())))?;
+            Recognizer::from_document(doc.clone())
+                .map_err(|e| Reported(format!("{}: {e}", model.display())))?;
+            println!("{}", serde_json::to_string_pretty(&doc)?);
+            Ok(())
+        }
+    }
+}

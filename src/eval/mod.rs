@@ -1,0 +1,232 @@
+//! Evaluation: classify labelled clips and lay the results out as the thesis's Table 7.5
+//! (rows = action × style; columns = action accuracy, style accuracy; means per action;
+//! overall), with confusion matrices.
+//!
+//! A clip's style counts as right when the predicted style equals its true style, whatever the
+//! action verdict (the thesis reports the two accuracies separately).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::clip::Clip;
+use crate::recognizer::Recognizer;
+use crate::skeleton::canonical::CanonicalMaps;
+use crate::train::Selected;
+
+/// One clip's verdict.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verdict {
+    /// The file.
+    pub file: String,
+    /// True action class.
+    pub action: String,
+    /// True style.
+    pub style: String,
+    /// Predicted action.
+    pub predicted_action: String,
+    /// Predicted style.
+    pub predicted_style: Option<String>,
+}
+
+/// One (action, style) row of the table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Row {
+    /// Action class.
+    pub action: String,
+    /// Style.
+    pub style: String,
+    /// Clips.
+    pub clips: usize,
+    /// Clips with the right action.
+    pub action_correct: usize,
+    /// Clips with the right style.
+    pub style_correct: usize,
+}
+
+/// Everything an evaluation found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// Per (action, style) cell.
+    pub rows: Vec<Row>,
+    /// Overall action accuracy (correct / clips).
+    pub action_accuracy: f64,
+    /// Overall style accuracy.
+    pub style_accuracy: f64,
+    /// Clips scored.
+    pub clips: usize,
+    /// Action confusion: true → predicted → count.
+    pub action_confusion: BTreeMap<String, BTreeMap<String, usize>>,
+    /// Style confusion: true → predicted → count.
+    pub style_confusion: BTreeMap<String, BTreeMap<String, usize>>,
+    /// Every verdict.
+    pub verdicts: Vec<Verdict>,
+    /// Clips that could not be scored, with why.
+    pub failures: Vec<(String, String)>,
+}
+
+/// Classifies every clip and tallies the results.
+pub fn evaluate(recognizer: &Recognizer, clips: &[Selected], maps: &CanonicalMaps) -> Report {
+    let outcomes: Vec<Result<Verdict, (String, String)>> = clips
+        .par_iter()
+        .map(|s| {
+            let file = s.path.display().to_string();
+            let clip = Clip::read(&s.path).map_err(|e| (file.clone(), e.to_string()))?;
+            let c = recognizer
+                .classify(&clip, maps)
+                .map_err(|e| (file.clone(), e.to_string()))?;
+            Ok(Verdict {
+                file,
+                action: s.action.clone(),
+                style: s.style.clone(),
+                predicted_action: c.action,
+                predicted_style: c.style,
+            })
+        })
+        .collect();
+    let mut verdicts = Vec::new();
+    let mut failures = Vec::new();
+    for o in outcomes {
+        match o {
+            Ok(v) => verdicts.push(v),
+            Err(f) => failures.push(f),
+        }
+    }
+    let mut cells: BTreeMap<(String, String), Row> = BTreeMap::new();
+    let mut action_confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
+    let mut style_confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
+    for v in &verdicts {
+        let row = cells
+            .entry((v.action.clone(), v.style.clone()))
+            .or_insert_with(|| Row {
+                action: v.action.clone(),
+                style: v.style.clone(),
+                clips: 0,
+                action_correct: 0,
+                style_correct: 0,
+            });
+        row.clips += 1;
+        row.action_correct += usize::from(v.predicted_action == v.action);
+        row.style_correct += usize::from(v.predicted_style.as_deref() == Some(v.style.as_str()));
+        *action_confusion
+            .entry(v.action.clone())
+            .or_default()
+            .entry(v.predicted_action.clone())
+            .or_default() += 1;
+        let predicted = v.predicted_style.clone().unwrap_or_else(|| "-".into());
+        *style_confusion
+            .entry(v.style.clone())
+            .or_default()
+            .entry(predicted)
+            .or_default() += 1;
+    }
+    let rows: Vec<Row> = cells.into_values().collect();
+    let clips = verdicts.len();
+    let ratio = |n: usize| {
+        if clips == 0 {
+            0.0
+        } else {
+            n as f64 / clips as f64
+        }
+    };
+    Report {
+        action_accuracy: ratio(rows.iter().map(|r| r.action_correct).sum()),
+        style_accuracy: ratio(rows.iter().map(|r| r.style_correct).sum()),
+        rows,
+        clips,
+        action_confusion,
+        style_confusion,
+        verdicts,
+        failures,
+    }
+}
+
+fn percent(n: usize, d: usize) -> String {
+    if d == 0 {
+        "-".into()
+    } else {
+        format!("{:.2}%", 100.0 * n as f64 / d as f64)
+    }
+}
+
+fn confusion_text(
+    out: &mut String,
+    title: &str,
+    table: &BTreeMap<String, BTreeMap<String, usize>>,
+) {
+    let mut predicted: Vec<&String> = table.values().flat_map(|m| m.keys()).collect();
+    predicted.sort();
+    predicted.dedup();
+    let _ = writeln!(out, "\n{title} (rows: true, columns: predicted)");
+    let _ = write!(out, "{:<12}", "");
+    for p in &predicted {
+        let _ = write!(out, "{p:>11}");
+    }
+    let _ = writeln!(out);
+    for (truth, row) in table {
+        let _ = write!(out, "{truth:<12}");
+        for p in &predicted {
+            let _ = write!(out, "{:>11}", row.get(*p).copied().unwrap_or(0));
+        }
+        let _ = writeln!(out);
+    }
+}
+
+impl Report {
+    /// The thesis's Table 7.5 layout, then the confusion matrices.
+    pub fn to_text(&self) -> String {
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "{:<10} {:<11} {:>6} {:>10} {:>10}",
+            "action", "style", "clips", "action", "style"
+        );
+        let mut by_action: BTreeMap<&str, (usize, usize, usize)> = BTreeMap::new();
+        for r in &self.rows {
+            let _ = writeln!(
+                out,
+                "{:<10} {:<11} {:>6} {:>10} {:>10}",
+                r.action,
+                r.style,
+                r.clips,
+                percent(r.action_correct, r.clips),
+                percent(r.style_correct, r.clips)
+            );
+            let e = by_action.entry(&r.action).or_default();
+            e.0 += r.clips;
+            e.1 += r.action_correct;
+            e.2 += r.style_correct;
+        }
+        for (action, (n, a, s)) in &by_action {
+            let _ = writeln!(
+                out,
+                "{:<10} {:<11} {:>6} {:>10} {:>10}",
+                action,
+                "(mean)",
+                n,
+                percent(*a, *n),
+                percent(*s, *n)
+            );
+        }
+        let (a, s): (usize, usize) = by_action
+            .values()
+            .fold((0, 0), |acc, v| (acc.0 + v.1, acc.1 + v.2));
+        let _ = writeln!(
+            out,
+            "{:<10} {:<11} {:>6} {:>10} {:>10}",
+            "overall",
+            "",
+            self.clips,
+            percent(a, self.clips),
+            percent(s, self.clips)
+        );
+        confusion_text(&mut out, "action confusion", &self.action_confusion);
+        confusion_text(&mut out, "style confusion", &self.style_confusion);
+        for (file, why) in &self.failures {
+            let _ = writeln!(out, "not scored: {file}: {why}");
+        }
+        out
+    }
+}

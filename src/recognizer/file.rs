@@ -1,0 +1,378 @@
+//! The model file (`.motif`): a [`Recognizer`] on disk, versioned and checksummed.
+//!
+//! Layout: 8 bytes `MOTIFMDL`, the format version (u32, little-endian), the body's length
+//! (u64 LE) and CRC-32 (u32 LE), then the body: gzipped JSON of [`ModelDocument`] (the schema
+//! of `motif model export --json`, see [`super::params`]). A wrong magic, another version, a
+//! short file or a checksum mismatch each give their own [`ModelFileError`]; nothing is
+//! trusted before the checksum passes.
+
+use std::collections::BTreeMap;
+use std::io::{Read, Write};
+
+use serde::{Deserialize, Serialize};
+
+use super::params::{Encoder, EncoderParams, HmmParams};
+use super::{ClassModel, ModelInfo, PreprocessConfig, Recognizer};
+
+const MAGIC: &[u8; 8] = b"MOTIFMDL";
+/// The model file format this build reads and writes.
+pub const FORMAT_VERSION: u32 = 1;
+const HEADER: usize = 8 + 4 + 8 + 4;
+
+/// A model file that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelFileError {
+    /// The file could not be read or written.
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+    /// The file does not start with `MOTIFMDL`.
+    #[error("not a motif model file (no MOTIFMDL header)")]
+    NotAModel,
+    /// The file is of another format version.
+    #[error(
+        "model format version {found}; this motif reads version {supported} (retrain or use a matching motif)"
+    )]
+    Version {
+        /// The file's version.
+        found: u32,
+        /// The version this build reads.
+        supported: u32,
+    },
+    /// The file is shorter than its header says.
+    #[error("model file truncated: body has {found} of {expected} bytes")]
+    Truncated {
+        /// Bytes the header promises.
+        expected: u64,
+        /// Bytes present.
+        found: u64,
+    },
+    /// The body's checksum does not match.
+    #[error("model file corrupted: checksum {found:08x}, header says {expected:08x}")]
+    Checksum {
+        /// The header's CRC-32.
+        expected: u32,
+        /// The body's CRC-32.
+        found: u32,
+    },
+    /// The body passed the checksum but does not decode into valid models.
+    #[error("model file body is invalid: {0}")]
+    Invalid(String),
+}
+
+/// The stored form of a recogniser (the JSON body).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelDocument {
+    /// Always `motif-model`.
+    pub format: String,
+    /// [`FORMAT_VERSION`].
+    pub version: u32,
+    /// Provenance.
+    pub info: ModelInfo,
+    /// Preprocessing.
+    pub preprocess: PreprocessConfig,
+    /// Feature columns.
+    pub columns: Vec<String>,
+    /// Observation encoder.
+    pub encoder: EncoderParams,
+    /// Action models by class name.
+    pub actions: BTreeMap<String, HmmParams>,
+    /// Style models: action class → style → model.
+    pub styles: BTreeMap<String, BTreeMap<String, HmmParams>>,
+}
+
+impl Recognizer {
+    /// The stored form.
+    pub fn document(&self) -> ModelDocument {
+        ModelDocument {
+            format: "motif-model".into(),
+            version: FORMAT_VERSION,
+            info: self.info.clone(),
+            preprocess: self.preprocess.clone(),
+            columns: self.columns.clone(),
+            encoder: self.encoder.params(),
+            actions: self
+                .actions
+                .iter()
+                .map(|m| (m.name.clone(), HmmParams::from_hmm(&m.hmm)))
+                .collect(),
+            styles: self
+                .styles
+                .iter()
+                .map(|(a, ms)| {
+                    (
+                        a.clone(),
+                        ms.iter()
+                            .map(|m| (m.name.clone(), HmmParams::from_hmm(&m.hmm)))
+                            .collect(),
+                    )
+                })
+                .collect(),
+        }
+    }
+
+    /// The recogniser from its stored form, checking every model.
+    pub fn from_document(doc: ModelDocument) -> Result<Recognizer, ModelFileError> {
+        let invalid = |e: String| ModelFileError::Invalid(e);
+        if doc.format != "motif-model" {
+            return Err(invalid(format!(
+                "format is {:?}, not motif-model",
+                doc.format
+            )));
+        }
+        let encoder = Encoder::from_params(&doc.encoder, doc.columns.len()).map_err(invalid)?;
+        let class = |name: &String, p: &HmmParams| {
+            p.to_hmm()
+                .map(|hmm| ClassModel {
+                    name: name.clone(),
+                    hmm,
+                })
+                .map_err(|e| invalid(format!("model {name}: {e}")))
+        };
+        let actions = doc
+            .actions
+            .iter()
+            .map(|(n, p)| class(n, p))
+            .collect::<Result<Vec<_>, _>>()?;
+        if actions.is_empty() {
+            return Err(invalid("no action models".into()));
+        }
+        let mut styles = BTreeMap::new();
+        for (action, models) in &doc.styles {
+            let list = models.iter().map(|(n, p)| {
+                class(&format!("{action}/{n}"), p).map(|mut m| {
+                    m.name = n.clone();
+                    m
+                })
+            });
+            styles.insert(action.clone(), list.collect::<Result<Vec<_>, _>>()?);
+        }
+        let dim = encoder.dim(doc.columns.len());
+        for model in actions.iter().chain(styles.values().flatten()) {
+            if model.hmm.emission.dim() != dim {
+                return Err(invalid(format!(
+                    "model {} expects {} values per frame, the encoder gives {dim}",
+                    model.name,
+                    model.hmm.emission.dim()
+                )));
+            }
+        }
+        Ok(Recognizer {
+            info: doc.info,
+            preprocess: doc.preprocess,
+            columns: doc.columns,
+            encoder,
+            actions,
+            styles,
+        })
+    }
+
+    /// Writes the model file.
+    pub fn write_to(&self, mut out: impl Write) -> Result<(), ModelFileError> {
+        let json = serde_json::to_vec(&self.document())
+            .map_err(|e| ModelFileError::Invalid(e.to_string()))?;
+        let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+        gz.write_all(&json)?;
+        let body = gz.finish()?;
+        out.write_all(MAGIC)?;
+        out.write_all(&FORMAT_VERSION.to_le_bytes())?;
+        out.write_all(&(body.len() as u64).to_le_bytes())?;
+        out.write_all(&crc32fast::hash(&body).to_le_bytes())?;
+        out.write_all(&body)?;
+        Ok(())
+    }
+
+    /// Reads a model file's bytes.
+    pub fn read_from(bytes: &[u8]) -> Result<Recognizer, ModelFileError> {
+        Recognizer::from_document(read_document(bytes)?)
+    }
+
+    /// Reads a model file.
+    pub fn load(path: &std::path::Path) -> Result<Recognizer, ModelFileError> {
+        Recognizer::read_from(&std::fs::read(path)?)
+    }
+}
+
+/// The JSON body of a model file, checked (for `motif model export`).
+pub fn read_document(bytes: &[u8]) -> Result<ModelDocument, ModelFileError> {
+    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+        return Err(ModelFileError::NotAModel);
+    }
+    if bytes.len() < HEADER {
+        return Err(ModelFileError::Truncated {
+            expected: HEADER as u64,
+            found: bytes.len() as u64,
+        });
+    }
+    let word =
+        |at: usize| u32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]]);
+    let version = word(8);
+    if version != FORMAT_VERSION {
+        return Err(ModelFileError::Version {
+            found: version,
+            supported: FORMAT_VERSION,
+        });
+    }
+    let mut length = [0u8; 8];
+    length.copy_from_slice(&bytes[12..20]);
+    let length = u64::from_le_bytes(length);
+    let checksum = word(20);
+    let body = &bytes[HEADER..];
+    if (body.len() as u64) < length {
+        return Err(ModelFileError::Truncated {
+            expected: length,
+            found: body.len() as u64,
+        });
+    }
+    let body = &body[..length as usize];
+    let found = crc32fast::hash(body);
+    if found != checksum {
+        return Err(ModelFileError::Checksum {
+            expected: checksum,
+            found,
+        });
+    }
+    let mut json = Vec::new();
+    flate2::read::GzDecoder::new(body)
+        .read_to_end(&mut json)
+        .map_err(|e| ModelFileError::Invalid(e.to_string()))?;
+    serde_json::from_slice(&json).map_err(|e| ModelFileError::Invalid(e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::hmm::{Emission, Hmm};
+    use crate::recognizer::params::Encoder;
+
+    fn recognizer() -> Recognizer {
+        let hmm = |m: f64| {
+            Hmm::new(
+                &[0.5, 0.5],
+                &[0.9, 0.1, 0.2, 0.8],
+                Emission::gaussian(2, vec![m, 0.0, -m, 1.0], vec![1.0, 2.0, 0.5, 1.0]),
+            )
+            .unwrap()
+        };
+        Recognizer {
+            info: ModelInfo {
+                name: "t".into(),
+                ..Default::default()
+            },
+            preprocess: PreprocessConfig {
+                fps: 30.0,
+                filter: Default::default(),
+                zero_phase: true,
+                features: Default::default(),
+            },
+            columns: vec!["a".into(), "b".into()],
+            encoder: Encoder::Standardize {
+                mean: vec![0.0, 1.0],
+                std: vec![1.0, 2.0],
+            },
+            actions: vec![
+                ClassModel {
+                    name: "walk".into(),
+                    hmm: hmm(1.0),
+                },
+                ClassModel {
+                    name: "run".into(),
+                    hmm: hmm(3.0),
+                },
+            ],
+            styles: [(
+                "walk".to_string(),
+                vec![ClassModel {
+                    name: "tired".into(),
+                    hmm: hmm(0.3),
+                }],
+            )]
+            .into_iter()
+            .collect(),
+        }
+    }
+
+    fn bytes(r: &Recognizer) -> Vec<u8> {
+        let mut out = Vec::new();
+        r.write_to(&mut out).unwrap();
+        out
+    }
+
+    /// A file with a valid header around any JSON body.
+    fn framed(json: &[u8]) -> Vec<u8> {
+        let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        gz.write_all(json).unwrap();
+        let body = gz.finish().unwrap();
+        let mut out = MAGIC.to_vec();
+        out.extend(FORMAT_VERSION.to_le_bytes());
+        out.extend((body.len() as u64).to_le_bytes());
+        out.extend(crc32fast::hash(&body).to_le_bytes());
+        out.extend(body);
+        out
+    }
+
+    #[test]
+    fn round_trips_exactly() {
+        let r = recognizer();
+        let back = Recognizer::read_from(&bytes(&r)).unwrap();
+        assert_eq!(back.document(), r.document());
+        let obs = [0.5, 0.2, 1.5, -0.3, 2.0, 0.1];
+        assert_eq!(
+            back.classify_observations(&obs),
+            r.classify_observations(&obs)
+        );
+    }
+
+    #[test]
+    fn bad_files_give_their_own_errors() {
+        let good = bytes(&recognizer());
+        assert!(matches!(
+            Recognizer::read_from(b"HIERARCHY\nROOT"),
+            Err(ModelFileError::NotAModel)
+        ));
+        assert!(matches!(
+            Recognizer::read_from(&good[..10]),
+            Err(ModelFileError::Truncated { .. })
+        ));
+        assert!(matches!(
+            Recognizer::read_from(&good[..good.len() - 7]),
+            Err(ModelFileError::Truncated { .. })
+        ));
+        let mut flipped = good.clone();
+        let last = flipped.len() - 20;
+        flipped[last] ^= 0x40;
+        assert!(matches!(
+            Recognizer::read_from(&flipped),
+            Err(ModelFileError::Checksum { .. })
+        ));
+        let mut version = good.clone();
+        version[8..12].copy_from_slice(&7u32.to_le_bytes());
+        let err = Recognizer::read_from(&version).unwrap_err();
+        assert!(matches!(
+            err,
+            ModelFileError::Version {
+                found: 7,
+                supported: 1
+            }
+        ));
+        assert!(err.to_string().contains("version 7"));
+
+        let mut doc = serde_json::to_value(recognizer().document()).unwrap();
+        doc["actions"]["walk"]["transitions"][0][0] = 2.0.into();
+        let err = Recognizer::read_from(&framed(&serde_json::to_vec(&doc).unwrap())).unwrap_err();
+        assert!(
+            matches!(&err, ModelFileError::Invalid(m) if m.contains("walk")),
+            "{err}"
+        );
+        assert!(matches!(
+            Recognizer::read_from(&framed(b"{not json")),
+            Err(ModelFileError::Invalid(_))
+        ));
+        let mut doc = serde_json::to_value(recognizer().document()).unwrap();
+        doc["columns"] = serde_json::json!(["a"]);
+        assert!(matches!(
+            Recognizer::read_from(&framed(&serde_json::to_vec(&doc).unwrap())),
+            Err(ModelFileError::Invalid(_))
+        ));
+    }
+}

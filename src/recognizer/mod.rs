@@ -1,0 +1,256 @@
+//! The recogniser: a clip's frames → preprocessing → per-frame observations → the action and
+//! style HMM hierarchy (METHOD.md §2, thesis §4.3).
+//!
+//! The preprocessing (rate, filter, features, encoder) is stored with the models, so a stream
+//! or a file is processed exactly as the training data was. Classification is two-level: the
+//! action model with the highest **per-frame** log-likelihood `ln P(O | λ) / T` wins (a score
+//! fair across lengths, unlike the thesis's raw log-likelihood, which favours short windows);
+//! then the style among that action's style models, scored the same way.
+//!
+//! `confidence` is the winner's share of `exp(per-frame score)` over its rivals: the softmax of
+//! the per-frame log-likelihoods, so 1/K means no preference among K classes.
+
+pub mod file;
+pub mod params;
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::clip::Clip;
+use crate::frame::nominal_fps;
+use crate::model::hmm::Hmm;
+use crate::model::logmath::log_sum_exp;
+use crate::skeleton::canonical::CanonicalMaps;
+use crate::transforms::features::{FeatureConfig, FeatureExtractor};
+use crate::transforms::filter::{self, FilterConfig};
+use crate::transforms::resample;
+use params::Encoder;
+
+/// How clips become feature rows before encoding: stored in the model file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PreprocessConfig {
+    /// The rate the models run at; clips are resampled to it.
+    pub fps: f64,
+    /// The low-pass filter.
+    #[serde(default)]
+    pub filter: FilterConfig,
+    /// Offline (training, clip classification): run the filter forward and backward.
+    #[serde(default = "yes")]
+    pub zero_phase: bool,
+    /// The features.
+    #[serde(default)]
+    pub features: FeatureConfig,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// Why a clip could not be turned into features.
+#[derive(Debug, thiserror::Error)]
+pub enum PreprocessError {
+    /// No canonical map fits the skeleton.
+    #[error(transparent)]
+    Skeleton(#[from] crate::skeleton::canonical::UnknownSkeleton),
+    /// The features cannot be built for the skeleton.
+    #[error(transparent)]
+    Features(#[from] crate::transforms::features::FeatureError),
+    /// The filter setting is unusable at the model rate.
+    #[error(transparent)]
+    Filter(#[from] crate::transforms::filter::FilterError),
+    /// Resampling failed.
+    #[error(transparent)]
+    Resample(#[from] crate::transforms::resample::ResampleError),
+    /// The clip has fewer than two frames, so no velocity.
+    #[error("the clip has {0} frames; at least 2 are needed")]
+    TooShort(usize),
+}
+
+impl PreprocessConfig {
+    /// The feature rows of a clip (`T − 1` rows of `columns` values) and the column count.
+    pub fn feature_rows(
+        &self,
+        clip: &Clip,
+        maps: &CanonicalMaps,
+    ) -> Result<(Vec<f64>, usize), PreprocessError> {
+        let map = maps.resolve(&clip.skeleton)?;
+        let mut motion = if (nominal_fps(clip.motion.fps()) - self.fps).abs() > 1e-9 {
+            resample::resample(&clip.skeleton, &clip.motion, self.fps)?
+        } else {
+            clip.motion.clone()
+        };
+        if motion.len() < 2 {
+            return Err(PreprocessError::TooShort(motion.len()));
+        }
+        let mut extractor = FeatureExtractor::new(&self.features, &clip.skeleton, &map, self.fps)?;
+        let columns = extractor.columns().len();
+        let mut rows = Vec::with_capacity((motion.len() - 1) * columns);
+        let mut row = vec![0.0; columns];
+        if self.zero_phase {
+            motion = filter::zero_phase(&self.filter, &clip.skeleton, &motion)?;
+            for frame in motion.frames() {
+                if extractor.process(frame, &mut row) {
+                    rows.extend_from_slice(&row);
+                }
+            }
+        } else {
+            let mut causal = self.filter.build(&clip.skeleton, self.fps)?;
+            let mut filtered = vec![0.0; motion.channels()];
+            for frame in motion.frames() {
+                causal.process(frame, &mut filtered);
+                if extractor.process(&filtered, &mut row) {
+                    rows.extend_from_slice(&row);
+                }
+            }
+        }
+        Ok((rows, columns))
+    }
+}
+
+/// One trained class: its name and HMM.
+#[derive(Debug, Clone)]
+pub struct ClassModel {
+    /// The action (`walk`), or the style (`tired`) for a style model.
+    pub name: String,
+    /// The model.
+    pub hmm: Hmm,
+}
+
+/// What the model file says about how it was made.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ModelInfo {
+    /// The training config's name.
+    pub name: String,
+    /// What the model is for.
+    #[serde(default)]
+    pub description: String,
+    /// When it was trained (UTC, RFC 3339).
+    #[serde(default)]
+    pub trained_at: String,
+    /// Raw action name (as labels give it) → action class (`dash` → `run`).
+    pub action_map: BTreeMap<String, String>,
+    /// The training clips' file names.
+    #[serde(default)]
+    pub training_files: Vec<String>,
+    /// The clips held out for validation.
+    #[serde(default)]
+    pub validation_files: Vec<String>,
+    /// HMM settings, for `motif model show`.
+    #[serde(default)]
+    pub settings: BTreeMap<String, String>,
+}
+
+/// The action → style hierarchy with its preprocessing.
+#[derive(Debug, Clone)]
+pub struct Recognizer {
+    /// Provenance.
+    pub info: ModelInfo,
+    /// How clips become features.
+    pub preprocess: PreprocessConfig,
+    /// Feature column names, in order.
+    pub columns: Vec<String>,
+    /// How feature rows become observations.
+    pub encoder: Encoder,
+    /// One model per action class.
+    pub actions: Vec<ClassModel>,
+    /// Per action class, one model per style.
+    pub styles: BTreeMap<String, Vec<ClassModel>>,
+}
+
+/// A clip's classification.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Classification {
+    /// The winning action class.
+    pub action: String,
+    /// The winning style among that action's styles (None if it has no style models).
+    pub style: Option<String>,
+    /// Per-frame log-likelihood of every action model.
+    pub action_scores: BTreeMap<String, f64>,
+    /// Per-frame log-likelihood of the winning action's style models.
+    pub style_scores: BTreeMap<String, f64>,
+    /// Softmax share of the winning action (see the module doc).
+    pub confidence: f64,
+    /// The same for the style.
+    pub style_confidence: Option<f64>,
+    /// Observation frames scored.
+    pub frames: usize,
+}
+
+/// The best class, its softmax share, and every score.
+fn decide(
+    models: &[ClassModel],
+    observations: &[f64],
+    frames: usize,
+) -> (String, f64, BTreeMap<String, f64>) {
+    let scores: Vec<f64> = models
+        .iter()
+        .map(|m| m.hmm.log_likelihood(observations) / frames.max(1) as f64)
+        .collect();
+    let best =
+        scores.iter().enumerate().fold(
+            (0, f64::NEG_INFINITY),
+            |b, (i, &s)| if s > b.1 { (i, s) } else { b },
+        );
+    let share = (best.1 - log_sum_exp(&scores)).exp();
+    let table = models
+        .iter()
+        .zip(&scores)
+        .map(|(m, s)| (m.name.clone(), *s))
+        .collect();
+    (
+        models
+            .get(best.0)
+            .map(|m| m.name.clone())
+            .unwrap_or_default(),
+        share,
+        table,
+    )
+}
+
+impl Recognizer {
+    /// Encodes feature rows into observations.
+    pub fn encode(&self, rows: &[f64]) -> Vec<f64> {
+        let columns = self.columns.len().max(1);
+        let mut out = Vec::with_capacity(rows.len() / columns * self.encoder.dim(columns));
+        for row in rows.chunks_exact(columns) {
+            self.encoder.encode(row, &mut out);
+        }
+        out
+    }
+
+    /// Classifies encoded observations.
+    pub fn classify_observations(&self, observations: &[f64]) -> Classification {
+        let dim = self.encoder.dim(self.columns.len()).max(1);
+        let frames = observations.len() / dim;
+        let (action, confidence, action_scores) = decide(&self.actions, observations, frames);
+        let (style, style_confidence, style_scores) = match self.styles.get(&action) {
+            Some(models) if !models.is_empty() => {
+                let (s, c, t) = decide(models, observations, frames);
+                (Some(s), Some(c), t)
+            }
+            _ => (None, None, BTreeMap::new()),
+        };
+        Classification {
+            action,
+            style,
+            action_scores,
+            style_scores,
+            confidence,
+            style_confidence,
+            frames,
+        }
+    }
+
+    /// Classifies a whole clip (any rate: it is resampled to the model's).
+    pub fn classify(
+        &self,
+        clip: &Clip,
+        maps: &CanonicalMaps,
+    ) -> Result<Classification, PreprocessError> {
+        let (rows, _) = self.preprocess.feature_rows(clip, maps)?;
+        Ok(self.classify_observations(&self.encode(&rows)))
+    }
+}

@@ -1,0 +1,219 @@
+//! The training config (`config/train/*.toml`): data, classes, preprocessing, HMM settings.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{self, ConfigError};
+use crate::recognizer::PreprocessConfig;
+
+/// Where the labelled clips are and how many to hold out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DataConfig {
+    /// Folders scanned recursively for `.bvh` / `.bvh.gz` (relative paths: from the current
+    /// directory).
+    pub folders: Vec<PathBuf>,
+    /// Fraction of the takes of every (action, style) cell held out for validation (0 ≤ f < 1).
+    #[serde(default)]
+    pub holdout: f64,
+    /// Seed of the hold-out draw.
+    #[serde(default = "one")]
+    pub seed: u64,
+}
+
+fn one() -> u64 {
+    1
+}
+
+/// The classes to train.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClassesConfig {
+    /// Action class → the raw action names that belong to it (`run = ["run", "dash"]`).
+    pub actions: BTreeMap<String, Vec<String>>,
+    /// Styles (after the label scheme's style map) that get a style model under each action.
+    pub styles: Vec<String>,
+}
+
+/// State-transition structure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Topology {
+    /// Any state to any state.
+    #[default]
+    Ergodic,
+    /// Each state to itself or the next only.
+    LeftRight,
+}
+
+/// What the HMM states emit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum EmissionConfig {
+    /// Diagonal Gaussian over standardised features.
+    Gaussian {
+        /// Smallest variance (standardised units).
+        #[serde(default = "floor")]
+        variance_floor: f64,
+    },
+    /// One categorical over a k-means codebook of standardised feature rows.
+    Codebook {
+        /// Codebook size.
+        symbols: usize,
+        /// Added to every emission count.
+        #[serde(default = "pseudo")]
+        pseudo_count: f64,
+    },
+    /// The thesis: per-dimension categoricals over fixed bins of `step` (deg/s, cm/s).
+    Bins {
+        /// Bin width.
+        step: f64,
+        /// Bins are clamped to ±max_bin.
+        max_bin: i32,
+        /// Added to every emission count.
+        #[serde(default = "pseudo")]
+        pseudo_count: f64,
+    },
+}
+
+fn floor() -> f64 {
+    1e-3
+}
+
+fn pseudo() -> f64 {
+    0.1
+}
+
+/// HMM settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelConfig {
+    /// Hidden states per model (thesis: 17).
+    pub states: usize,
+    /// Most Baum-Welch iterations (thesis: 35).
+    pub iterations: usize,
+    /// Stop when the log-likelihood gains less than this per iteration (omit: never).
+    #[serde(default)]
+    pub tolerance: Option<f64>,
+    /// Transition structure.
+    #[serde(default)]
+    pub topology: Topology,
+    /// Emission kind.
+    pub emission: EmissionConfig,
+    /// Seed of the codebook's k-means.
+    #[serde(default = "one")]
+    pub seed: u64,
+}
+
+/// A whole training config.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainConfig {
+    /// The model's name.
+    pub name: String,
+    /// What it is for.
+    #[serde(default)]
+    pub description: String,
+    /// The data.
+    pub data: DataConfig,
+    /// The classes.
+    pub classes: ClassesConfig,
+    /// Preprocessing (stored in the model).
+    pub preprocess: PreprocessConfig,
+    /// HMM settings.
+    pub model: ModelConfig,
+}
+
+impl TrainConfig {
+    /// Reads and validates a config file.
+    pub fn read(path: &std::path::Path) -> Result<TrainConfig, ConfigError> {
+        let config: TrainConfig = config::read_toml(path)?;
+        config.validate(&path.display().to_string())?;
+        Ok(config)
+    }
+
+    /// Every problem in the config.
+    pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+        let mut problems = Vec::new();
+        let mut check = |ok: bool, what: &str| {
+            if !ok {
+                problems.push(what.to_string());
+            }
+        };
+        check(!self.name.trim().is_empty(), "name is empty");
+        check(!self.data.folders.is_empty(), "data.folders is empty");
+        check(
+            self.data.holdout >= 0.0 && self.data.holdout < 1.0,
+            "data.holdout must be in [0, 1)",
+        );
+        check(!self.classes.actions.is_empty(), "classes.actions is empty");
+        check(
+            self.classes.actions.values().all(|v| !v.is_empty()),
+            "every action class needs raw action names",
+        );
+        check(
+            self.classes.styles.iter().all(|s| !s.trim().is_empty()),
+            "classes.styles has an empty name",
+        );
+        let p = &self.preprocess;
+        check(
+            p.fps > 0.0 && p.fps.is_finite(),
+            "preprocess.fps must be positive",
+        );
+        let filter_problem = (p.fps > 0.0 && p.fps.is_finite())
+            .then(|| p.filter.validate(p.fps).err())
+            .flatten();
+        if let Some(e) = filter_problem {
+            check(false, &format!("preprocess.filter: {e}"));
+        }
+        let m = &self.model;
+        check(m.states >= 1, "model.states must be at least 1");
+        check(m.iterations >= 1, "model.iterations must be at least 1");
+        match m.emission {
+            EmissionConfig::Gaussian { variance_floor } => check(
+                variance_floor > 0.0 && variance_floor.is_finite(),
+                "model.emission.variance_floor must be positive",
+            ),
+            EmissionConfig::Codebook {
+                symbols,
+                pseudo_count,
+            } => {
+                check(symbols >= 2, "model.emission.symbols must be at least 2");
+                check(
+                    pseudo_count >= 0.0 && pseudo_count.is_finite(),
+                    "model.emission.pseudo_count must be ≥ 0",
+                );
+            }
+            EmissionConfig::Bins {
+                step,
+                max_bin,
+                pseudo_count,
+            } => {
+                check(
+                    step > 0.0 && step.is_finite(),
+                    "model.emission.step must be positive",
+                );
+                check(
+                    (1..=1000).contains(&max_bin),
+                    "model.emission.max_bin must be 1 to 1000",
+                );
+                check(
+                    pseudo_count >= 0.0 && pseudo_count.is_finite(),
+                    "model.emission.pseudo_count must be ≥ 0",
+                );
+            }
+        }
+        config::problems_to_result(origin, problems)
+    }
+
+    /// Raw action name → class.
+    pub fn action_map(&self) -> BTreeMap<String, String> {
+        self.classes
+            .actions
+            .iter()
+            .flat_map(|(class, raws)| raws.iter().map(move |r| (r.clone(), class.clone())))
+            .collect()
+    }
+}

@@ -1,0 +1,511 @@
+//! Training a [`Recognizer`] from labelled clips (METHOD.md §2): select, split, preprocess,
+//! fit the encoder, then one HMM per action class and per (action, style), in parallel.
+//!
+//! Each HMM starts from a uniform segmentation: every training sequence is cut into `states`
+//! equal parts and part `k` initialises state `k` (its mean and variance, or its symbol
+//! histogram plus the pseudo-count); transitions start at 0.9 for staying (ergodic: the rest
+//! spread evenly; left-right: the rest to the next state). Then Baum-Welch.
+
+pub mod config;
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+pub use config::TrainConfig;
+use config::{EmissionConfig, Topology};
+
+use crate::clip::Clip;
+use crate::dataset::labels::{Label, LabelSchemes};
+use crate::dataset::{self, Entry};
+use crate::model::hmm::train::BaumWelch;
+use crate::model::hmm::{Emission, Hmm};
+use crate::recognizer::params::Encoder;
+use crate::recognizer::{ClassModel, ModelInfo, Recognizer};
+use crate::skeleton::canonical::CanonicalMaps;
+use crate::transforms::features::{FeatureExtractor, Unit};
+use crate::transforms::quantize::{Codebook, FixedBins};
+
+/// Why training failed.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    /// A data folder could not be listed.
+    #[error(transparent)]
+    Scan(#[from] dataset::ScanError),
+    /// A clip could not be read or preprocessed.
+    #[error("{path}: {message}")]
+    Clip {
+        /// The clip.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// A class has no training clips.
+    #[error("no training clips for {0}")]
+    Empty(String),
+}
+
+/// A clip chosen for training or validation, with its class and style.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Selected {
+    /// The file.
+    pub path: PathBuf,
+    /// Its action class.
+    pub action: String,
+    /// Its style (thesis name).
+    pub style: String,
+}
+
+/// The labelled clips under `folders` whose action maps to a class and whose style is trained.
+pub fn select(
+    folders: &[PathBuf],
+    action_map: &BTreeMap<String, String>,
+    styles: &[String],
+    schemes: &LabelSchemes,
+) -> Result<Vec<Selected>, TrainError> {
+    let mut chosen = Vec::new();
+    for folder in folders {
+        for Entry { path, label } in dataset::scan(folder, schemes)? {
+            let Some(Label {
+                action: Some(raw),
+                style: Some(style),
+                ..
+            }) = label
+            else {
+                continue;
+            };
+            if let Some(class) = action_map.get(&raw)
+                && styles.contains(&style)
+            {
+                chosen.push(Selected {
+                    path,
+                    action: class.clone(),
+                    style,
+                });
+            }
+        }
+    }
+    Ok(chosen)
+}
+
+/// Splits clips into (training, validation): in each (action, style) cell, sorted by path and
+/// shuffled with `seed`, `round(fraction · n)` clips are held out (at least one when the
+/// fraction is positive and the cell has two or more).
+pub fn split(clips: Vec<Selected>, fraction: f64, seed: u64) -> (Vec<Selected>, Vec<Selected>) {
+    let mut cells: BTreeMap<(String, String), Vec<Selected>> = BTreeMap::new();
+    for clip in clips {
+        cells
+            .entry((clip.action.clone(), clip.style.clone()))
+            .or_default()
+            .push(clip);
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (mut train, mut hold) = (Vec::new(), Vec::new());
+    for (_, mut cell) in cells {
+        cell.sort_by(|a, b| a.path.cmp(&b.path));
+        cell.shuffle(&mut rng);
+        let mut n = (fraction * cell.len() as f64).round() as usize;
+        if fraction > 0.0 && n == 0 && cell.len() >= 2 {
+            n = 1;
+        }
+        hold.extend(cell.drain(..n));
+        train.extend(cell);
+    }
+    (train, hold)
+}
+
+/// A model's training outcome, for the summary table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelSummary {
+    /// `walk` or `walk/tired`.
+    pub name: String,
+    /// Training sequences.
+    pub sequences: usize,
+    /// Training frames.
+    pub frames: usize,
+    /// Baum-Welch iterations run.
+    pub iterations: usize,
+    /// Final training log-likelihood per frame.
+    pub log_likelihood_per_frame: f64,
+}
+
+/// One fitted model: its action, its style (None for the action model), the HMM, a summary.
+type Fitted = (String, Option<String>, Hmm, ModelSummary);
+
+/// Initial HMM from a uniform segmentation of the sequences (see the module doc).
+fn initial_hmm(
+    config: &config::ModelConfig,
+    sequences: &[Vec<f64>],
+    dim: usize,
+    symbols: usize,
+) -> Hmm {
+    let n = config.states;
+    let mut assigned: Vec<Vec<&[f64]>> = vec![Vec::new(); n];
+    for seq in sequences {
+        let frames: Vec<&[f64]> = seq.chunks_exact(dim).collect();
+        let len = frames.len().max(1);
+        for (t, frame) in frames.into_iter().enumerate() {
+            assigned[(t * n / len).min(n - 1)].push(frame);
+        }
+    }
+    let (start, trans) = match config.topology {
+        Topology::Ergodic => {
+            let off = if n > 1 { 0.1 / (n - 1) as f64 } else { 0.0 };
+            let trans = (0..n * n)
+                .map(|k| {
+                    if k / n == k % n {
+                        if n > 1 { 0.9 } else { 1.0 }
+                    } else {
+                        off
+                    }
+                })
+                .collect();
+            (vec![1.0 / n as f64; n], trans)
+        }
+        Topology::LeftRight => {
+            let mut trans = vec![0.0; n * n];
+            for i in 0..n {
+                if i + 1 < n {
+                    trans[i * n + i] = 0.9;
+                    trans[i * n + i + 1] = 0.1;
+                } else {
+                    trans[i * n + i] = 1.0;
+                }
+            }
+            let mut start = vec![0.0; n];
+            start[0] = 1.0;
+            (start, trans)
+        }
+    };
+    let all: Vec<&[f64]> = assigned.iter().flatten().copied().collect();
+    let emission = match config.emission {
+        EmissionConfig::Gaussian { variance_floor } => {
+            let moments = |frames: &[&[f64]]| {
+                let count = frames.len().max(1) as f64;
+                let mean: Vec<f64> = (0..dim)
+                    .map(|d| frames.iter().map(|f| f[d]).sum::<f64>() / count)
+                    .collect();
+                let var: Vec<f64> = (0..dim)
+                    .map(|d| {
+                        (frames.iter().map(|f| (f[d] - mean[d]).powi(2)).sum::<f64>() / count)
+                            .max(variance_floor)
+                    })
+                    .collect();
+                (mean, var)
+            };
+            let global = moments(&all);
+            let (mut means, mut vars) = (Vec::new(), Vec::new());
+            for frames in &assigned {
+                let (m, v) = if frames.len() >= 2 {
+                    moments(frames)
+                } else {
+                    global.clone()
+                };
+                means.extend(m);
+                vars.extend(v);
+            }
+            Emission::gaussian(dim, means, vars)
+        }
+        EmissionConfig::Codebook { pseudo_count, .. }
+        | EmissionConfig::Bins { pseudo_count, .. } => {
+            let dims = if matches!(config.emission, EmissionConfig::Codebook { .. }) {
+                1
+            } else {
+                dim
+            };
+            let mut log_probs = Vec::with_capacity(n * dims * symbols);
+            for frames in &assigned {
+                for d in 0..dims {
+                    let mut counts = vec![pseudo_count.max(1e-3); symbols];
+                    for f in frames {
+                        let s = f[d] as usize;
+                        if s < symbols {
+                            counts[s] += 1.0;
+                        }
+                    }
+                    let total: f64 = counts.iter().sum();
+                    log_probs.extend(counts.iter().map(|c| (c / total).ln()));
+                }
+            }
+            if dims == 1 {
+                Emission::Categorical { symbols, log_probs }
+            } else {
+                Emission::PerDimension {
+                    dims,
+                    symbols,
+                    log_probs,
+                }
+            }
+        }
+    };
+    // The tables above are stochastic by construction.
+    Hmm::new(&start, &trans, emission).expect("initial HMM is valid")
+}
+
+fn fit_model(
+    config: &config::ModelConfig,
+    sequences: &[Vec<f64>],
+    dim: usize,
+    symbols: usize,
+) -> (Hmm, usize, f64) {
+    let mut hmm = initial_hmm(config, sequences, dim, symbols);
+    let (pseudo, floor) = match config.emission {
+        EmissionConfig::Gaussian { variance_floor } => (0.0, variance_floor),
+        EmissionConfig::Codebook { pseudo_count, .. }
+        | EmissionConfig::Bins { pseudo_count, .. } => (pseudo_count, 1e-3),
+    };
+    let bw = BaumWelch {
+        iterations: config.iterations,
+        tolerance: config.tolerance,
+        transition_pseudo_count: 0.0,
+        emission_pseudo_count: pseudo,
+        variance_floor: floor,
+    };
+    let refs: Vec<&[f64]> = sequences.iter().map(|s| s.as_slice()).collect();
+    let report = bw.fit(&mut hmm, &refs);
+    let frames: usize = sequences.iter().map(|s| s.len() / dim.max(1)).sum();
+    let ll: f64 = refs.iter().map(|s| hmm.log_likelihood(s)).sum();
+    (hmm, report.log_likelihoods.len(), ll / frames.max(1) as f64)
+}
+
+/// Trains the recogniser. `progress` is called after each model with (done, total).
+pub fn train(
+    config: &TrainConfig,
+    maps: &CanonicalMaps,
+    schemes: &LabelSchemes,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(Recognizer, Vec<ModelSummary>), TrainError> {
+    let action_map = config.action_map();
+    let clips = select(
+        &config.data.folders,
+        &action_map,
+        &config.classes.styles,
+        schemes,
+    )?;
+    let (train, hold) = split(clips, config.data.holdout, config.data.seed);
+    let pre = &config.preprocess;
+    let rows: Vec<(Selected, Vec<f64>, usize)> = train
+        .par_iter()
+        .map(|s| {
+            let fail = |message: String| TrainError::Clip {
+                path: s.path.display().to_string(),
+                message,
+            };
+            let clip = Clip::read(&s.path).map_err(|e| fail(e.to_string()))?;
+            let (rows, columns) = pre
+                .feature_rows(&clip, maps)
+                .map_err(|e| fail(e.to_string()))?;
+            Ok((s.clone(), rows, columns))
+        })
+        .collect::<Result<_, TrainError>>()?;
+    let Some(columns) = rows.first().map(|r| r.2) else {
+        return Err(TrainError::Empty("any class".into()));
+    };
+    // Column names and units, from an extractor on the first training clip's skeleton.
+    let first = Clip::read(&rows[0].0.path).map_err(|e| TrainError::Clip {
+        path: rows[0].0.path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let map = maps
+        .resolve(&first.skeleton)
+        .map_err(|e| TrainError::Clip {
+            path: rows[0].0.path.display().to_string(),
+            message: e.to_string(),
+        })?;
+    let extractor =
+        FeatureExtractor::new(&pre.features, &first.skeleton, &map, pre.fps).map_err(|e| {
+            TrainError::Clip {
+                path: rows[0].0.path.display().to_string(),
+                message: e.to_string(),
+            }
+        })?;
+    let names: Vec<String> = extractor.columns().iter().map(|c| c.name.clone()).collect();
+    let angular: Vec<bool> = extractor
+        .columns()
+        .iter()
+        .map(|c| c.unit == Unit::DegPerSec)
+        .collect();
+
+    // The encoder, fitted on every training row.
+    let count = rows
+        .iter()
+        .map(|r| r.1.len() / columns)
+        .sum::<usize>()
+        .max(1) as f64;
+    let mut mean = vec![0.0; columns];
+    for (_, r, _) in &rows {
+        for row in r.chunks_exact(columns) {
+            mean.iter_mut().zip(row).for_each(|(m, x)| *m += x / count);
+        }
+    }
+    let mut var = vec![0.0; columns];
+    for (_, r, _) in &rows {
+        for row in r.chunks_exact(columns) {
+            var.iter_mut()
+                .zip(row)
+                .zip(&mean)
+                .for_each(|((v, x), m)| *v += (x - m).powi(2) / count);
+        }
+    }
+    let std: Vec<f64> = var
+        .iter()
+        .map(|v| if *v > 1e-12 { v.sqrt() } else { 1.0 })
+        .collect();
+    let (encoder, symbols) = match config.model.emission {
+        EmissionConfig::Gaussian { .. } => (Encoder::Standardize { mean, std }, 0),
+        EmissionConfig::Codebook { symbols, .. } => {
+            // k-means on standardised rows (every 4th row keeps it quick on large sets).
+            let mut sample = Vec::new();
+            for (_, r, _) in &rows {
+                for row in r.chunks_exact(columns).step_by(4) {
+                    sample.extend(
+                        row.iter()
+                            .zip(&mean)
+                            .zip(&std)
+                            .map(|((x, m), s)| (x - m) / s),
+                    );
+                }
+            }
+            let codebook = Codebook::fit(&sample, columns, symbols, 25, config.model.seed)
+                .ok_or_else(|| TrainError::Empty("the codebook".into()))?;
+            (
+                Encoder::Codebook {
+                    mean,
+                    std,
+                    codebook,
+                },
+                symbols,
+            )
+        }
+        EmissionConfig::Bins { step, max_bin, .. } => (
+            Encoder::Bins {
+                bins: FixedBins {
+                    angular_step: step,
+                    linear_step: step,
+                    max_bin,
+                },
+                angular,
+            },
+            (2 * max_bin + 1) as usize,
+        ),
+    };
+    let dim = encoder.dim(columns);
+    let encode = |r: &[f64]| {
+        let mut out = Vec::with_capacity(r.len() / columns * dim);
+        for row in r.chunks_exact(columns) {
+            encoder.encode(row, &mut out);
+        }
+        out
+    };
+    let sequences: Vec<(String, String, Vec<f64>)> = rows
+        .iter()
+        .map(|(s, r, _)| (s.action.clone(), s.style.clone(), encode(r)))
+        .collect();
+
+    // Every model to fit: (action, None) or (action, Some(style)).
+    let mut jobs: Vec<(String, Option<String>)> = Vec::new();
+    for action in config.classes.actions.keys() {
+        jobs.push((action.clone(), None));
+        for style in &config.classes.styles {
+            jobs.push((action.clone(), Some(style.clone())));
+        }
+    }
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let fitted: Vec<Option<Fitted>> = jobs
+        .par_iter()
+        .map(|(action, style)| {
+            let data: Vec<Vec<f64>> = sequences
+                .iter()
+                .filter(|(a, s, _)| a == action && style.as_ref().is_none_or(|st| st == s))
+                .map(|(_, _, seq)| seq.clone())
+                .collect();
+            let name = style
+                .as_ref()
+                .map_or(action.clone(), |s| format!("{action}/{s}"));
+            let result = (!data.is_empty()).then(|| {
+                let (hmm, iterations, ll) = fit_model(&config.model, &data, dim, symbols);
+                let frames = data.iter().map(|s| s.len() / dim.max(1)).sum();
+                let summary = ModelSummary {
+                    name,
+                    sequences: data.len(),
+                    frames,
+                    iterations,
+                    log_likelihood_per_frame: ll,
+                };
+                (action.clone(), style.clone(), hmm, summary)
+            });
+            progress(
+                done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1,
+                jobs.len(),
+            );
+            result
+        })
+        .collect();
+
+    let mut actions = Vec::new();
+    let mut styles: BTreeMap<String, Vec<ClassModel>> = BTreeMap::new();
+    let mut summaries = Vec::new();
+    for (job, item) in jobs.iter().zip(fitted) {
+        let Some((action, style, hmm, summary)) = item else {
+            if job.1.is_none() {
+                return Err(TrainError::Empty(job.0.clone()));
+            }
+            continue; // a style with no clips for this action: no model
+        };
+        summaries.push(summary);
+        match style {
+            None => actions.push(ClassModel { name: action, hmm }),
+            Some(s) => styles
+                .entry(action)
+                .or_default()
+                .push(ClassModel { name: s, hmm }),
+        }
+    }
+    let file_names = |list: &[Selected]| {
+        let mut v: Vec<String> = list
+            .iter()
+            .filter_map(|s| s.path.file_name())
+            .map(|n| n.to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let m = &config.model;
+    let settings = [
+        ("states", m.states.to_string()),
+        ("iterations", m.iterations.to_string()),
+        (
+            "tolerance",
+            m.tolerance.map_or("none".into(), |t| t.to_string()),
+        ),
+        ("topology", format!("{:?}", m.topology)),
+        ("emission", format!("{:?}", m.emission)),
+        ("holdout", config.data.holdout.to_string()),
+        ("seed", config.data.seed.to_string()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    let info = ModelInfo {
+        name: config.name.clone(),
+        description: config.description.clone(),
+        trained_at: humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string(),
+        action_map,
+        training_files: file_names(&train),
+        validation_files: file_names(&hold),
+        settings,
+    };
+    let recognizer = Recognizer {
+        info,
+        preprocess: pre.clone(),
+        columns: names,
+        encoder,
+        actions,
+        styles,
+    };
+    Ok((recognizer, summaries))
+}

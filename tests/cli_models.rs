@@ -1,0 +1,183 @@
+//! `motif train`, `classify`, `eval classify` and `model show|export`, as the real binary, on
+//! the clips shipped in `replay/` and the shipped default model.
+
+mod common;
+
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn motif(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args(args)
+        .current_dir(common::repo())
+        .output()
+        .unwrap()
+}
+
+fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout.clone()).unwrap()
+}
+
+#[test]
+fn train_classify_eval_show_and_export_a_tiny_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("tiny.motif");
+    let model = model.to_str().unwrap();
+    let summary = ok(&motif(&[
+        "train",
+        "--config",
+        "tests/data/train/tiny.toml",
+        "-o",
+        model,
+        "--quiet",
+    ]));
+    assert!(summary.contains("walk/masculine"), "{summary}");
+    assert!(summary.contains("models from 3 clips"), "{summary}");
+
+    let out = ok(&motif(&[
+        "classify",
+        "--model",
+        model,
+        "--json",
+        "replay/bandai/dataset-2_walk_masculine_002.bvh.gz",
+        "replay/bandai/dataset-1_dash_normal_001.bvh",
+    ]));
+    let lines: Vec<Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 2);
+    assert_eq!(
+        lines[0]["file"],
+        "replay/bandai/dataset-2_walk_masculine_002.bvh.gz"
+    );
+    for key in [
+        "action",
+        "style",
+        "action_scores",
+        "style_scores",
+        "confidence",
+    ] {
+        assert!(lines[0].get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(
+        (lines[0]["action"].as_str(), lines[1]["action"].as_str()),
+        (Some("walk"), Some("run"))
+    );
+    assert!(
+        lines[0]["action_scores"]["walk"].as_f64().unwrap()
+            > lines[0]["action_scores"]["run"].as_f64().unwrap()
+    );
+
+    let table = ok(&motif(&[
+        "eval",
+        "classify",
+        "--model",
+        model,
+        "--data",
+        "replay/bandai",
+    ]));
+    assert!(table.contains("overall"), "{table}");
+    assert!(table.contains("action confusion"));
+    let report: Value = serde_json::from_str(&ok(&motif(&[
+        "eval",
+        "classify",
+        "--model",
+        model,
+        "--data",
+        "replay/bandai",
+        "--json",
+    ])))
+    .unwrap();
+    assert_eq!(report["clips"], 3);
+
+    let show = ok(&motif(&["model", "show", model]));
+    assert!(
+        show.contains("actions:    run, walk") && show.contains("states:     3"),
+        "{show}"
+    );
+    let export: Value =
+        serde_json::from_str(&ok(&motif(&["model", "export", model, "--json"]))).unwrap();
+    assert_eq!(export["format"], "motif-model");
+    assert_eq!(
+        export["actions"]["walk"]["start"].as_array().unwrap().len(),
+        3
+    );
+    assert!(export["styles"]["walk"]["masculine"]["emission"]["means"].is_array());
+
+    // A damaged copy: clear errors, exit 2.
+    let bytes = std::fs::read(model).unwrap();
+    let damaged = dir.path().join("damaged.motif");
+    let mut flipped = bytes.clone();
+    let at = bytes.len() - 30;
+    flipped[at] ^= 1;
+    std::fs::write(&damaged, &flipped).unwrap();
+    let out = motif(&[
+        "classify",
+        "--model",
+        damaged.to_str().unwrap(),
+        "replay/bandai/dataset-1_dash_normal_001.bvh",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("corrupted"));
+    std::fs::write(&damaged, &bytes[..bytes.len() / 2]).unwrap();
+    let out = motif(&["model", "show", damaged.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("truncated"));
+    let out = motif(&[
+        "model",
+        "show",
+        "replay/bandai/dataset-1_dash_normal_001.bvh",
+    ]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a motif model file"));
+}
+
+#[test]
+fn a_bad_training_config_lists_every_problem() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("bad.toml");
+    let text = std::fs::read_to_string(common::repo().join("tests/data/train/tiny.toml"))
+        .unwrap()
+        .replace("states = 3", "states = 0")
+        .replace("cutoff_hz = 6.0", "cutoff_hz = 60.0")
+        .replace("[data]", "[data]\nholdout = 1.5");
+    std::fs::write(&config, text).unwrap();
+    let out = motif(&[
+        "train",
+        "--config",
+        config.to_str().unwrap(),
+        "-o",
+        dir.path().join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    for needle in ["model.states", "preprocess.filter", "data.holdout"] {
+        assert!(stderr.contains(needle), "{needle}: {stderr}");
+    }
+}
+
+#[test]
+fn the_default_model_loads_and_classifies_the_shipped_bandai_clips() {
+    let out = ok(&motif(&[
+        "classify",
+        "--model",
+        "models/default.motif",
+        "--json",
+        "replay/bandai/dataset-2_walk_masculine_002.bvh.gz",
+        "replay/bandai/dataset-2_run_feminine_002.bvh.gz",
+    ]));
+    let lines: Vec<Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines[0]["action"], "walk");
+    assert_eq!(lines[1]["action"], "run");
+    let show = ok(&motif(&["model", "show", "models/default.motif"]));
+    assert!(show.contains("feminine") && show.contains("neutral"));
+}
