@@ -101,6 +101,11 @@ impl BaumWelch {
             report.skipped = skipped;
             self.maximise(hmm, &stats);
             report.log_likelihoods.push(total);
+            tracing::debug!(
+                iteration = iteration + 1,
+                log_likelihood = total,
+                "Baum-Welch"
+            );
             if let (Some(tol), Some(prev)) =
                 (self.tolerance, report.log_likelihoods.iter().rev().nth(1))
                 && iteration + 1 < self.iterations
