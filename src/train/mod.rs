@@ -426,6 +426,7 @@ pub fn train(
             let name = style
                 .as_ref()
                 .map_or(action.clone(), |s| format!("{action}/{s}"));
+            let _span = tracing::debug_span!("train", model = %name).entered();
             let result = (!data.is_empty()).then(|| {
                 let (hmm, iterations, ll) = fit_model(&config.model, &data, dim, symbols);
                 let frames = data.iter().map(|s| s.len() / dim.max(1)).sum();
