@@ -182,7 +182,7 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
     let mut clips = train::select(
         std::slice::from_ref(&args.data),
         &recognizer.info.action_map,
-        &styles,
+        Some(&styles),
         &schemes,
     )?;
     let name = |c: &train::Selected| {

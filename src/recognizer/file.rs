@@ -79,6 +79,9 @@ pub struct ModelDocument {
     pub actions: BTreeMap<String, HmmParams>,
     /// Style models: action class → style → model.
     pub styles: BTreeMap<String, BTreeMap<String, HmmParams>>,
+    /// The background model (all motion), if trained.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub background: Option<HmmParams>,
 }
 
 impl Recognizer {
@@ -108,6 +111,10 @@ impl Recognizer {
                     )
                 })
                 .collect(),
+            background: self
+                .background
+                .as_ref()
+                .map(|m| HmmParams::from_hmm(&m.hmm)),
         }
     }
 
@@ -147,8 +154,17 @@ impl Recognizer {
             });
             styles.insert(action.clone(), list.collect::<Result<Vec<_>, _>>()?);
         }
+        let background = doc
+            .background
+            .as_ref()
+            .map(|p| class(&"background".to_string(), p))
+            .transpose()?;
         let dim = encoder.dim(doc.columns.len());
-        for model in actions.iter().chain(styles.values().flatten()) {
+        for model in actions
+            .iter()
+            .chain(styles.values().flatten())
+            .chain(background.iter())
+        {
             if model.hmm.emission.dim() != dim {
                 return Err(invalid(format!(
                     "model {} expects {} values per frame, the encoder gives {dim}",
@@ -164,6 +180,7 @@ impl Recognizer {
             encoder,
             actions,
             styles,
+            background,
         })
     }
 
@@ -289,6 +306,10 @@ mod tests {
             )]
             .into_iter()
             .collect(),
+            background: Some(ClassModel {
+                name: "background".into(),
+                hmm: hmm(0.0),
+            }),
         }
     }
 

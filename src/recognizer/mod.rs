@@ -138,6 +138,12 @@ pub struct ModelInfo {
     /// The clips held out for validation.
     #[serde(default)]
     pub validation_files: Vec<String>,
+    /// Raw action names of the distractors the background model saw.
+    #[serde(default)]
+    pub distractors: Vec<String>,
+    /// Distractor clips held out for validation.
+    #[serde(default)]
+    pub validation_distractors: Vec<String>,
     /// HMM settings, for `motif model show`.
     #[serde(default)]
     pub settings: BTreeMap<String, String>,
@@ -158,6 +164,8 @@ pub struct Recognizer {
     pub actions: Vec<ClassModel>,
     /// Per action class, one model per style.
     pub styles: BTreeMap<String, Vec<ClassModel>>,
+    /// A model of all motion (trained classes and distractors), for segmentation.
+    pub background: Option<ClassModel>,
 }
 
 /// A clip's classification.

@@ -35,6 +35,11 @@ pub struct ClassesConfig {
     pub actions: BTreeMap<String, Vec<String>>,
     /// Styles (after the label scheme's style map) that get a style model under each action.
     pub styles: Vec<String>,
+    /// Raw action names that are not trained classes but other motion (waves, punches, …).
+    /// With any listed, a background model is trained on all motion: the trained classes'
+    /// clips and these, in any style. Live segmentation scores actions against it.
+    #[serde(default)]
+    pub distractors: Vec<String>,
 }
 
 /// State-transition structure.

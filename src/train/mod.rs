@@ -60,11 +60,12 @@ pub struct Selected {
     pub style: String,
 }
 
-/// The labelled clips under `folders` whose action maps to a class and whose style is trained.
+/// The labelled clips under `folders` whose action maps to a class and whose style is trained
+/// (`styles = None`: any style).
 pub fn select(
     folders: &[PathBuf],
     action_map: &BTreeMap<String, String>,
-    styles: &[String],
+    styles: Option<&[String]>,
     schemes: &LabelSchemes,
 ) -> Result<Vec<Selected>, TrainError> {
     let mut chosen = Vec::new();
@@ -79,7 +80,7 @@ pub fn select(
                 continue;
             };
             if let Some(class) = action_map.get(&raw)
-                && styles.contains(&style)
+                && styles.is_none_or(|s| s.contains(&style))
             {
                 chosen.push(Selected {
                     path,
@@ -283,25 +284,37 @@ pub fn train(
     let clips = select(
         &config.data.folders,
         &action_map,
-        &config.classes.styles,
+        Some(&config.classes.styles),
         schemes,
     )?;
     let (train, hold) = split(clips, config.data.holdout, config.data.seed);
+    let distractor_map: BTreeMap<String, String> = config
+        .classes
+        .distractors
+        .iter()
+        .map(|d| (d.clone(), "background".to_string()))
+        .collect();
+    let distractors = select(&config.data.folders, &distractor_map, None, schemes)?;
+    let (distractor_train, distractor_hold) =
+        split(distractors, config.data.holdout, config.data.seed);
     let pre = &config.preprocess;
-    let rows: Vec<(Selected, Vec<f64>, usize)> = train
-        .par_iter()
-        .map(|s| {
-            let fail = |message: String| TrainError::Clip {
-                path: s.path.display().to_string(),
-                message,
-            };
-            let clip = Clip::read(&s.path).map_err(|e| fail(e.to_string()))?;
-            let (rows, columns) = pre
-                .feature_rows(&clip, maps)
-                .map_err(|e| fail(e.to_string()))?;
-            Ok((s.clone(), rows, columns))
-        })
-        .collect::<Result<_, TrainError>>()?;
+    let features = |list: &[Selected]| {
+        list.par_iter()
+            .map(|s| {
+                let fail = |message: String| TrainError::Clip {
+                    path: s.path.display().to_string(),
+                    message,
+                };
+                let clip = Clip::read(&s.path).map_err(|e| fail(e.to_string()))?;
+                let (rows, columns) = pre
+                    .feature_rows(&clip, maps)
+                    .map_err(|e| fail(e.to_string()))?;
+                Ok((s.clone(), rows, columns))
+            })
+            .collect::<Result<Vec<(Selected, Vec<f64>, usize)>, TrainError>>()
+    };
+    let rows = features(&train)?;
+    let distractor_rows = features(&distractor_train)?;
     let Some(columns) = rows.first().map(|r| r.2) else {
         return Err(TrainError::Empty("any class".into()));
     };
@@ -466,6 +479,28 @@ pub fn train(
                 .push(ClassModel { name: s, hmm }),
         }
     }
+    let background = if distractor_rows.is_empty() {
+        None
+    } else {
+        let data: Vec<Vec<f64>> = sequences
+            .iter()
+            .map(|(_, _, seq)| seq.clone())
+            .chain(distractor_rows.iter().map(|(_, r, _)| encode(r)))
+            .collect();
+        let _span = tracing::debug_span!("train", model = "background").entered();
+        let (hmm, iterations, ll) = fit_model(&config.model, &data, dim, symbols);
+        summaries.push(ModelSummary {
+            name: "background".into(),
+            sequences: data.len(),
+            frames: data.iter().map(|s| s.len() / dim.max(1)).sum(),
+            iterations,
+            log_likelihood_per_frame: ll,
+        });
+        Some(ClassModel {
+            name: "background".into(),
+            hmm,
+        })
+    };
     let file_names = |list: &[Selected]| {
         let mut v: Vec<String> = list
             .iter()
@@ -498,6 +533,8 @@ pub fn train(
         action_map,
         training_files: file_names(&train),
         validation_files: file_names(&hold),
+        distractors: config.classes.distractors.clone(),
+        validation_distractors: file_names(&distractor_hold),
         settings,
     };
     let recognizer = Recognizer {
@@ -507,6 +544,7 @@ pub fn train(
         encoder,
         actions,
         styles,
+        background,
     };
     Ok((recognizer, summaries))
 }
