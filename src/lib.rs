@@ -35,6 +35,7 @@ pub mod eval;
 pub mod frame;
 pub mod model;
 pub mod recognizer;
+pub mod segment;
 pub mod skeleton;
 pub mod summary;
 pub mod train;

@@ -24,6 +24,8 @@ enum Command {
     Train(cli::models::TrainArgs),
     /// Classify clips: action, style, per-class scores, confidence.
     Classify(cli::models::ClassifyArgs),
+    /// Find and classify the actions in a recorded stream (the online stage, run over a file).
+    Segment(cli::segment::SegmentArgs),
     /// Evaluate a model on labelled data.
     #[command(subcommand)]
     Eval(cli::models::EvalCommand),
@@ -46,6 +48,7 @@ fn main() -> ExitCode {
         Command::Features(args) => cli::features::run(args).map(|()| true),
         Command::Train(args) => cli::models::train(args).map(|()| true),
         Command::Classify(args) => cli::models::classify(args),
+        Command::Segment(args) => cli::segment::run(args).map(|()| true),
         Command::Eval(command) => cli::models::eval(command).map(|()| true),
         Command::Model(command) => cli::models::model(command).map(|()| true),
     };

@@ -3,6 +3,7 @@
 pub mod features;
 pub mod inspect;
 pub mod models;
+pub mod segment;
 
 use std::path::PathBuf;
 

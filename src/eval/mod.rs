@@ -5,6 +5,8 @@
 //! A clip's style counts as right when the predicted style equals its true style, whatever the
 //! action verdict (the thesis reports the two accuracies separately).
 
+pub mod streams;
+
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 

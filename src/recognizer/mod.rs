@@ -144,6 +144,10 @@ pub struct ModelInfo {
     /// Distractor clips held out for validation.
     #[serde(default)]
     pub validation_distractors: Vec<String>,
+    /// Per action class: the shortest, mean and longest training sample, in observation
+    /// frames at the model rate (segmentation's window limits).
+    #[serde(default)]
+    pub sample_frames: BTreeMap<String, [usize; 3]>,
     /// HMM settings, for `motif model show`.
     #[serde(default)]
     pub settings: BTreeMap<String, String>,

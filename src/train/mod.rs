@@ -533,6 +533,23 @@ pub fn train(
         action_map,
         training_files: file_names(&train),
         validation_files: file_names(&hold),
+        sample_frames: config
+            .classes
+            .actions
+            .keys()
+            .filter_map(|action| {
+                let lengths: Vec<usize> = sequences
+                    .iter()
+                    .filter(|(a, _, _)| a == action)
+                    .map(|(_, _, s)| s.len() / dim.max(1))
+                    .collect();
+                let (min, max) = (lengths.iter().min()?, lengths.iter().max()?);
+                Some((
+                    action.clone(),
+                    [*min, lengths.iter().sum::<usize>() / lengths.len(), *max],
+                ))
+            })
+            .collect(),
         distractors: config.classes.distractors.clone(),
         validation_distractors: file_names(&distractor_hold),
         settings,

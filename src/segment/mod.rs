@@ -1,0 +1,387 @@
+//! Online segmentation (METHOD.md §2, thesis §4.3.1): frames in, `onset` and `segment`
+//! events out, with bounded work per frame.
+//!
+//! [`Segmenter`] is a synchronous stage built once from a [`Recognizer`] that has a background
+//! model. Per frame: causal low-pass filter → features → encoder → one step of the composite
+//! decoder ([`decoder`]: Viterbi over background + action HMMs, by token passing). Events:
+//! - `onset` when the best path has been inside an action for `onset_s` seconds;
+//! - `segment` when the best path has been back in the background for `decision_delay_s` after
+//!   leaving an action (or at [`Segmenter::flush`] when the stream ends inside one). Its action
+//!   is the decoder's; its style is decided over the segment's own frames (kept in a ring
+//!   buffer) by the action's style models, by per-frame log-likelihood; confidences are the
+//!   softmax of the per-frame log-likelihoods of the rival models over those frames.
+//!
+//! Frame numbers are the input stream's (at the model's rate; resample first otherwise). A
+//! feature row needs two frames, so observation `k` covers input frames `k` and `k + 1`; a
+//! segment of observations `[s, e]` spans input frames `s ..= e + 1`, moved back by the causal
+//! filter's group delay (rounded to frames), since the filtered signal lags the input by it.
+
+pub mod decoder;
+
+use serde::{Deserialize, Serialize};
+
+use crate::model::hmm::{Hmm, OnlineForward};
+use crate::model::logmath::log_sum_exp;
+use crate::recognizer::Recognizer;
+use crate::recognizer::params::Encoder;
+use crate::skeleton::Skeleton;
+use crate::skeleton::canonical::CanonicalMaps;
+use crate::transforms::features::FeatureExtractor;
+use crate::transforms::filter::ChannelFilter;
+use decoder::{Decoder, Span};
+
+/// Segmentation settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmenterConfig {
+    /// `ln` probability per frame of entering an action from the background.
+    pub enter_log_prob: f64,
+    /// `ln` probability per frame of leaving an action for the background.
+    pub exit_log_prob: f64,
+    /// The shortest segment, as a fraction of the action's shortest training sample.
+    pub min_fraction: f64,
+    /// Seconds back in the background before a segment is decided.
+    pub decision_delay_s: f64,
+    /// Seconds inside an action before `onset`.
+    pub onset_s: f64,
+    /// The longest stretch scored for a segment's style, in seconds (the ring buffer).
+    pub max_segment_s: f64,
+}
+
+impl Default for SegmenterConfig {
+    /// Entering costs e^-40 and leaving e^-150 (leaving dearer, so a slow walk is not cut into
+    /// pieces at its pauses), chosen on the tuning streams of `tests/segment_stream.rs`;
+    /// half the shortest training sample; decisions after 0.3 s; onsets after 0.3 s.
+    fn default() -> Self {
+        SegmenterConfig {
+            enter_log_prob: -40.0,
+            exit_log_prob: -150.0,
+            min_fraction: 0.5,
+            decision_delay_s: 0.3,
+            onset_s: 0.3,
+            max_segment_s: 60.0,
+        }
+    }
+}
+
+/// Why a segmenter cannot be built.
+#[derive(Debug, thiserror::Error)]
+pub enum SegmentError {
+    /// The model has no background model (train it with `classes.distractors`).
+    #[error("the model has no background model; retrain it with classes.distractors listed")]
+    NoBackground,
+    /// Preprocessing cannot run on this skeleton.
+    #[error(transparent)]
+    Preprocess(#[from] crate::recognizer::PreprocessError),
+}
+
+/// A decided segment (frames are the input stream's).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// Action index (see [`Segmenter::action_name`]).
+    pub action: usize,
+    /// Style index within the action (see [`Segmenter::style_name`]).
+    pub style: Option<usize>,
+    /// First frame.
+    pub start_frame: u64,
+    /// Last frame (inclusive).
+    pub end_frame: u64,
+    /// Softmax share of the action over its rivals on the segment's frames.
+    pub confidence: f64,
+    /// The same for the style.
+    pub style_confidence: Option<f64>,
+    /// The frame at which the segment was decided.
+    pub decided_frame: u64,
+}
+
+/// What the segmenter reports.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Event {
+    /// An action seems under way.
+    Onset {
+        /// Action index.
+        action: usize,
+        /// Estimated first frame.
+        start_frame: u64,
+        /// The frame now.
+        frame: u64,
+    },
+    /// A decided segment.
+    Segment(Segment),
+}
+
+/// The online segmentation stage. Built once; [`Self::process`] allocates nothing.
+#[derive(Debug, Clone)]
+pub struct Segmenter {
+    models: Vec<Hmm>,
+    names: Vec<String>,
+    styles: Vec<Vec<(String, Hmm)>>,
+    filter: ChannelFilter,
+    features: FeatureExtractor,
+    encoder: Encoder,
+    decoder: Decoder,
+    config: SegmenterConfig,
+    fps: f64,
+    filtered: Vec<f64>,
+    row: Vec<f64>,
+    obs: Vec<f64>,
+    dim: usize,
+    ring: Vec<f64>,
+    capacity: u64,
+    /// A forward pass per action model (index as `models`), reused at each decision.
+    forwards: Vec<OnlineForward>,
+    /// A forward pass per style model, per action.
+    style_forwards: Vec<Vec<OnlineForward>>,
+    scores: Vec<f64>,
+    style_scores: Vec<f64>,
+    emitted: Option<Span>,
+    onset: Option<(usize, u64)>,
+    frames: u64,
+    /// The causal filter's group delay, in whole frames: reported frames are moved back by it.
+    lag: u64,
+}
+
+impl Segmenter {
+    /// A segmenter for streams of `skeleton` at the model's rate.
+    pub fn new(
+        recognizer: &Recognizer,
+        skeleton: &Skeleton,
+        maps: &CanonicalMaps,
+        config: SegmenterConfig,
+    ) -> Result<Segmenter, SegmentError> {
+        let background = recognizer
+            .background
+            .as_ref()
+            .ok_or(SegmentError::NoBackground)?;
+        let pre = &recognizer.preprocess;
+        let map = maps
+            .resolve(skeleton)
+            .map_err(crate::recognizer::PreprocessError::from)?;
+        let features = FeatureExtractor::new(&pre.features, skeleton, &map, pre.fps)
+            .map_err(crate::recognizer::PreprocessError::from)?;
+        let filter = pre
+            .filter
+            .build(skeleton, pre.fps)
+            .map_err(crate::recognizer::PreprocessError::from)?;
+        let mut models = vec![background.hmm.clone()];
+        let mut names = vec!["background".to_string()];
+        let mut min_frames = vec![0];
+        let mut styles = vec![Vec::new()];
+        for action in &recognizer.actions {
+            models.push(action.hmm.clone());
+            names.push(action.name.clone());
+            let shortest = recognizer
+                .info
+                .sample_frames
+                .get(&action.name)
+                .map_or(10, |s| s[0]);
+            min_frames.push(((shortest as f64 * config.min_fraction).round() as u64).max(1));
+            styles.push(
+                recognizer
+                    .styles
+                    .get(&action.name)
+                    .map_or_else(Vec::new, |list| {
+                        list.iter()
+                            .map(|m| (m.name.clone(), m.hmm.clone()))
+                            .collect()
+                    }),
+            );
+        }
+        let decoder = Decoder::new(
+            &models,
+            &min_frames,
+            config.enter_log_prob,
+            config.exit_log_prob,
+        );
+        let columns = features.columns().len();
+        let dim = recognizer.encoder.dim(columns);
+        let capacity = (config.max_segment_s * pre.fps).ceil().max(2.0) as u64;
+        let most_styles = styles.iter().map(Vec::len).max().unwrap_or(0);
+        Ok(Segmenter {
+            forwards: models.iter().map(OnlineForward::new).collect(),
+            style_forwards: styles
+                .iter()
+                .map(|list| list.iter().map(|(_, h)| OnlineForward::new(h)).collect())
+                .collect(),
+            scores: vec![0.0; models.len()],
+            style_scores: vec![0.0; most_styles],
+            models,
+            names,
+            styles,
+            filter,
+            features,
+            encoder: recognizer.encoder.clone(),
+            decoder,
+            config,
+            fps: pre.fps,
+            filtered: vec![0.0; skeleton.channel_count()],
+            row: vec![0.0; columns],
+            obs: Vec::with_capacity(dim),
+            dim,
+            ring: vec![0.0; capacity as usize * dim],
+            capacity,
+            emitted: None,
+            onset: None,
+            frames: 0,
+            lag: pre
+                .filter
+                .group_delay_frames(pre.fps)
+                .map_or(0, |d| d.round() as u64),
+        })
+    }
+
+    /// The action name of an event's index.
+    pub fn action_name(&self, action: usize) -> &str {
+        &self.names[action]
+    }
+
+    /// The style name of an event's index under an action.
+    pub fn style_name(&self, action: usize, style: usize) -> &str {
+        &self.styles[action][style].0
+    }
+
+    /// Per-frame log-likelihood of every action model (index 1..; 0 is the background) over
+    /// the last decided segment.
+    pub fn segment_scores(&self) -> &[f64] {
+        &self.scores
+    }
+
+    /// Per-frame log-likelihood of the last segment's style models, in style order.
+    pub fn style_scores(&self, action: usize) -> &[f64] {
+        &self.style_scores[..self.styles[action].len()]
+    }
+
+    /// Forgets the stream (after a gap): filters, features and decoder start afresh.
+    pub fn reset(&mut self) {
+        self.filter.reset();
+        self.features.reset();
+        self.decoder.reset();
+        self.emitted = None;
+        self.onset = None;
+    }
+
+    /// Per-frame log-likelihood over observations `[start, end]` in the ring buffer of action
+    /// model `action` (`style = None`) or of one of its style models. Allocates nothing.
+    fn score(&mut self, action: usize, style: Option<usize>, start: u64, end: u64) -> f64 {
+        let first = start.max((end + 1).saturating_sub(self.capacity));
+        let (hmm, forward) = match style {
+            None => (&self.models[action], &mut self.forwards[action]),
+            Some(s) => (
+                &self.styles[action][s].1,
+                &mut self.style_forwards[action][s],
+            ),
+        };
+        forward.reset();
+        for k in first..=end {
+            let at = (k % self.capacity) as usize * self.dim;
+            forward.step(hmm, &self.ring[at..at + self.dim]);
+        }
+        forward.log_likelihood() / (end - first + 1) as f64
+    }
+
+    fn softmax_share(scores: &[f64], winner: usize) -> f64 {
+        (scores[winner] - log_sum_exp(scores)).exp()
+    }
+
+    fn decide(&mut self, span: Span) -> Segment {
+        for a in 1..self.models.len() {
+            self.scores[a] = self.score(a, None, span.start, span.end);
+        }
+        self.scores[0] = f64::NEG_INFINITY;
+        let confidence = Self::softmax_share(&self.scores[1..], span.action - 1);
+        let n = self.styles[span.action].len();
+        let (mut style, mut style_confidence) = (None, None);
+        if n > 0 {
+            for s in 0..n {
+                self.style_scores[s] = self.score(span.action, Some(s), span.start, span.end);
+            }
+            let best = (0..n).fold(0, |b, s| {
+                if self.style_scores[s] > self.style_scores[b] {
+                    s
+                } else {
+                    b
+                }
+            });
+            style = Some(best);
+            style_confidence = Some(Self::softmax_share(&self.style_scores[..n], best));
+        }
+        Segment {
+            action: span.action,
+            style,
+            start_frame: span.start.saturating_sub(self.lag),
+            end_frame: (span.end + 1).saturating_sub(self.lag),
+            confidence,
+            style_confidence,
+            decided_frame: self.frames.saturating_sub(1),
+        }
+    }
+
+    /// Takes one frame (all channels, at the model's rate); calls `emit` for each event.
+    pub fn process(&mut self, frame: &[f64], mut emit: impl FnMut(&Self, Event)) {
+        self.frames += 1;
+        self.filter.process(frame, &mut self.filtered);
+        if !self.features.process(&self.filtered, &mut self.row) {
+            return;
+        }
+        self.obs.clear();
+        self.encoder.encode(&self.row, &mut self.obs);
+        let k = self.decoder.frame();
+        let at = (k % self.capacity) as usize * self.dim;
+        self.ring[at..at + self.dim].copy_from_slice(&self.obs);
+        self.decoder.step(&self.models, &self.obs);
+        let now = self.decoder.frame() - 1;
+        let (model, start, last) = self.decoder.best_path();
+        if let Some(span) = last
+            && self
+                .emitted
+                .is_none_or(|e| e.start < span.start || e.action != span.action)
+            && now.saturating_sub(span.end) >= (self.config.decision_delay_s * self.fps) as u64
+        {
+            self.emitted = Some(span);
+            let segment = self.decide(span);
+            emit(self, Event::Segment(segment));
+        }
+        if model > 0
+            && now.saturating_sub(start) >= (self.config.onset_s * self.fps) as u64
+            && self.onset != Some((model, start))
+        {
+            self.onset = Some((model, start));
+            emit(
+                self,
+                Event::Onset {
+                    action: model,
+                    start_frame: start,
+                    frame: self.frames - 1,
+                },
+            );
+        }
+    }
+
+    /// Ends the stream: a segment still open (or decided but not yet emitted) is emitted now.
+    pub fn flush(&mut self, mut emit: impl FnMut(&Self, Event)) {
+        if self.decoder.frame() == 0 {
+            return;
+        }
+        let now = self.decoder.frame() - 1;
+        let (model, start, last) = self.decoder.best_path();
+        if let Some(span) = last
+            && self
+                .emitted
+                .is_none_or(|e| e.start < span.start || e.action != span.action)
+        {
+            self.emitted = Some(span);
+            let segment = self.decide(span);
+            emit(self, Event::Segment(segment));
+        }
+        if model > 0 {
+            let span = Span {
+                action: model,
+                start,
+                end: now,
+            };
+            self.emitted = Some(span);
+            let segment = self.decide(span);
+            emit(self, Event::Segment(segment));
+        }
+    }
+}

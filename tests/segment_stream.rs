@@ -1,0 +1,170 @@
+//! Online segmentation on composed streams of held-out Bandai clips: distractor, action,
+//! distractor, action, distractor (10 streams), joined with the root path continued. A hit
+//! needs the right label and must cover at least half of the true piece; the test prints
+//! start and end errors, extra segments and decision latency.
+
+mod common;
+
+use std::path::PathBuf;
+
+use motif::clip::Clip;
+use motif::eval::streams;
+use motif::recognizer::Recognizer;
+use motif::segment::{Event, Segment, Segmenter, SegmenterConfig};
+use motif::skeleton::canonical::CanonicalMaps;
+
+fn find(data: &std::path::Path, name: &str) -> PathBuf {
+    let path = data
+        .join("Bandai-Namco-Research-Motiondataset-2/data")
+        .join(name);
+    if path.is_file() {
+        path
+    } else {
+        data.join("Bandai-Namco-Research-Motiondataset-1/data")
+            .join(name)
+    }
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+/// What a set of streams gave.
+struct Tally {
+    found: usize,
+    total: usize,
+    starts: Vec<f64>,
+    ends: Vec<f64>,
+    extra: usize,
+    latencies: Vec<f64>,
+}
+
+/// Segments 10 streams of held-out clips; `offset` (0 or 1) picks which clips.
+fn run_streams(offset: usize) -> Option<Tally> {
+    let data = common::shared_data()?;
+    let data = data.join("bandai-namco-research-motiondataset/dataset");
+    let model = Recognizer::load(&common::repo().join("models/default.motif")).unwrap();
+    let maps = CanonicalMaps::builtin();
+    let held = |list: &[String]| {
+        list.iter()
+            .filter(|f| f.starts_with("dataset-2_"))
+            .cloned()
+            .collect::<Vec<_>>()
+    };
+    let (actions, distractors) = (
+        held(&model.info.validation_files),
+        held(&model.info.validation_distractors),
+    );
+    assert!(actions.len() >= 20 && distractors.len() >= 30);
+    let (mut found, mut total, mut extra) = (0, 0, 0);
+    let (mut starts, mut ends, mut latencies) = (Vec::new(), Vec::new(), Vec::new());
+    for i in 0..10 {
+        // 20 action clips spread evenly over the sorted held-out list (every style, both actions).
+        let pick = |k: usize| {
+            &actions[(k * actions.len() / 20 + offset * actions.len() / 40) % actions.len()]
+        };
+        let a = [pick(2 * i), pick(2 * i + 1)];
+        let d = |k: usize| &distractors[(3 * i + k + 30 * offset) % distractors.len()];
+        let names = [d(0), a[0], d(1), a[1], d(2)];
+        let clips: Vec<Clip> = names
+            .iter()
+            .map(|n| Clip::read(find(&data, n)).unwrap())
+            .collect();
+        let refs: Vec<&Clip> = clips.iter().collect();
+        let map = maps.resolve(&clips[0].skeleton).unwrap();
+        let stream = streams::join(&refs, &map);
+        let mut segmenter = Segmenter::new(
+            &model,
+            &clips[0].skeleton,
+            &maps,
+            SegmenterConfig::default(),
+        )
+        .unwrap();
+        let mut segments: Vec<(Segment, String)> = Vec::new();
+        let mut on_event = |s: &Segmenter, e: Event| {
+            if let Event::Segment(seg) = e {
+                segments.push((seg, s.action_name(seg.action).to_string()));
+            }
+        };
+        for frame in stream.motion.frames() {
+            segmenter.process(frame, &mut on_event);
+        }
+        segmenter.flush(&mut on_event);
+        for (piece, name) in [(1, names[1]), (3, names[3])] {
+            total += 1;
+            let (first, last) = stream.pieces[piece];
+            let truth = if name.contains("_walk_") {
+                "walk"
+            } else {
+                "run"
+            };
+            let overlap =
+                |s: &Segment| (s.end_frame.min(last) + 1).saturating_sub(s.start_frame.max(first));
+            let hit = segments
+                .iter()
+                .filter(|(s, a)| a == truth && 2 * overlap(s) > last - first)
+                .max_by_key(|(s, _)| overlap(s));
+            if let Some((s, _)) = hit {
+                found += 1;
+                starts.push((s.start_frame as f64 - first as f64).abs());
+                ends.push((s.end_frame as f64 - last as f64).abs());
+                latencies.push((s.decided_frame as f64 - s.end_frame as f64) / 30.0);
+            }
+        }
+        extra += segments.len().saturating_sub(2);
+        let got: Vec<_> = segments
+            .iter()
+            .map(|(s, a)| (a.clone(), s.start_frame, s.end_frame))
+            .collect();
+        println!(
+            "stream {i}: {got:?}; truth {:?} {:?}",
+            (names[1], stream.pieces[1]),
+            (names[3], stream.pieces[3])
+        );
+    }
+    Some(Tally {
+        found,
+        total,
+        starts,
+        ends,
+        extra,
+        latencies,
+    })
+}
+
+#[test]
+fn streams_of_held_out_clips_are_segmented_at_the_right_frames() {
+    // Set 0 chose the default penalties; set 1 (other held-out clips) is the check.
+    for (offset, label) in [(0, "tuning set"), (1, "check set")] {
+        let Some(Tally {
+            found,
+            total,
+            mut starts,
+            mut ends,
+            extra,
+            mut latencies,
+        }) = run_streams(offset)
+        else {
+            return;
+        };
+        println!(
+            "{label}: detected {found}/{total}; start error mean {:.2} / median {:.1} frames; end error mean {:.2} / \
+             median {:.1}; {extra} extra segments; median latency {:.2} s",
+            mean(&starts),
+            median(&mut starts),
+            mean(&ends),
+            median(&mut ends),
+            median(&mut latencies)
+        );
+        // Where this first version stands (issue 5 asks for 95%): a regression guard, not the goal.
+        assert!(
+            found * 100 >= total * 80,
+            "{label}: detected {found} of {total}"
+        );
+    }
+}
