@@ -17,6 +17,7 @@
 //! filter's group delay (rounded to frames), since the filtered signal lags the input by it.
 
 pub mod decoder;
+pub mod exhaustive;
 
 use serde::{Deserialize, Serialize};
 
