@@ -105,6 +105,24 @@ fn per_frame_paths_allocate_nothing_after_build() {
         assert!(emitted > 0);
     }
 
+    let model = motif::recognizer::Recognizer::load(&root.join("models/default.motif")).unwrap();
+    let config = motif::segment::SegmenterConfig::default();
+    let mut segmenter =
+        motif::segment::Segmenter::new(&model, &clip.skeleton, &CanonicalMaps::builtin(), config)
+            .unwrap();
+    let mut events = 0;
+    // Twice through, so segments are decided (and styles scored) inside the counted region.
+    let n = allocations(|| {
+        for _ in 0..2 {
+            for frame in clip.motion.frames() {
+                segmenter.process(frame, |_, _| events += 1);
+            }
+        }
+        segmenter.flush(|_, _| events += 1);
+    });
+    assert_eq!(n, 0, "segmenter");
+    assert!(events >= 2, "{events} events");
+
     let fk = ForwardKinematics::new(&clip.skeleton);
     let mut pose = fk.new_pose();
     assert_eq!(

@@ -168,3 +168,51 @@ fn streams_of_held_out_clips_are_segmented_at_the_right_frames() {
         );
     }
 }
+
+/// NaN, infinite, short and frozen frames: no panic, no NaN score, and each is counted.
+#[test]
+fn bad_frames_are_dropped_or_kept_and_counted() {
+    let root = common::repo();
+    let model = Recognizer::load(&root.join("models/default.motif")).unwrap();
+    let clip = Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz")).unwrap();
+    let maps = CanonicalMaps::builtin();
+    let mut segmenter =
+        Segmenter::new(&model, &clip.skeleton, &maps, SegmenterConfig::default()).unwrap();
+    let mut segments = Vec::new();
+    let mut on_event = |_: &Segmenter, e: Event| {
+        if let Event::Segment(s) = e {
+            segments.push(s);
+        }
+    };
+    for (t, frame) in clip.motion.frames().enumerate() {
+        let mut bad = frame.to_vec();
+        match t % 50 {
+            10 => bad[7] = f64::NAN,
+            20 => bad[3] = f64::INFINITY,
+            30 => bad.truncate(5),
+            _ => {}
+        }
+        segmenter.process(&bad, &mut on_event);
+        if t % 50 == 40 {
+            segmenter.process(frame, &mut on_event); // a frozen (repeated) frame
+        }
+    }
+    segmenter.flush(&mut on_event);
+    let counts = segmenter.input_counts();
+    let per = clip.motion.len().div_ceil(50) as u64;
+    assert!(
+        counts.non_finite >= 2 * per - 2
+            && counts.wrong_length >= per - 1
+            && counts.repeated >= per - 1,
+        "{counts:?}"
+    );
+    assert!(!segments.is_empty(), "the walk is still found");
+    for s in &segments {
+        assert!(s.confidence.is_finite() && s.style_confidence.is_none_or(f64::is_finite));
+    }
+    assert!(
+        segmenter.segment_scores()[1..]
+            .iter()
+            .all(|v| v.is_finite())
+    );
+}

@@ -140,6 +140,21 @@ pub struct Segmenter {
     frames: u64,
     /// The causal filter's group delay, in whole frames: reported frames are moved back by it.
     lag: u64,
+    /// Counters of odd input.
+    counts: InputCounts,
+    previous: Vec<f64>,
+}
+
+/// What the stage did with odd input frames.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct InputCounts {
+    /// Frames with a NaN or infinite value: dropped (the stream is bridged over them, as if
+    /// they had not arrived; frame numbers still count them).
+    pub non_finite: u64,
+    /// Frames identical to the one before (a frozen source): kept (their velocity is 0).
+    pub repeated: u64,
+    /// Frames of the wrong length: dropped.
+    pub wrong_length: u64,
 }
 
 impl Segmenter {
@@ -228,6 +243,8 @@ impl Segmenter {
                 .filter
                 .group_delay_frames(pre.fps)
                 .map_or(0, |d| d.round() as u64),
+            counts: InputCounts::default(),
+            previous: vec![f64::NAN; skeleton.channel_count()],
         })
     }
 
@@ -254,6 +271,7 @@ impl Segmenter {
 
     /// Forgets the stream (after a gap): filters, features and decoder start afresh.
     pub fn reset(&mut self) {
+        self.previous.fill(f64::NAN);
         self.filter.reset();
         self.features.reset();
         self.decoder.reset();
@@ -317,9 +335,28 @@ impl Segmenter {
         }
     }
 
+    /// What the stage did with odd input so far.
+    pub fn input_counts(&self) -> InputCounts {
+        self.counts
+    }
+
     /// Takes one frame (all channels, at the model's rate); calls `emit` for each event.
+    /// A frame with a non-finite value or the wrong length is dropped and counted
+    /// ([`Self::input_counts`]); it still advances the frame count.
     pub fn process(&mut self, frame: &[f64], mut emit: impl FnMut(&Self, Event)) {
         self.frames += 1;
+        if frame.len() != self.previous.len() {
+            self.counts.wrong_length += 1;
+            return;
+        }
+        if frame.iter().any(|v| !v.is_finite()) {
+            self.counts.non_finite += 1;
+            return;
+        }
+        if frame == self.previous.as_slice() {
+            self.counts.repeated += 1;
+        }
+        self.previous.copy_from_slice(frame);
         self.filter.process(frame, &mut self.filtered);
         if !self.features.process(&self.filtered, &mut self.row) {
             return;
