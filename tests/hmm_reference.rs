@@ -19,13 +19,19 @@ use motif::transforms::features::{FeatureConfig, FeatureExtractor};
 use motif::transforms::quantize::Codebook;
 use serde_json::{Value, json};
 
-/// Thesis features (lower 7 joints) of every shipped clip, one matrix per clip.
+/// Thesis features (lower 7 joints) of the four shipped single clips, one matrix per clip.
 fn feature_sequences() -> (Vec<String>, Vec<Vec<Vec<f64>>>) {
     let maps = CanonicalMaps::builtin();
     let mut names = Vec::new();
     let mut sequences = Vec::new();
-    for entry in common::bvh_files(&common::repo().join("replay")) {
-        let clip = Clip::read(&entry).unwrap();
+    // The four single clips (not replay/sessions/: on that 545-frame session hmmlearn's
+    // scaling forward pass underflows from this test's arbitrary start, where ours does not).
+    let clips = common::bvh_files(&common::repo().join("replay"));
+    for entry in clips
+        .iter()
+        .filter(|p| !p.to_string_lossy().contains("sessions"))
+    {
+        let clip = Clip::read(entry).unwrap();
         let map = maps.resolve(&clip.skeleton).unwrap();
         let fps = motif::frame::nominal_fps(clip.motion.fps());
         let mut x =

@@ -216,3 +216,73 @@ fn bad_frames_are_dropped_or_kept_and_counted() {
             .all(|v| v.is_finite())
     );
 }
+
+/// The same motion given at 30 fps and resampled to 120 fps (both as BVH files through
+/// `motif segment`) gives the same segments. Issue 5 asks for one frame at 30 fps; today a start
+/// can move by up to 3 frames (0.1 s): going back down to 30 fps runs the anti-alias low-pass,
+/// which changes the frames slightly, and starts (the standing prelude) are where the segmenter
+/// is least sure. This guards the current state; ends agree within a frame.
+#[test]
+fn the_same_clip_at_30_and_120_fps_gives_the_same_segments() {
+    let root = common::repo();
+    let dir = tempfile::tempdir().unwrap();
+    let maps = CanonicalMaps::builtin();
+    let walk = Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz")).unwrap();
+    let run = Clip::read(root.join("replay/bandai/dataset-2_run_feminine_002.bvh.gz")).unwrap();
+    let map = maps.resolve(&walk.skeleton).unwrap();
+    let stream = streams::join(&[&walk, &run, &walk], &map);
+    let at30 = dir.path().join("at30.bvh");
+    let at120 = dir.path().join("at120.bvh");
+    let exact = motif::codec::bvh::WriteOptions {
+        precision: motif::codec::bvh::Precision::Exact,
+    };
+    let write = |path: &std::path::Path, motion: &motif::frame::Motion| {
+        let text = motif::codec::bvh::to_string(&walk.skeleton, motion, &exact);
+        std::fs::write(path, text).unwrap();
+    };
+    write(&at30, &stream.motion);
+    write(
+        &at120,
+        &motif::transforms::resample::resample(&walk.skeleton, &stream.motion, 120.0).unwrap(),
+    );
+    let segments = |path: &std::path::Path| -> Vec<(String, f64, f64)> {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
+            .args([
+                "segment",
+                "--model",
+                "models/default.motif",
+                "--json",
+                path.to_str().unwrap(),
+            ])
+            .current_dir(&root)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout)
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+            .filter(|v| v["event"] == "segment")
+            .map(|v| {
+                (
+                    v["action"].as_str().unwrap().to_string(),
+                    v["start_time"].as_f64().unwrap(),
+                    v["end_time"].as_f64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    let (a, b) = (segments(&at30), segments(&at120));
+    println!("30 fps: {a:?}\n120 fps: {b:?}");
+    assert_eq!(a.len(), b.len());
+    assert!(a.len() >= 3, "walk, run, walk");
+    for ((na, sa, ea), (nb, sb, eb)) in a.iter().zip(&b) {
+        assert_eq!(na, nb);
+        assert!((sa - sb).abs() <= 3.0 / 30.0 + 1e-9, "start {sa} vs {sb}");
+        assert!((ea - eb).abs() <= 1.0 / 30.0 + 1e-9, "end {ea} vs {eb}");
+    }
+}

@@ -1,0 +1,78 @@
+//! The replay golden test: `replay/sessions/walk-run-dash-walk.bvh.gz` (shipped clips joined)
+//! through `motif segment` with the shipped default model gives, event for event, the events in
+//! `replay/sessions/walk-run-dash-walk.events.jsonl`: labels and frame numbers exactly, numbers
+//! within 1e-9 (relative).
+//!
+//! When the model or the segmenter changes on purpose, regenerate the golden file and review
+//! the diff:
+//! `cargo run --release -- segment --model models/default.motif --json replay/sessions/walk-run-dash-walk.bvh.gz > replay/sessions/walk-run-dash-walk.events.jsonl`
+
+mod common;
+
+use serde_json::Value;
+
+fn same(a: &Value, b: &Value, path: &str) -> Result<(), String> {
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) if x.is_f64() || y.is_f64() => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            if (x - y).abs() <= 1e-9 * y.abs().max(1.0) {
+                Ok(())
+            } else {
+                Err(format!("{path}: {x} vs {y}"))
+            }
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            if x.keys().ne(y.keys()) {
+                return Err(format!(
+                    "{path}: keys {:?} vs {:?}",
+                    x.keys().collect::<Vec<_>>(),
+                    y.keys().collect::<Vec<_>>()
+                ));
+            }
+            x.iter()
+                .try_for_each(|(k, v)| same(v, &y[k], &format!("{path}.{k}")))
+        }
+        _ if a == b => Ok(()),
+        _ => Err(format!("{path}: {a} vs {b}")),
+    }
+}
+
+#[test]
+fn the_replayed_session_gives_the_golden_events() {
+    let root = common::repo();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args([
+            "segment",
+            "--model",
+            "models/default.motif",
+            "--json",
+            "replay/sessions/walk-run-dash-walk.bvh.gz",
+        ])
+        .current_dir(&root)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let got: Vec<Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let golden =
+        std::fs::read_to_string(root.join("replay/sessions/walk-run-dash-walk.events.jsonl"))
+            .unwrap();
+    let want: Vec<Value> = golden
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(got.len(), want.len(), "event count");
+    assert!(want.iter().filter(|e| e["event"] == "segment").count() >= 3);
+    for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+        if let Err(difference) = same(g, w, &format!("event {i}")) {
+            panic!("{difference}");
+        }
+    }
+}
