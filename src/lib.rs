@@ -12,18 +12,26 @@
 //!
 //! # Modules today
 //! - [`codec`]: BVH text ⇄ [`skeleton::Skeleton`] + [`frame::Motion`], no I/O.
-//! - [`skeleton`]: joints and channels, forward kinematics, canonical joint maps.
+//! - [`skeleton`]: joints and channels, forward kinematics, Euler conversion, canonical joints.
 //! - [`frame`]: frames of channel values at a fixed rate.
 //! - [`clip`]: a skeleton + motion read from a `.bvh` or `.bvh.gz` file.
 //! - [`dataset`]: label schemes (file name → action, style, take) and folder loading.
+//! - [`transforms`]: per-frame stages: low-pass filters (Butterworth, One Euro; causal and
+//!   zero-phase), resampling, features (thesis, rotvec, position), quantisation.
+//! - [`model`]: log-space HMMs (forward, backward, Viterbi, incremental forward, Baum-Welch).
+//! - [`recognizer`]: preprocessing + action → style HMM hierarchy + background model; the
+//!   versioned model file.
+//! - [`train`]: training a recogniser from a config and labelled clips.
+//! - [`segment`]: the online segmentation stage (composite-model Viterbi over background and
+//!   actions) and the exhaustive oracle.
+//! - [`eval`]: classification tables and test streams.
 //! - [`summary`]: what `motif inspect` reports about a clip.
-//! - [`transforms`]: the per-frame stages so far: low-pass filters (Butterworth, One Euro;
-//!   causal and zero-phase), resampling, features (thesis, rotvec, position), quantisation.
 //! - [`config`]: loading and validating TOML configuration.
 //!
-//! Dependencies point down: `summary` → `dataset` → `clip` → `codec` → `skeleton`, `frame`;
-//! `transforms` → `skeleton`, `frame` (a transform knows no files or sockets);
-//! `config` (TOML loading) sits below `skeleton::canonical` and `dataset::labels`.
+//! Dependencies point down: `eval` → `train`, `segment` → `recognizer` → `model`,
+//! `transforms`, `clip` → `codec` → `skeleton`, `frame`; `dataset` and `summary` sit beside
+//! `clip`; a model knows no transforms, a transform no files or sockets; `config` (TOML
+//! loading) is at the bottom.
 
 #![warn(missing_docs)]
 
