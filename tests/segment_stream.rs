@@ -286,3 +286,41 @@ fn the_same_clip_at_30_and_120_fps_gives_the_same_segments() {
         assert!((ea - eb).abs() <= 1.0 / 30.0 + 1e-9, "end {ea} vs {eb}");
     }
 }
+
+/// `motif eval segment` on the shared data: the Table 7.3 layout, and the detection rate and
+/// distractor-only false-segment rate this version reaches (a guard on where it stands).
+#[test]
+fn eval_segment_prints_the_table_and_meets_its_current_figures() {
+    let Some(data) = common::shared_data() else {
+        return;
+    };
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args([
+            "eval",
+            "segment",
+            "--model",
+            "models/default.motif",
+            "--json",
+            "--data",
+        ])
+        .arg(data.join("bandai-namco-research-motiondataset"))
+        .current_dir(common::repo())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let trials = report["trials"].as_array().unwrap();
+    let detected = trials.iter().filter(|t| t["detected"] == true).count();
+    assert!(trials.len() >= 80, "{} trials", trials.len());
+    assert!(
+        detected * 100 >= trials.len() * 95,
+        "{detected} of {}",
+        trials.len()
+    );
+    let minutes = report["distractor_minutes"].as_f64().unwrap();
+    assert!(minutes > 10.0 && report["false_segments"].as_f64().unwrap() <= minutes / 5.0);
+}

@@ -141,6 +141,82 @@ pub fn classify(args: &ClassifyArgs) -> anyhow::Result<bool> {
 pub enum EvalCommand {
     /// Classify every labelled clip in a folder and print the thesis's Table 7.5 layout.
     Classify(EvalArgs),
+    /// Segment padded streams of the model's held-out clips and print the Table 7.3 layout.
+    Segment(EvalSegmentArgs),
+}
+
+/// Arguments of `motif eval segment`.
+#[derive(Args)]
+pub struct EvalSegmentArgs {
+    /// The model file (with a background model and held-out clips).
+    #[arg(long, value_name = "FILE")]
+    model: PathBuf,
+    /// A folder holding the model's held-out action and distractor clips (scanned recursively).
+    #[arg(long, value_name = "DIR")]
+    data: PathBuf,
+    /// Seed of the padding draw.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The full report as JSON.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    extra: ConfigArgs,
+}
+
+fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
+    let recognizer = load(&args.model)?;
+    let maps = args.extra.maps()?;
+    let schemes = args.extra.schemes()?;
+    let name = |c: &train::Selected| {
+        c.path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    let styles: Vec<String> = recognizer
+        .styles
+        .values()
+        .flatten()
+        .map(|m| m.name.clone())
+        .collect::<BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    let mut actions = train::select(
+        std::slice::from_ref(&args.data),
+        &recognizer.info.action_map,
+        Some(&styles),
+        &schemes,
+    )?;
+    actions.retain(|c| recognizer.info.validation_files.contains(&name(c)));
+    let distractor_map = recognizer
+        .info
+        .distractors
+        .iter()
+        .map(|d| (d.clone(), "background".to_string()))
+        .collect();
+    let mut distractors = train::select(
+        std::slice::from_ref(&args.data),
+        &distractor_map,
+        None,
+        &schemes,
+    )?;
+    distractors.retain(|c| recognizer.info.validation_distractors.contains(&name(c)));
+    if actions.is_empty() {
+        return Err(Reported(format!(
+            "{}: none of the model's held-out clips are here",
+            args.data.display()
+        ))
+        .into());
+    }
+    let report =
+        eval::segmentation::evaluate(&recognizer, &actions, &distractors, &maps, args.seed);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", report.to_text());
+    }
+    Ok(())
 }
 
 /// Arguments of `motif eval classify`.
@@ -167,7 +243,10 @@ pub struct EvalArgs {
 
 /// Evaluates a model on a folder.
 pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
-    let EvalCommand::Classify(args) = command;
+    let args = match command {
+        EvalCommand::Classify(args) => args,
+        EvalCommand::Segment(args) => return eval_segment(args),
+    };
     let recognizer = load(&args.model)?;
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;

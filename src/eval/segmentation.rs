@@ -1,0 +1,287 @@
+//! Segmentation evaluation, the thesis's protocol (METHOD.md §5): every held-out action clip is
+//! padded before and after, either with meaningless frames or with a held-out distractor clip,
+//! joined with the root path continued, and run through the online [`Segmenter`]. Reported as
+//! Table 7.3: mean start and end error per action × style (frames and ms), the detection rate
+//! (right action, covering at least half of the clip), and the median decision latency; plus
+//! false segments per minute on streams of distractor clips only.
+//!
+//! Meaningless frames: each channel walks randomly from the clip's first frame, with steps of
+//! that channel's own per-frame spread in the clip (seeded), so they move like motion but mean
+//! nothing. Padding lengths are 1–3 s, seeded.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use super::streams;
+use crate::clip::Clip;
+use crate::frame::Motion;
+use crate::recognizer::Recognizer;
+use crate::segment::{Event, Segment, Segmenter, SegmenterConfig};
+use crate::skeleton::canonical::CanonicalMaps;
+use crate::train::Selected;
+
+/// One padded clip's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Trial {
+    /// The clip.
+    pub file: String,
+    /// True action and style.
+    pub action: String,
+    /// True style.
+    pub style: String,
+    /// `meaningless` or the distractor clip's name.
+    pub padding: String,
+    /// Whether a segment with the right action covered at least half of the clip.
+    pub detected: bool,
+    /// |found − true| start, frames (when detected).
+    pub start_error: Option<f64>,
+    /// |found − true| end, frames (when detected).
+    pub end_error: Option<f64>,
+    /// Seconds from the clip's true end to the segment event (when detected).
+    pub latency_s: Option<f64>,
+    /// Segments that matched nothing.
+    pub extra_segments: usize,
+}
+
+/// The whole evaluation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SegmentationReport {
+    /// Every trial.
+    pub trials: Vec<Trial>,
+    /// Minutes of distractor-only stream run.
+    pub distractor_minutes: f64,
+    /// Segments found in it.
+    pub false_segments: usize,
+    /// The model rate (frames per second).
+    pub fps: f64,
+}
+
+/// A random walk from `clip`'s first frame, `frames` long, with each channel stepping by its own
+/// per-frame spread in the clip.
+fn meaningless(clip: &Clip, frames: usize, rng: &mut ChaCha8Rng) -> Motion {
+    let m = &clip.motion;
+    let channels = m.channels();
+    let mut spread = vec![0.0; channels];
+    for t in 1..m.len() {
+        for (c, s) in spread.iter_mut().enumerate() {
+            *s += (m.frame(t)[c] - m.frame(t - 1)[c]).powi(2);
+        }
+    }
+    spread
+        .iter_mut()
+        .for_each(|s| *s = (*s / (m.len().max(2) - 1) as f64).sqrt());
+    let mut values = Vec::with_capacity(frames * channels);
+    let mut current = m.frame(0).to_vec();
+    for _ in 0..frames {
+        for (c, x) in current.iter_mut().enumerate() {
+            *x += spread[c] * (2.0 * rng.random::<f64>() - 1.0) * 1.7;
+        }
+        values.extend_from_slice(&current);
+    }
+    // Finite steps from finite values.
+    Motion::new(m.frame_time(), channels, values).expect("random walk is valid")
+}
+
+fn as_clip(template: &Clip, motion: Motion) -> Clip {
+    Clip {
+        skeleton: template.skeleton.clone(),
+        motion,
+        source: None,
+        warnings: Vec::new(),
+    }
+}
+
+/// Runs the segmenter over a stream; returns its segments.
+fn segments_of(
+    recognizer: &Recognizer,
+    clip: &Clip,
+    maps: &CanonicalMaps,
+    config: SegmenterConfig,
+) -> Option<Vec<Segment>> {
+    let mut segmenter = Segmenter::new(recognizer, &clip.skeleton, maps, config).ok()?;
+    let mut found = Vec::new();
+    let mut on_event = |_: &Segmenter, e: Event| {
+        if let Event::Segment(s) = e {
+            found.push(s);
+        }
+    };
+    for frame in clip.motion.frames() {
+        segmenter.process(frame, &mut on_event);
+    }
+    segmenter.flush(&mut on_event);
+    Some(found)
+}
+
+/// Evaluates segmentation on `actions` (held-out trained clips) and `distractors` (held-out
+/// other motion), all at the model's rate and on one skeleton.
+pub fn evaluate(
+    recognizer: &Recognizer,
+    actions: &[Selected],
+    distractors: &[Selected],
+    maps: &CanonicalMaps,
+    seed: u64,
+) -> SegmentationReport {
+    let fps = recognizer.preprocess.fps;
+    let config = SegmenterConfig::default();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let read = |s: &Selected| Clip::read(&s.path).ok();
+    let distractor_clips: Vec<(String, Clip)> = distractors
+        .iter()
+        .filter_map(|s| read(s).map(|c| (c.file_name().to_string(), c)))
+        .collect();
+    let mut trials = Vec::new();
+    for (i, s) in actions.iter().enumerate() {
+        let Some(clip) = read(s) else { continue };
+        let Ok(map) = maps.resolve(&clip.skeleton) else {
+            continue;
+        };
+        let use_distractor = rng.random::<bool>() && !distractor_clips.is_empty();
+        let (before, after, padding) = if use_distractor {
+            let a = &distractor_clips[(2 * i) % distractor_clips.len()];
+            let b = &distractor_clips[(2 * i + 1) % distractor_clips.len()];
+            (a.1.clone(), b.1.clone(), format!("{} + {}", a.0, b.0))
+        } else {
+            let n1 = rng.random_range((fps as usize)..(3 * fps as usize));
+            let n2 = rng.random_range((fps as usize)..(3 * fps as usize));
+            (
+                as_clip(&clip, meaningless(&clip, n1, &mut rng)),
+                as_clip(&clip, meaningless(&clip, n2, &mut rng)),
+                "meaningless".to_string(),
+            )
+        };
+        if before.skeleton.channel_count() != clip.skeleton.channel_count() {
+            continue;
+        }
+        let stream = streams::join(&[&before, &clip, &after], &map);
+        let joined = as_clip(&clip, stream.motion);
+        let Some(found) = segments_of(recognizer, &joined, maps, config) else {
+            continue;
+        };
+        let (first, last) = stream.pieces[1];
+        let overlap =
+            |g: &Segment| (g.end_frame.min(last) + 1).saturating_sub(g.start_frame.max(first));
+        let hit = found
+            .iter()
+            .filter(|g| {
+                recognizer
+                    .actions
+                    .get(g.action - 1)
+                    .is_some_and(|m| m.name == s.action)
+                    && 2 * overlap(g) > last - first
+            })
+            .max_by_key(|g| overlap(g));
+        trials.push(Trial {
+            file: clip.file_name().to_string(),
+            action: s.action.clone(),
+            style: s.style.clone(),
+            padding,
+            detected: hit.is_some(),
+            start_error: hit.map(|g| (g.start_frame as f64 - first as f64).abs()),
+            end_error: hit.map(|g| (g.end_frame as f64 - last as f64).abs()),
+            latency_s: hit.map(|g| (g.decided_frame as f64 - g.end_frame as f64) / fps),
+            extra_segments: found.len() - usize::from(hit.is_some()),
+        });
+    }
+    // Distractor-only streams: all held-out distractor clips, joined in groups of 8.
+    let (mut minutes, mut false_segments) = (0.0, 0);
+    for group in distractor_clips.chunks(8) {
+        let clips: Vec<&Clip> = group.iter().map(|(_, c)| c).collect();
+        let Ok(map) = maps.resolve(&clips[0].skeleton) else {
+            continue;
+        };
+        if clips
+            .iter()
+            .any(|c| c.skeleton.channel_count() != clips[0].skeleton.channel_count())
+        {
+            continue;
+        }
+        let stream = streams::join(&clips, &map);
+        minutes += stream.motion.len() as f64 / fps / 60.0;
+        let joined = as_clip(clips[0], stream.motion);
+        false_segments += segments_of(recognizer, &joined, maps, config).map_or(0, |f| f.len());
+    }
+    SegmentationReport {
+        trials,
+        distractor_minutes: minutes,
+        false_segments,
+        fps,
+    }
+}
+
+fn stats(trials: &[&Trial], fps: f64) -> String {
+    let hits: Vec<&&Trial> = trials.iter().filter(|t| t.detected).collect();
+    let mean = |f: &dyn Fn(&Trial) -> Option<f64>| {
+        let v: Vec<f64> = hits.iter().filter_map(|t| f(t)).collect();
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v.iter().sum::<f64>() / v.len() as f64
+        }
+    };
+    let (s, e) = (mean(&|t| t.start_error), mean(&|t| t.end_error));
+    format!(
+        "{:>5} {:>5}/{:<5} {:>7.2} ({:>4.0} ms) {:>7.2} ({:>4.0} ms)",
+        trials.len(),
+        hits.len(),
+        trials.len(),
+        s,
+        s / fps * 1000.0,
+        e,
+        e / fps * 1000.0
+    )
+}
+
+impl SegmentationReport {
+    /// The thesis's Table 7.3 layout, then detection, false segments and latency.
+    pub fn to_text(&self) -> String {
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "{:<10} {:<11} {:>5} {:>11} {:>17} {:>17}",
+            "action", "style", "clips", "detected", "start error", "end error"
+        );
+        let mut cells: BTreeMap<(&str, &str), Vec<&Trial>> = BTreeMap::new();
+        for t in &self.trials {
+            cells.entry((&t.action, &t.style)).or_default().push(t);
+        }
+        for ((a, s), trials) in &cells {
+            let _ = writeln!(out, "{a:<10} {s:<11} {}", stats(trials, self.fps));
+        }
+        let all: Vec<&Trial> = self.trials.iter().collect();
+        let _ = writeln!(
+            out,
+            "{:<10} {:<11} {}",
+            "overall",
+            "",
+            stats(&all, self.fps)
+        );
+        let mut latencies: Vec<f64> = self.trials.iter().filter_map(|t| t.latency_s).collect();
+        latencies.sort_by(f64::total_cmp);
+        let median = latencies
+            .get(latencies.len() / 2)
+            .copied()
+            .unwrap_or(f64::NAN);
+        let extra: usize = self.trials.iter().map(|t| t.extra_segments).sum();
+        let _ = writeln!(
+            out,
+            "\nerrors in frames at {} fps; median decision latency {median:.2} s",
+            self.fps
+        );
+        let _ = writeln!(out, "extra segments in the padded streams: {extra}");
+        let rate = if self.distractor_minutes > 0.0 {
+            self.false_segments as f64 / self.distractor_minutes
+        } else {
+            f64::NAN
+        };
+        let _ = writeln!(
+            out,
+            "distractor-only streams: {} false segments in {:.1} min ({rate:.2} per minute)",
+            self.false_segments, self.distractor_minutes
+        );
+        out
+    }
+}
