@@ -29,6 +29,9 @@ pub enum ResampleError {
     /// The target rate is not a positive finite number.
     #[error("target rate must be a positive number of frames per second, got {0}")]
     Rate(f64),
+    /// Interpolation overflowed (inputs near the limits of `f64`).
+    #[error("resampling overflowed: the input has values too large to interpolate")]
+    Overflow,
     /// The anti-alias filter could not be designed (should not happen for valid rates).
     #[error(transparent)]
     Filter(#[from] FilterError),
@@ -145,7 +148,8 @@ pub fn resample(
             interpolator.interpolate(source.frame(i), source.frame(i + 1), frac, out);
         }
     }
-    Ok(Motion::new(1.0 / target_fps, channels, values).expect("interpolated values are finite"))
+    // Interpolating ordinary values stays finite; values near f64::MAX can overflow.
+    Motion::new(1.0 / target_fps, channels, values).map_err(|_| ResampleError::Overflow)
 }
 
 /// Resamples a live stream frame by frame. Built once; [`Self::process`] allocates nothing.
@@ -282,6 +286,22 @@ mod tests {
             assert!((a - b).abs() < 1e-9);
         }
         assert!((stream.delay_seconds() - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn huge_values_give_an_error_not_a_panic() {
+        let text = ONE_JOINT
+            .replace("20 -150 0 0", "1.7e308 -150 0 0")
+            .replace("10 -170", "-1.7e308 -170");
+        let clip = bvh::parse(&text).unwrap();
+        assert!(matches!(
+            resample(&clip.skeleton, &clip.motion, 8.0),
+            Err(ResampleError::Overflow)
+        ));
+        let filter: crate::transforms::filter::FilterConfig = "butter2:0.5".parse().unwrap();
+        assert!(
+            crate::transforms::filter::zero_phase(&filter, &clip.skeleton, &clip.motion).is_err()
+        );
     }
 
     #[test]

@@ -63,6 +63,9 @@ pub enum FilterError {
     /// The Butterworth design was refused.
     #[error(transparent)]
     Design(#[from] DesignError),
+    /// The filtered values overflowed (inputs near the limits of `f64`).
+    #[error("filtering overflowed: the input has values too large to filter")]
+    Overflow,
     /// A One Euro parameter is out of range.
     #[error("One Euro needs min_cutoff > 0, beta ≥ 0 and d_cutoff > 0 (finite)")]
     OneEuro,
@@ -306,8 +309,8 @@ pub fn zero_phase(
             values[t * channels + c] = v;
         }
     }
-    // Filtering finite values with a stable filter keeps them finite.
-    Ok(Motion::new(motion.frame_time(), channels, values).expect("filtered motion is valid"))
+    // A stable filter keeps ordinary values finite; values near f64::MAX can still overflow.
+    Motion::new(motion.frame_time(), channels, values).map_err(|_| FilterError::Overflow)
 }
 
 #[cfg(test)]
