@@ -174,20 +174,7 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default()
     };
-    let styles: Vec<String> = recognizer
-        .styles
-        .values()
-        .flatten()
-        .map(|m| m.name.clone())
-        .collect::<BTreeSet<_>>()
-        .into_iter()
-        .collect();
-    let mut actions = train::select(
-        std::slice::from_ref(&args.data),
-        &recognizer.info.action_map,
-        Some(&styles),
-        &schemes,
-    )?;
+    let mut actions = model_clips(&recognizer, &args.data, &schemes)?;
     actions.retain(|c| recognizer.info.validation_files.contains(&name(c)));
     let distractor_map = recognizer
         .info
@@ -217,6 +204,28 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
         print!("{}", report.to_text());
     }
     Ok(())
+}
+
+/// The labelled clips under `data` of the model's action classes and styles.
+fn model_clips(
+    recognizer: &Recognizer,
+    data: &std::path::Path,
+    schemes: &motif::dataset::labels::LabelSchemes,
+) -> anyhow::Result<Vec<train::Selected>> {
+    let styles: Vec<String> = recognizer
+        .styles
+        .values()
+        .flatten()
+        .map(|m| m.name.clone())
+        .collect::<BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    Ok(train::select(
+        &[data.to_path_buf()],
+        &recognizer.info.action_map,
+        Some(&styles),
+        schemes,
+    )?)
 }
 
 /// Arguments of `motif eval classify`.
@@ -250,20 +259,7 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
     let recognizer = load(&args.model)?;
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;
-    let styles: Vec<String> = recognizer
-        .styles
-        .values()
-        .flatten()
-        .map(|m| m.name.clone())
-        .collect::<BTreeSet<_>>()
-        .into_iter()
-        .collect();
-    let mut clips = train::select(
-        std::slice::from_ref(&args.data),
-        &recognizer.info.action_map,
-        Some(&styles),
-        &schemes,
-    )?;
+    let mut clips = model_clips(&recognizer, &args.data, &schemes)?;
     let name = |c: &train::Selected| {
         c.path
             .file_name()

@@ -370,14 +370,9 @@ impl Segmenter {
         let now = self.decoder.frame() - 1;
         let (model, start, last) = self.decoder.best_path();
         if let Some(span) = last
-            && self
-                .emitted
-                .is_none_or(|e| e.start < span.start || e.action != span.action)
             && now.saturating_sub(span.end) >= (self.config.decision_delay_s * self.fps) as u64
         {
-            self.emitted = Some(span);
-            let segment = self.decide(span);
-            emit(self, Event::Segment(segment));
+            self.emit_new(span, &mut emit);
         }
         if model > 0
             && now.saturating_sub(start) >= (self.config.onset_s * self.fps) as u64
@@ -388,10 +383,22 @@ impl Segmenter {
                 self,
                 Event::Onset {
                     action: model,
-                    start_frame: start,
+                    start_frame: start.saturating_sub(self.lag),
                     frame: self.frames - 1,
                 },
             );
+        }
+    }
+
+    /// Emits `span` as a segment unless it (or a later one) was already emitted.
+    fn emit_new(&mut self, span: Span, emit: &mut impl FnMut(&Self, Event)) {
+        if self
+            .emitted
+            .is_none_or(|e| e.start < span.start || e.action != span.action)
+        {
+            self.emitted = Some(span);
+            let segment = self.decide(span);
+            emit(self, Event::Segment(segment));
         }
     }
 
@@ -402,24 +409,18 @@ impl Segmenter {
         }
         let now = self.decoder.frame() - 1;
         let (model, start, last) = self.decoder.best_path();
-        if let Some(span) = last
-            && self
-                .emitted
-                .is_none_or(|e| e.start < span.start || e.action != span.action)
-        {
-            self.emitted = Some(span);
-            let segment = self.decide(span);
-            emit(self, Event::Segment(segment));
+        if let Some(span) = last {
+            self.emit_new(span, &mut emit);
         }
         if model > 0 {
-            let span = Span {
-                action: model,
-                start,
-                end: now,
-            };
-            self.emitted = Some(span);
-            let segment = self.decide(span);
-            emit(self, Event::Segment(segment));
+            self.emit_new(
+                Span {
+                    action: model,
+                    start,
+                    end: now,
+                },
+                &mut emit,
+            );
         }
     }
 }
