@@ -1,6 +1,8 @@
 //! Per-frame cost of the online segmentation stage with the shipped default model (background +
-//! 2 actions + 14 style models; 8 states each) on the shipped Bandai walk, looped. Baseline in
-//! the same run: one forward-kinematics solve of the skeleton per frame (`fk_solve`).
+//! 2 actions + 14 style models; 8 states each) on the shipped Bandai walk, looped. Baselines in
+//! the same run: one forward-kinematics solve of the skeleton per frame (`fk_solve`), and the
+//! thesis's exhaustive window search over the same clip's observations (`exhaustive_search`,
+//! per frame of the clip).
 
 use std::hint::black_box;
 
@@ -36,6 +38,21 @@ fn segment(c: &mut Criterion) {
                 segmenter.process(black_box(frame), |_, _| events += 1);
             }
         })
+    });
+    let background = model.background.as_ref().unwrap();
+    let (rows, _) = model.preprocess.feature_rows(&clip, &maps).unwrap();
+    let obs = model.encode(&rows);
+    let mut models = vec![background.hmm.clone()];
+    let (mut min, mut max) = (vec![0u64], vec![0u64]);
+    for a in &model.actions {
+        models.push(a.hmm.clone());
+        let [shortest, _, longest] = model.info.sample_frames[&a.name];
+        min.push(shortest as u64);
+        max.push(longest as u64);
+    }
+    group.sample_size(10);
+    group.bench_function("exhaustive_search", |b| {
+        b.iter(|| motif::segment::exhaustive::thesis_search(&models, black_box(&obs), &min, &max))
     });
     group.finish();
     black_box(events);

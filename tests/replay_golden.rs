@@ -76,3 +76,40 @@ fn the_replayed_session_gives_the_golden_events() {
         }
     }
 }
+
+/// The thesis's exhaustive search (`--method exhaustive`) finds the same actions in the session
+/// as the online stage, each within a few frames of the joins.
+#[test]
+fn the_exhaustive_method_finds_the_same_actions_in_the_session() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args([
+            "segment",
+            "--model",
+            "models/default.motif",
+            "--method",
+            "exhaustive",
+            "--json",
+            "replay/sessions/walk-run-dash-walk.bvh.gz",
+        ])
+        .current_dir(common::repo())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let segments: Vec<Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let actions: Vec<&str> = segments
+        .iter()
+        .map(|s| s["action"].as_str().unwrap())
+        .collect();
+    assert_eq!(actions, ["walk", "run", "walk"]);
+    // The joins are at frames 215 and 330 (walk | run+dash | walk).
+    assert!((segments[1]["start_frame"].as_i64().unwrap() - 215).abs() <= 6);
+    assert!((segments[2]["start_frame"].as_i64().unwrap() - 330).abs() <= 10);
+}

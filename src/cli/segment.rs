@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use clap::Args;
+use clap::{Args, ValueEnum};
 use serde_json::{Map, Value, json};
 
 use super::{ConfigArgs, Reported};
@@ -11,6 +11,15 @@ use motif::frame::nominal_fps;
 use motif::recognizer::Recognizer;
 use motif::segment::{Event, Segmenter, SegmenterConfig};
 use motif::transforms::resample;
+
+/// How to segment.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Method {
+    /// The online stage, frame by frame, as live.
+    Online,
+    /// The thesis's exhaustive window search over the whole file (slow; a baseline).
+    Exhaustive,
+}
 
 /// Arguments of `motif segment`.
 #[derive(Args)]
@@ -24,6 +33,9 @@ pub struct SegmentArgs {
     /// One JSON object per event (otherwise one line of text per segment).
     #[arg(long)]
     json: bool,
+    /// online (the live stage) or exhaustive (the thesis's window search).
+    #[arg(long, value_enum, default_value = "online")]
+    method: Method,
     #[command(flatten)]
     extra: ConfigArgs,
 }
@@ -65,6 +77,70 @@ fn event_json(s: &Segmenter, event: &Event, to_input: &dyn Fn(u64) -> u64, fps_i
     }
 }
 
+/// The thesis's search over the file's zero-phase features: one `segment` line per window.
+fn exhaustive(
+    recognizer: &Recognizer,
+    clip: &Clip,
+    maps: &motif::skeleton::canonical::CanonicalMaps,
+    fps_in: f64,
+) -> anyhow::Result<Vec<Value>> {
+    let background = recognizer
+        .background
+        .as_ref()
+        .ok_or_else(|| Reported("the model has no background model".into()))?;
+    let (rows, _) = recognizer.preprocess.feature_rows(clip, maps)?;
+    let obs = recognizer.encode(&rows);
+    let dim = recognizer.encoder.dim(recognizer.columns.len()).max(1);
+    let mut models = vec![background.hmm.clone()];
+    let (mut min, mut max) = (vec![0], vec![0]);
+    for a in &recognizer.actions {
+        models.push(a.hmm.clone());
+        let [shortest, _, longest] = recognizer
+            .info
+            .sample_frames
+            .get(&a.name)
+            .copied()
+            .unwrap_or([10, 0, 600]);
+        min.push(shortest as u64);
+        max.push(longest as u64);
+    }
+    let fps = recognizer.preprocess.fps;
+    let to_input = |f: u64| (f as f64 * fps_in / fps).round() as u64;
+    let windows = motif::segment::exhaustive::thesis_search(&models, &obs, &min, &max);
+    Ok(windows
+        .iter()
+        .map(|w| {
+            let action = &recognizer.actions[w.span.action - 1].name;
+            let part = &obs[w.span.start as usize * dim..(w.span.end as usize + 1) * dim];
+            let frames = (w.span.end - w.span.start + 1) as f64;
+            let styles: Map<String, Value> = recognizer
+                .styles
+                .get(action)
+                .map(|list| {
+                    list.iter()
+                        .map(|m| (m.name.clone(), (m.hmm.log_likelihood(part) / frames).into()))
+                        .collect()
+                })
+                .unwrap_or_default();
+            let style = styles
+                .iter()
+                .max_by(|a, b| {
+                    a.1.as_f64()
+                        .unwrap_or(f64::MIN)
+                        .total_cmp(&b.1.as_f64().unwrap_or(f64::MIN))
+                })
+                .map(|(k, _)| k.clone());
+            let (start, end) = (to_input(w.span.start), to_input(w.span.end + 1));
+            json!({
+                "event": "segment", "action": action, "style": style,
+                "start_frame": start, "end_frame": end,
+                "start_time": start as f64 / fps_in, "end_time": end as f64 / fps_in,
+                "log_ratio": w.log_ratio, "style_scores": styles,
+            })
+        })
+        .collect())
+}
+
 /// Segments the file.
 pub fn run(args: &SegmentArgs) -> anyhow::Result<()> {
     let recognizer = Recognizer::load(&args.model)
@@ -74,6 +150,12 @@ pub fn run(args: &SegmentArgs) -> anyhow::Result<()> {
     let bad = |e: &dyn std::fmt::Display| Reported(format!("{}: {e}", args.file.display()));
     let fps_in = nominal_fps(clip.motion.fps());
     let fps = recognizer.preprocess.fps;
+    if args.method == Method::Exhaustive {
+        for line in exhaustive(&recognizer, &clip, &maps, fps_in).map_err(|e| bad(&e))? {
+            print_line(&line, args.json);
+        }
+        return Ok(());
+    }
     let motion = resample::resample(&clip.skeleton, &clip.motion, fps).map_err(|e| bad(&e))?;
     let mut segmenter = Segmenter::new(
         &recognizer,
@@ -90,20 +172,23 @@ pub fn run(args: &SegmentArgs) -> anyhow::Result<()> {
     }
     segmenter.flush(&mut collect);
     for line in lines {
-        if args.json {
-            println!("{line}");
-        } else if line["event"] == "segment" {
-            println!(
-                "{:>7.2}–{:<7.2}s  frames {}–{}  {} ({:.0}%), style {}",
-                line["start_time"].as_f64().unwrap_or(0.0),
-                line["end_time"].as_f64().unwrap_or(0.0),
-                line["start_frame"],
-                line["end_frame"],
-                line["action"].as_str().unwrap_or(""),
-                100.0 * line["confidence"].as_f64().unwrap_or(0.0),
-                line["style"].as_str().unwrap_or("-"),
-            );
-        }
+        print_line(&line, args.json);
     }
     Ok(())
+}
+
+fn print_line(line: &Value, json: bool) {
+    if json {
+        println!("{line}");
+    } else if line["event"] == "segment" {
+        println!(
+            "{:>7.2}–{:<7.2}s  frames {}–{}  {}, style {}",
+            line["start_time"].as_f64().unwrap_or(0.0),
+            line["end_time"].as_f64().unwrap_or(0.0),
+            line["start_frame"],
+            line["end_frame"],
+            line["action"].as_str().unwrap_or(""),
+            line["style"].as_str().unwrap_or("-"),
+        );
+    }
 }

@@ -117,6 +117,86 @@ pub fn best_single_segment(
     best.filter(|(_, score)| *score > stay)
 }
 
+/// One window the thesis's search accepted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Window {
+    /// The span (observation frames) and its action model index.
+    pub span: Span,
+    /// `ln P(window | action) − ln P(window | background)`.
+    pub log_ratio: f64,
+}
+
+/// The thesis's exhaustive window search (§4.3.1), made fair across lengths by scoring each
+/// window with its log-likelihood ratio against the background model rather than the raw
+/// log-likelihood (which favours short windows). Every start frame, every window length from
+/// `max_frames[a]` down to `min_frames[a]`, every action model: the best-scoring window with a
+/// positive ratio is accepted, its frames set aside, and the search repeats on what is left
+/// (the thesis's "classify the best pair, set it aside, repeat").
+///
+/// One forward pass per (start, model) gives every length at once, so the cost is
+/// `O(T · L · K · N²)` per round for T frames, the longest window L and K models.
+pub fn thesis_search(
+    models: &[Hmm],
+    obs: &[f64],
+    min_frames: &[u64],
+    max_frames: &[u64],
+) -> Vec<Window> {
+    use crate::model::hmm::OnlineForward;
+    let dim = models[0].emission.dim().max(1);
+    let frames = obs.len() / dim;
+    let mut taken = vec![false; frames];
+    let mut forwards: Vec<OnlineForward> = models.iter().map(OnlineForward::new).collect();
+    let mut accepted = Vec::new();
+    let mut background = vec![0.0; 0];
+    loop {
+        let mut best: Option<Window> = None;
+        for start in 0..frames {
+            if taken[start] {
+                continue;
+            }
+            let longest = max_frames.iter().skip(1).copied().max().unwrap_or(0) as usize;
+            let end_limit = (start + longest).min(frames);
+            // The background's log-likelihood of every prefix of the window from `start`.
+            background.clear();
+            forwards[0].reset();
+            for t in start..end_limit {
+                if taken[t] {
+                    break;
+                }
+                background.push(forwards[0].step(&models[0], &obs[t * dim..(t + 1) * dim]));
+            }
+            for a in 1..models.len() {
+                forwards[a].reset();
+                for (len, t) in (start..start + background.len()).enumerate() {
+                    let ll = forwards[a].step(&models[a], &obs[t * dim..(t + 1) * dim]);
+                    let n = (len + 1) as u64;
+                    if n < min_frames[a] || n > max_frames[a] {
+                        continue;
+                    }
+                    let log_ratio = ll - background[len];
+                    if log_ratio > 0.0 && best.is_none_or(|b| log_ratio > b.log_ratio) {
+                        best = Some(Window {
+                            span: Span {
+                                action: a,
+                                start: start as u64,
+                                end: t as u64,
+                            },
+                            log_ratio,
+                        });
+                    }
+                }
+            }
+        }
+        let Some(window) = best else { break };
+        for t in window.span.start..=window.span.end {
+            taken[t as usize] = true;
+        }
+        accepted.push(window);
+    }
+    accepted.sort_by_key(|w| w.span.start);
+    accepted
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -204,5 +284,33 @@ mod tests {
         }
         // And both find the inserted action near its true place in most trials.
         assert!(agreed >= 35, "{agreed} of 40 within a frame");
+    }
+
+    #[test]
+    fn the_thesis_search_finds_each_action_once() {
+        let models = [model(&[0.0], 1.0), model(&[6.0], 1.0), model(&[-6.0], 1.0)];
+        let plan = [(0, 30), (1, 40), (0, 20), (2, 50), (0, 25)];
+        let means = [0.0, 6.0, -6.0];
+        let mut obs = Vec::new();
+        for (m, n) in plan {
+            obs.extend((0..n).map(|t| means[m] + 0.7 * ((t as f64) * 2.1).sin()));
+        }
+        let windows = thesis_search(&models, &obs, &[0, 10, 10], &[0, 80, 80]);
+        let spans: Vec<Span> = windows.iter().map(|w| w.span).collect();
+        assert_eq!(
+            spans,
+            vec![
+                Span {
+                    action: 1,
+                    start: 30,
+                    end: 69
+                },
+                Span {
+                    action: 2,
+                    start: 90,
+                    end: 139
+                }
+            ]
+        );
     }
 }
