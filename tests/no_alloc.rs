@@ -106,7 +106,10 @@ fn per_frame_paths_allocate_nothing_after_build() {
     }
 
     let model = motif::recognizer::Recognizer::load(&root.join("models/default.motif")).unwrap();
-    let config = motif::segment::SegmenterConfig::default();
+    let config = motif::segment::SegmenterConfig {
+        likelihood_every: 7,
+        ..Default::default()
+    };
     let mut segmenter =
         motif::segment::Segmenter::new(&model, &clip.skeleton, &CanonicalMaps::builtin(), config)
             .unwrap();

@@ -324,3 +324,37 @@ fn eval_segment_prints_the_table_and_meets_its_current_figures() {
     let minutes = report["distractor_minutes"].as_f64().unwrap();
     assert!(minutes > 10.0 && report["false_segments"].as_f64().unwrap() <= minutes / 5.0);
 }
+
+/// `likelihoods` events come at the configured rate, sum to 1, lead with the action under way,
+/// and their phase stays in 0..1.
+#[test]
+fn likelihood_events_come_at_their_rate_and_are_normalised() {
+    let root = common::repo();
+    let model = Recognizer::load(&root.join("models/default.motif")).unwrap();
+    let clip = Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz")).unwrap();
+    let config = SegmenterConfig {
+        likelihood_every: 10,
+        ..SegmenterConfig::default()
+    };
+    let mut segmenter =
+        Segmenter::new(&model, &clip.skeleton, &CanonicalMaps::builtin(), config).unwrap();
+    let mut seen = Vec::new();
+    for frame in clip.motion.frames() {
+        segmenter.process(frame, |s, e| {
+            if let Event::Likelihoods {
+                frame,
+                leader,
+                phase,
+            } = e
+            {
+                let sum: f64 = s.likelihoods().iter().sum();
+                assert!((sum - 1.0).abs() < 1e-9 && (0.0..=1.0).contains(&phase));
+                seen.push((frame, s.action_name(leader).to_string()));
+            }
+        });
+    }
+    assert_eq!(seen.len(), clip.motion.len() / 10);
+    assert!(seen.iter().all(|(f, _)| (f + 1) % 10 == 0));
+    let walking = seen.iter().filter(|(_, leader)| leader == "walk").count();
+    assert!(walking * 10 >= seen.len() * 8, "{seen:?}");
+}

@@ -33,6 +33,9 @@ pub struct SegmentArgs {
     /// One JSON object per event (otherwise one line of text per segment).
     #[arg(long)]
     json: bool,
+    /// Also emit a `likelihoods` event every N frames (online method, with --json).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    likelihoods: u64,
     /// online (the live stage) or exhaustive (the thesis's window search).
     #[arg(long, value_enum, default_value = "online")]
     method: Method,
@@ -52,6 +55,22 @@ fn event_json(s: &Segmenter, event: &Event, to_input: &dyn Fn(u64) -> u64, fps_i
             "start_frame": to_input(start_frame), "frame": to_input(frame),
             "time": to_input(frame) as f64 / fps_in,
         }),
+        Event::Likelihoods {
+            frame,
+            leader,
+            phase,
+        } => {
+            let likelihoods: Map<String, Value> = s
+                .likelihoods()
+                .iter()
+                .enumerate()
+                .map(|(m, l)| (s.action_name(m).to_string(), (*l).into()))
+                .collect();
+            json!({
+                "event": "likelihoods", "frame": to_input(frame), "time": to_input(frame) as f64 / fps_in,
+                "leader": s.action_name(leader), "phase": phase, "likelihoods": likelihoods,
+            })
+        }
         Event::Segment(seg) => {
             let (start, end) = (to_input(seg.start_frame), to_input(seg.end_frame));
             let action_scores: Map<String, Value> = (1..s.segment_scores().len())
@@ -161,7 +180,10 @@ pub fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         &recognizer,
         &clip.skeleton,
         &maps,
-        SegmenterConfig::default(),
+        SegmenterConfig {
+            likelihood_every: args.likelihoods,
+            ..SegmenterConfig::default()
+        },
     )
     .map_err(|e| bad(&e))?;
     let to_input = |f: u64| (f as f64 * fps_in / fps).round() as u64;

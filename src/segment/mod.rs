@@ -47,6 +47,9 @@ pub struct SegmenterConfig {
     pub onset_s: f64,
     /// The longest stretch scored for a segment's style, in seconds (the ring buffer).
     pub max_segment_s: f64,
+    /// Emit a `likelihoods` event every this many frames (0: never).
+    #[serde(default)]
+    pub likelihood_every: u64,
 }
 
 impl Default for SegmenterConfig {
@@ -61,6 +64,7 @@ impl Default for SegmenterConfig {
             decision_delay_s: 0.3,
             onset_s: 0.3,
             max_segment_s: 60.0,
+            likelihood_every: 0,
         }
     }
 }
@@ -109,6 +113,18 @@ pub enum Event {
     },
     /// A decided segment.
     Segment(Segment),
+    /// Every `likelihood_every` frames: which model leads now, and how far into it the
+    /// performer seems to be. The normalised likelihoods are [`Segmenter::likelihoods`].
+    Likelihoods {
+        /// The frame now.
+        frame: u64,
+        /// The leading model (0 = background).
+        leader: usize,
+        /// Estimated phase in the leading action, 0..1: frames since its start over the
+        /// action's mean training length, capped at 1 (0 in the background). The action
+        /// models are ergodic, so this is a duration estimate, not a state position.
+        phase: f64,
+    },
 }
 
 /// The online segmentation stage. Built once; [`Self::process`] allocates nothing.
@@ -140,6 +156,10 @@ pub struct Segmenter {
     frames: u64,
     /// The causal filter's group delay, in whole frames: reported frames are moved back by it.
     lag: u64,
+    /// Normalised likelihood of every model (background first), at the last `likelihoods` event.
+    likelihoods: Vec<f64>,
+    /// Mean training length of each model's samples, in observation frames (0: background).
+    mean_frames: Vec<f64>,
     /// Counters of odd input.
     counts: InputCounts,
     previous: Vec<f64>,
@@ -243,6 +263,16 @@ impl Segmenter {
                 .filter
                 .group_delay_frames(pre.fps)
                 .map_or(0, |d| d.round() as u64),
+            likelihoods: vec![0.0; recognizer.actions.len() + 1],
+            mean_frames: std::iter::once(0.0)
+                .chain(recognizer.actions.iter().map(|a| {
+                    recognizer
+                        .info
+                        .sample_frames
+                        .get(&a.name)
+                        .map_or(0.0, |s| s[1] as f64)
+                }))
+                .collect(),
             counts: InputCounts::default(),
             previous: vec![f64::NAN; skeleton.channel_count()],
         })
@@ -335,6 +365,12 @@ impl Segmenter {
         }
     }
 
+    /// Normalised likelihood of every model (index 0 the background, then the actions) at the
+    /// last `likelihoods` event: the softmax of each model's best path score now.
+    pub fn likelihoods(&self) -> &[f64] {
+        &self.likelihoods
+    }
+
     /// What the stage did with odd input so far.
     pub fn input_counts(&self) -> InputCounts {
         self.counts
@@ -385,6 +421,33 @@ impl Segmenter {
                     action: model,
                     start_frame: start.saturating_sub(self.lag),
                     frame: self.frames - 1,
+                },
+            );
+        }
+        let every = self.config.likelihood_every;
+        if every > 0 && self.frames % every == 0 {
+            self.decoder.model_scores(&mut self.likelihoods);
+            let top = self
+                .likelihoods
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max);
+            self.likelihoods
+                .iter_mut()
+                .for_each(|l| *l = (*l - top).exp());
+            let sum: f64 = self.likelihoods.iter().sum();
+            self.likelihoods.iter_mut().for_each(|l| *l /= sum);
+            let phase = if model > 0 && self.mean_frames[model] > 0.0 {
+                ((now - start) as f64 / self.mean_frames[model]).min(1.0)
+            } else {
+                0.0
+            };
+            emit(
+                self,
+                Event::Likelihoods {
+                    frame: self.frames - 1,
+                    leader: model,
+                    phase,
                 },
             );
         }
