@@ -40,27 +40,13 @@ fn same(a: &Value, b: &Value, path: &str) -> Result<(), String> {
 #[test]
 fn the_replayed_session_gives_the_golden_events() {
     let root = common::repo();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
-        .args([
-            "segment",
-            "--model",
-            "models/default.motif",
-            "--json",
-            "replay/sessions/walk-run-dash-walk.bvh.gz",
-        ])
-        .current_dir(&root)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let got: Vec<Value> = String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let got = common::motif_json_lines(&[
+        "segment",
+        "--model",
+        "models/default.motif",
+        "--json",
+        "replay/sessions/walk-run-dash-walk.bvh.gz",
+    ]);
     let golden =
         std::fs::read_to_string(root.join("replay/sessions/walk-run-dash-walk.events.jsonl"))
             .unwrap();
@@ -81,29 +67,15 @@ fn the_replayed_session_gives_the_golden_events() {
 /// as the online stage, each within a few frames of the joins.
 #[test]
 fn the_exhaustive_method_finds_the_same_actions_in_the_session() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
-        .args([
-            "segment",
-            "--model",
-            "models/default.motif",
-            "--method",
-            "exhaustive",
-            "--json",
-            "replay/sessions/walk-run-dash-walk.bvh.gz",
-        ])
-        .current_dir(common::repo())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let segments: Vec<Value> = String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let segments = common::motif_json_lines(&[
+        "segment",
+        "--model",
+        "models/default.motif",
+        "--method",
+        "exhaustive",
+        "--json",
+        "replay/sessions/walk-run-dash-walk.bvh.gz",
+    ]);
     let actions: Vec<&str> = segments
         .iter()
         .map(|s| s["action"].as_str().unwrap())

@@ -246,26 +246,15 @@ fn the_same_clip_at_30_and_120_fps_gives_the_same_segments() {
         &motif::transforms::resample::resample(&walk.skeleton, &stream.motion, 120.0).unwrap(),
     );
     let segments = |path: &std::path::Path| -> Vec<(String, f64, f64)> {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
-            .args([
-                "segment",
-                "--model",
-                "models/default.motif",
-                "--json",
-                path.to_str().unwrap(),
-            ])
-            .current_dir(&root)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8(out.stdout)
-            .unwrap()
-            .lines()
-            .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        let args = [
+            "segment",
+            "--model",
+            "models/default.motif",
+            "--json",
+            path.to_str().unwrap(),
+        ];
+        common::motif_json_lines(&args)
+            .into_iter()
             .filter(|v| v["event"] == "segment")
             .map(|v| {
                 (

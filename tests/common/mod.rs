@@ -87,3 +87,23 @@ pub fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -
             .collect()
     })
 }
+
+/// Runs the `motif` binary from the repository root; fails the test (with its stderr) if it
+/// does not exit 0, and returns its standard output's JSON lines.
+pub fn motif_json_lines(args: &[&str]) -> Vec<serde_json::Value> {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args(args)
+        .current_dir(repo())
+        .output()
+        .expect("the motif binary runs");
+    assert!(
+        out.status.success(),
+        "motif {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout)
+        .expect("motif prints UTF-8")
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("one JSON object per line"))
+        .collect()
+}
