@@ -110,6 +110,27 @@ pub struct ModelConfig {
     /// Seed of the codebook's k-means.
     #[serde(default = "one")]
     pub seed: u64,
+    /// An outlier state added to the background model after training (omit: none).
+    #[serde(default)]
+    pub outlier: Option<OutlierConfig>,
+}
+
+/// The background model's outlier state ([`crate::model::hmm::Hmm::with_outlier_state`]): it
+/// explains frames unlike any training motion (tracking glitches, noise, random motion), so
+/// that they stay in the background instead of being claimed by the broadest action model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutlierConfig {
+    /// Its standard deviation per dimension, as a multiple of the training frames' own
+    /// (Gaussian emissions; discrete emissions get a uniform state).
+    pub spread: f64,
+    /// Probability per frame of moving to it from any state.
+    #[serde(default = "outlier_enter")]
+    pub enter: f64,
+}
+
+fn outlier_enter() -> f64 {
+    1e-3
 }
 
 /// A whole training config.
@@ -176,6 +197,16 @@ impl TrainConfig {
         let m = &self.model;
         check(m.states >= 1, "model.states must be at least 1");
         check(m.iterations >= 1, "model.iterations must be at least 1");
+        if let Some(o) = m.outlier {
+            check(
+                o.spread > 0.0 && o.spread.is_finite(),
+                "model.outlier.spread must be positive",
+            );
+            check(
+                o.enter > 0.0 && o.enter < 1.0,
+                "model.outlier.enter must be in (0, 1)",
+            );
+        }
         match m.emission {
             EmissionConfig::Gaussian { variance_floor } => check(
                 variance_floor > 0.0 && variance_floor.is_finite(),

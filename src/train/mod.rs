@@ -47,6 +47,9 @@ pub enum TrainError {
     /// A class has no training clips.
     #[error("no training clips for {0}")]
     Empty(String),
+    /// A trained model could not be extended (a bug if it happens).
+    #[error(transparent)]
+    Model(#[from] crate::model::hmm::HmmError),
 }
 
 /// A clip chosen for training or validation, with its class and style.
@@ -273,6 +276,33 @@ fn fit_model(
     (hmm, report.log_likelihoods.len(), ll / frames.max(1) as f64)
 }
 
+/// `hmm` with an outlier state around the mean of `sequences`, `outlier.spread` times their
+/// standard deviation per dimension (Gaussian emissions; discrete ones get a uniform state).
+fn with_outlier(
+    hmm: &Hmm,
+    sequences: &[Vec<f64>],
+    dim: usize,
+    outlier: config::OutlierConfig,
+) -> Result<Hmm, TrainError> {
+    let (mut means, mut variances) = (vec![0.0; dim], vec![0.0; dim]);
+    if matches!(hmm.emission, Emission::Gaussian { .. }) {
+        let mut n = 0.0;
+        for row in sequences.iter().flat_map(|s| s.chunks_exact(dim.max(1))) {
+            n += 1.0;
+            for (d, x) in row.iter().enumerate() {
+                let delta = x - means[d];
+                means[d] += delta / n;
+                variances[d] += delta * (x - means[d]);
+            }
+        }
+        let scale = outlier.spread * outlier.spread / f64::max(n, 1.0);
+        variances
+            .iter_mut()
+            .for_each(|v| *v = (*v * scale).max(outlier.spread * outlier.spread * 1e-6));
+    }
+    Ok(hmm.with_outlier_state(&means, &variances, outlier.enter)?)
+}
+
 /// Trains the recogniser. `progress` is called after each model with (done, total).
 pub fn train(
     config: &TrainConfig,
@@ -488,7 +518,10 @@ pub fn train(
             .chain(distractor_rows.iter().map(|(_, r, _)| encode(r)))
             .collect();
         let _span = tracing::debug_span!("train", model = "background").entered();
-        let (hmm, iterations, ll) = fit_model(&config.model, &data, dim, symbols);
+        let (mut hmm, iterations, ll) = fit_model(&config.model, &data, dim, symbols);
+        if let Some(outlier) = config.model.outlier {
+            hmm = with_outlier(&hmm, &data, dim, outlier)?;
+        }
         summaries.push(ModelSummary {
             name: "background".into(),
             sequences: data.len(),
@@ -520,6 +553,12 @@ pub fn train(
         ),
         ("topology", format!("{:?}", m.topology)),
         ("emission", format!("{:?}", m.emission)),
+        (
+            "background outlier state",
+            m.outlier.map_or("none".into(), |o| {
+                format!("spread {} × the data's std, enter {}", o.spread, o.enter)
+            }),
+        ),
         ("holdout", config.data.holdout.to_string()),
         ("seed", config.data.seed.to_string()),
     ]

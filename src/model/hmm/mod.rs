@@ -156,6 +156,76 @@ impl Hmm {
         self.log_trans.iter().map(|l| l.exp()).collect()
     }
 
+    /// This HMM with one more state, an *outlier* state that explains frames unlike any the
+    /// model was trained on (tracking glitches, noise): it emits a broad Gaussian of
+    /// `variances` around `means` (one value per dimension), or a uniform categorical for
+    /// discrete emissions (`means` and `variances` unused). Every state moves to it with
+    /// probability `enter` (its other transitions scaled by `1 − enter`); it stays with
+    /// probability ½ and otherwise returns as the model starts. The start probability of the
+    /// new state is `enter` too.
+    pub fn with_outlier_state(
+        &self,
+        means: &[f64],
+        variances: &[f64],
+        enter: f64,
+    ) -> Result<Hmm, HmmError> {
+        let n = self.states;
+        let start = self.start_probs();
+        let trans = self.trans_probs();
+        let mut new_start: Vec<f64> = start.iter().map(|p| p * (1.0 - enter)).collect();
+        new_start.push(enter);
+        let mut new_trans = Vec::with_capacity((n + 1) * (n + 1));
+        for row in trans.chunks_exact(n.max(1)) {
+            new_trans.extend(row.iter().map(|p| p * (1.0 - enter)));
+            new_trans.push(enter);
+        }
+        new_trans.extend(start.iter().map(|p| 0.5 * p));
+        new_trans.push(0.5);
+        let emission = match &self.emission {
+            Emission::Gaussian {
+                dim,
+                means: m,
+                variances: v,
+                ..
+            } => {
+                if means.len() != *dim || variances.len() != *dim {
+                    return Err(HmmError::Shape {
+                        what: "outlier state",
+                        found: means.len().min(variances.len()),
+                        expected: *dim,
+                    });
+                }
+                Emission::gaussian(
+                    *dim,
+                    [m.as_slice(), means].concat(),
+                    [v.as_slice(), variances].concat(),
+                )
+            }
+            Emission::Categorical { symbols, log_probs } => Emission::Categorical {
+                symbols: *symbols,
+                log_probs: [
+                    log_probs.as_slice(),
+                    &vec![-(*symbols as f64).ln(); *symbols],
+                ]
+                .concat(),
+            },
+            Emission::PerDimension {
+                dims,
+                symbols,
+                log_probs,
+            } => Emission::PerDimension {
+                dims: *dims,
+                symbols: *symbols,
+                log_probs: [
+                    log_probs.as_slice(),
+                    &vec![-(*symbols as f64).ln(); dims * symbols],
+                ]
+                .concat(),
+            },
+        };
+        Hmm::new(&new_start, &new_trans, emission)
+    }
+
     /// Number of frames in a flat sequence.
     fn frames(&self, seq: &[f64]) -> usize {
         seq.len() / self.emission.dim().max(1)
@@ -458,6 +528,32 @@ mod tests {
         for row in hmm.posteriors(&flat).chunks_exact(2) {
             assert!((row.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn outlier_state_keeps_rows_stochastic_and_explains_far_frames() {
+        let hmm = model().with_outlier_state(&[], &[], 1e-3).unwrap();
+        assert_eq!(hmm.states(), 3);
+        let close = hmm.log_likelihood(&[0.0, 0.0, 1.0]);
+        assert!((close - model().log_likelihood(&[0.0, 0.0, 1.0])).abs() < 0.01);
+        let gauss = Hmm::new(
+            &[1.0],
+            &[1.0],
+            Emission::gaussian(2, vec![0.0, 0.0], vec![1.0, 1.0]),
+        )
+        .unwrap();
+        let wide = gauss
+            .with_outlier_state(&[0.0, 0.0], &[100.0, 100.0], 1e-3)
+            .unwrap();
+        let far = [40.0, -40.0];
+        // Far from the trained state, the broad state explains the frame: by far less surprise.
+        assert!(wide.log_likelihood(&far) > gauss.log_likelihood(&far) + 500.0);
+        let near = [0.1, -0.2];
+        assert!((wide.log_likelihood(&near) - gauss.log_likelihood(&near)).abs() < 0.01);
+        assert!(matches!(
+            gauss.with_outlier_state(&[0.0], &[1.0], 1e-3),
+            Err(HmmError::Shape { .. })
+        ));
     }
 
     #[test]
