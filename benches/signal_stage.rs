@@ -64,6 +64,7 @@ fn stage(c: &mut Criterion) {
             joints,
             root: true,
             body: true,
+            heading: Default::default(),
         };
         let mut extractor = FeatureExtractor::new(&config, &clip.skeleton, &map, 30.0).unwrap();
         let mut filtered = vec![0.0; clip.skeleton.channel_count()];

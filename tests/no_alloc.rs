@@ -80,6 +80,7 @@ fn per_frame_paths_allocate_nothing_after_build() {
             joints: JointSelection::All,
             root: true,
             body: true,
+            heading: Default::default(),
         };
         let mut extractor = FeatureExtractor::new(&config, &clip.skeleton, &map, fps).unwrap();
         let mut row = vec![0.0; extractor.columns().len()];

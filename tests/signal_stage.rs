@@ -314,6 +314,7 @@ fn position_features_are_the_same_on_a_constructed_twin_skeleton() {
         joints: JointSelection::All,
         root: true,
         body: true,
+        heading: Default::default(),
     };
     let (names_a, rows_a) = feature_rows(&clip, &config);
     let (names_b, rows_b) = feature_rows(&twin, &config);

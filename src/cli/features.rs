@@ -8,7 +8,9 @@ use clap::{Args, ValueEnum};
 use super::{ConfigArgs, Reported};
 use motif::clip::Clip;
 use motif::frame::nominal_fps;
-use motif::transforms::features::{FeatureConfig, FeatureExtractor, FeatureKind, JointSelection};
+use motif::transforms::features::{
+    FeatureConfig, FeatureExtractor, FeatureKind, HeadingFrame, JointSelection,
+};
 use motif::transforms::filter::{self, FilterConfig};
 use motif::transforms::quantize::FixedBins;
 use motif::transforms::resample;
@@ -37,6 +39,10 @@ pub struct FeaturesArgs {
     /// lower7, all, or a comma-separated list of canonical joints (hips,left_foot,…).
     #[arg(long, default_value = "lower7", value_parser = |s: &str| s.parse::<JointSelection>())]
     joints: JointSelection,
+    /// world (hips features in world axes, the thesis) or hips (in the hips' heading frame,
+    /// the same whichever way the performer faces); thesis features only.
+    #[arg(long, default_value = "world", value_parser = |s: &str| s.parse::<HeadingFrame>())]
+    heading: HeadingFrame,
     /// none, butter2:HZ, butter4:HZ or oneeuro:MIN,BETA[,DCUTOFF].
     #[arg(long, default_value = "none", value_parser = |s: &str| s.parse::<FilterConfig>())]
     filter: FilterConfig,
@@ -58,7 +64,8 @@ pub struct FeaturesArgs {
 }
 
 /// What one column means, for `--explain`.
-fn meaning(name: &str) -> &'static str {
+fn meaning(name: &str, heading: HeadingFrame) -> &'static str {
+    let hips_frame = heading == HeadingFrame::Hips && name.starts_with("hips.");
     match name {
         "root.speed" => return "horizontal speed of the hips",
         "root.vel_up" => return "vertical velocity of the hips",
@@ -68,7 +75,14 @@ fn meaning(name: &str) -> &'static str {
     }
     let quantity = name.rsplit('.').next().unwrap_or("");
     match quantity {
+        "vel_heading" => "fr·wrap(h[t] − h[t−1]), turning rate of the hips' heading",
+        q if q.ends_with("rot") && hips_frame => {
+            "Euler channel velocity (eq. 3.6–3.10) of the hips with its heading taken out"
+        }
         q if q.ends_with("rot") => "fr·wrap(θ[t] − θ[t−1]), Euler channel velocity (eq. 3.6–3.10)",
+        q if q.ends_with("pos") && hips_frame => {
+            "Yaw(−h)·fr·(D[t] − D[t−1]), hip velocity in the hips' heading frame"
+        }
         q if q.ends_with("pos") => "fr·(D[t] − D[t−1]), global hip position velocity (eq. 3.6)",
         q if q.starts_with("angvel") => {
             "fr·log(R[t−1]ᵀR[t]), angular velocity in the joint's frame"
@@ -163,7 +177,7 @@ fn explain(
             "  {:<28} {:<6} {}",
             column.name,
             column.unit.symbol(),
-            meaning(&column.name)
+            meaning(&column.name, args.heading)
         );
     }
     if let Some(step) = args.quantize {
@@ -192,6 +206,7 @@ pub fn run(args: &FeaturesArgs) -> anyhow::Result<()> {
         joints: args.joints.clone(),
         root: true,
         body: true,
+        heading: args.heading,
     };
     let mut extractor =
         FeatureExtractor::new(&config, &clip.skeleton, &map, fps).map_err(|e| bad(&e))?;

@@ -93,6 +93,46 @@ pub fn nearest_turn(angle: f64, reference: f64) -> f64 {
     angle + 360.0 * ((reference - angle) / 360.0).round()
 }
 
+/// Euler angles (degrees, order `axes`) of `m` on the branch nearest `reference`: a
+/// three-axis Tait-Bryan rotation has two angle triples, `(α, β, γ)` and
+/// `(α + 180, 180 − β, γ + 180)`; each angle is also moved by whole turns next to the reference.
+/// Use it to keep channels continuous when a rotation is changed a little.
+pub fn from_matrix_near(axes: &[Axis], m: &Matrix3<f64>, reference: &[f64]) -> [f64; 3] {
+    let n = axes.len().min(3).min(reference.len());
+    let near = |angles: [f64; 3]| {
+        let mut out = angles;
+        for k in 0..n {
+            out[k] = nearest_turn(angles[k], reference[k]);
+        }
+        let distance: f64 = (0..n).map(|k| (out[k] - reference[k]).abs()).sum();
+        (out, distance)
+    };
+    let first = from_matrix(axes, m);
+    let (a, da) = near(first);
+    if axes.len() < 3 {
+        return a;
+    }
+    let (b, db) = near([first[0] + 180.0, 180.0 - first[1], first[2] + 180.0]);
+    if db < da { b } else { a }
+}
+
+/// The heading of rotation `m` about world axis `up` (0 = x, 1 = y, 2 = z), in radians: the
+/// angle of its twist about `up` in the swing-twist split `R = swing · twist`, which varies
+/// smoothly with `m` (unlike the angle of any one local axis, which jumps when that axis
+/// points up).
+pub fn heading(m: &Matrix3<f64>, up: usize) -> f64 {
+    let q = quaternion(m);
+    let v = q.as_ref().imag();
+    2.0 * v[up].atan2(q.as_ref().w)
+}
+
+/// The rotation by `radians` about world axis `up` (right-handed).
+pub fn about_up(up: usize, radians: f64) -> Matrix3<f64> {
+    let mut axis = nalgebra::Vector3::zeros();
+    axis[up] = 1.0;
+    *Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), radians).matrix()
+}
+
 /// An angle difference wrapped into `[-180, 180]` degrees.
 pub fn wrap_degrees(delta: f64) -> f64 {
     delta - 360.0 * (delta / 360.0).round()
@@ -102,6 +142,41 @@ pub fn wrap_degrees(delta: f64) -> f64 {
 mod tests {
     use super::*;
     use Axis::*;
+
+    #[test]
+    fn heading_is_the_turn_about_up_and_turns_with_the_body() {
+        for up in 0..3 {
+            let pose = about_up((up + 1) % 3, 0.2) * about_up((up + 2) % 3, -1.4);
+            for degrees in [-170.0, -45.0, 0.0, 30.0, 120.0] {
+                let turn = about_up(up, f64::to_radians(degrees));
+                let h = heading(&turn, up).to_degrees();
+                assert!(wrap_degrees(h - degrees).abs() < 1e-9, "{up} {degrees} {h}");
+                // Turning any pose turns its heading by the same angle.
+                let h = (heading(&(turn * pose), up) - heading(&pose, up)).to_degrees();
+                assert!(wrap_degrees(h - degrees).abs() < 1e-9, "{up} {degrees} {h}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_near_branch_is_the_same_rotation_next_to_the_reference() {
+        for axes in ORDERS {
+            // A reference on the other branch of the same rotation, plus a turn.
+            let angles = [30.0, 40.0, -50.0];
+            let m = to_matrix(&axes, &angles);
+            let other = [30.0 + 180.0 + 360.0, 180.0 - 40.0, -50.0 + 180.0];
+            assert!((to_matrix(&axes, &other) - m).norm() < 1e-9);
+            let near = from_matrix_near(&axes, &m, &[570.0, 139.0, 131.0]);
+            assert!((to_matrix(&axes, &near) - m).norm() < 1e-9);
+            for (x, y) in near.iter().zip(other) {
+                assert!((x - y).abs() < 1e-6, "{axes:?}: {near:?} vs {other:?}");
+            }
+            let plain = from_matrix_near(&axes, &m, &[29.0, 41.0, -49.0]);
+            for (x, y) in plain.iter().zip(angles) {
+                assert!((x - y).abs() < 1e-6);
+            }
+        }
+    }
 
     const ORDERS: [[Axis; 3]; 6] = [
         [X, Y, Z],

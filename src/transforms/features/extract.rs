@@ -2,9 +2,9 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use super::{Column, FeatureConfig, FeatureError, FeatureKind, JointSelection, Unit};
+use super::{Column, FeatureConfig, FeatureError, FeatureKind, HeadingFrame, JointSelection, Unit};
 use crate::skeleton::canonical::{CanonicalJoint, CanonicalMap};
-use crate::skeleton::euler::{to_matrix, wrap_degrees};
+use crate::skeleton::euler::{about_up, from_matrix, heading, to_matrix, wrap_degrees};
 use crate::skeleton::kinematics::{ForwardKinematics, Pose};
 use crate::skeleton::{Axis, Skeleton};
 
@@ -42,6 +42,14 @@ pub struct FeatureExtractor {
     relative: Vec<Vector3<f64>>,
     right: Vector3<f64>,
     leg_length: f64,
+    /// Thesis hips features in the hips' heading frame.
+    hips_frame: bool,
+    /// The hips' heading (radians) and heading-free Euler angles (degrees), now and before.
+    heading: f64,
+    previous_heading: f64,
+    hips_angles: [f64; 3],
+    previous_hips_angles: [f64; 3],
+    hips_axes: Vec<Axis>,
 }
 
 fn column(name: String, unit: Unit) -> Column {
@@ -108,6 +116,9 @@ impl FeatureExtractor {
                         for axis in ["x", "y", "z"] {
                             columns.push(column(format!("{name}.vel_{axis}pos"), Unit::CmPerSec));
                         }
+                        if config.heading == HeadingFrame::Hips {
+                            columns.push(column(format!("{name}.vel_heading"), Unit::DegPerSec));
+                        }
                     }
                 }
                 FeatureKind::Rotvec => {
@@ -140,6 +151,11 @@ impl FeatureExtractor {
         let fk = ForwardKinematics::new(skeleton);
         let pose = fk.new_pose();
         let n = joints.len();
+        let hips_axes = skeleton.joints()[index(Hips)]
+            .rotation_channels()
+            .into_iter()
+            .map(|(axis, _)| axis)
+            .collect();
         Ok(FeatureExtractor {
             kind: config.kind,
             fps,
@@ -162,6 +178,12 @@ impl FeatureExtractor {
             relative: vec![Vector3::zeros(); n],
             right: Vector3::x(),
             leg_length: 1.0,
+            hips_frame: config.kind == FeatureKind::Thesis && config.heading == HeadingFrame::Hips,
+            heading: 0.0,
+            previous_heading: 0.0,
+            hips_angles: [0.0; 3],
+            previous_hips_angles: [0.0; 3],
+            hips_axes,
         })
     }
 
@@ -218,7 +240,15 @@ impl FeatureExtractor {
                 self.body_frame();
                 self.pose.positions[self.hips]
             }
-            FeatureKind::Rotvec | FeatureKind::Thesis => self.fk.solve_joint(frame, self.hips).1,
+            FeatureKind::Rotvec | FeatureKind::Thesis => {
+                let (rotation, position) = self.fk.solve_joint(frame, self.hips);
+                if self.hips_frame {
+                    self.heading = heading(&rotation, self.up);
+                    let level = about_up(self.up, -self.heading) * rotation;
+                    self.hips_angles = from_matrix(&self.hips_axes, &level);
+                }
+                position
+            }
         };
         if self.kind == FeatureKind::Rotvec {
             let mut angles = [0.0; 3];
@@ -237,6 +267,8 @@ impl FeatureExtractor {
         }
         self.previous_frame.copy_from_slice(frame);
         self.previous_hips = hips;
+        self.previous_heading = self.heading;
+        self.previous_hips_angles = self.hips_angles;
         std::mem::swap(&mut self.previous_rotations, &mut self.rotations);
         std::mem::swap(&mut self.previous_relative, &mut self.relative);
         !fresh
@@ -252,6 +284,22 @@ impl FeatureExtractor {
         let (mut speed_sum, mut speed_count) = (0.0, 0usize);
         for (j, joint) in self.joints.iter().enumerate() {
             let speed = match self.kind {
+                FeatureKind::Thesis
+                    if self.hips_frame && joint.canonical == CanonicalJoint::Hips =>
+                {
+                    let mut square = 0.0;
+                    for k in 0..joint.channels.len() {
+                        let v =
+                            fps * wrap_degrees(self.hips_angles[k] - self.previous_hips_angles[k]);
+                        square += v * v;
+                        put(v);
+                    }
+                    let v = about_up(self.up, -self.heading)
+                        * ((hips - self.previous_hips) * fps * self.unit_cm);
+                    v.iter().for_each(|x| put(*x));
+                    put(fps * wrap_degrees((self.heading - self.previous_heading).to_degrees()));
+                    square.sqrt()
+                }
                 FeatureKind::Thesis => {
                     let mut square = 0.0;
                     for &c in &joint.channels {

@@ -19,6 +19,12 @@
 //!   numbers for any skeleton size, naming, heading or rotation order. Columns
 //!   `left_foot.pos_right`, `left_foot.vel_fwd`, …
 //!
+//!   With [`FeatureConfig::heading`] `hips`, the hips' channels are replaced by the velocities
+//!   of the Euler angles (same order) of `Yaw(−h)·R`, its global rotation with its heading `h`
+//!   (the twist about the vertical) taken out, its position velocity is turned by `Yaw(−h)`,
+//!   and `hips.vel_heading` = `fr · wrap(h[t] − h[t−1])` is added: the same rows whichever
+//!   way the performer walks.
+//!
 //! Optional extras ([`FeatureConfig::root`], [`FeatureConfig::body`]):
 //! - `root.speed` (horizontal speed of the hips) and `root.vel_up` (vertical velocity): cm/s in
 //!   thesis and rotvec modes, leg lengths/s in position mode. Never absolute positions or header
@@ -111,6 +117,34 @@ pub struct FeatureConfig {
     /// Add `body.mean_speed` and `body.net_velocity`.
     #[serde(default = "yes")]
     pub body: bool,
+    /// Where the hips' thesis features are measured (thesis kind only).
+    #[serde(default)]
+    pub heading: HeadingFrame,
+}
+
+/// The frame of the hips' rotation and position velocities in thesis features.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HeadingFrame {
+    /// World axes, as recorded (the thesis): the numbers change with the walking direction.
+    #[default]
+    World,
+    /// The hips' own heading frame: the hips' rotation with its turn about the vertical taken
+    /// out, and the hips' velocity turned back by the same heading, plus the turning rate
+    /// `hips.vel_heading`. The same numbers whichever way the performer faces.
+    Hips,
+}
+
+impl FromStr for HeadingFrame {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<HeadingFrame, String> {
+        match s {
+            "world" => Ok(HeadingFrame::World),
+            "hips" => Ok(HeadingFrame::Hips),
+            _ => Err(format!("heading {s:?} is not world or hips")),
+        }
+    }
 }
 
 fn yes() -> bool {
@@ -124,6 +158,7 @@ impl Default for FeatureConfig {
             joints: JointSelection::default(),
             root: true,
             body: true,
+            heading: HeadingFrame::World,
         }
     }
 }
