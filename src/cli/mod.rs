@@ -13,6 +13,44 @@ use motif::config;
 use motif::dataset::labels::{LabelSchemes, LabelsConfig};
 use motif::skeleton::canonical::{CanonicalMaps, CanonicalMapsConfig};
 
+/// Segmenter settings a user may change (defaults: [`motif::segment::SegmenterConfig`]).
+#[derive(Args, Clone, Copy)]
+pub struct SegmenterArgs {
+    /// ln probability per frame of entering an action from the background [default: -40].
+    #[arg(long, value_name = "LN_P", allow_hyphen_values = true)]
+    enter_log_prob: Option<f64>,
+    /// ln probability per frame of leaving an action for the background [default: -150].
+    #[arg(long, value_name = "LN_P", allow_hyphen_values = true)]
+    exit_log_prob: Option<f64>,
+    /// Seconds back in the background before a segment is decided [default: 0.3].
+    #[arg(long, value_name = "S")]
+    decision_delay: Option<f64>,
+}
+
+impl SegmenterArgs {
+    /// The defaults with these settings applied; an error for a value out of range.
+    pub fn config(&self) -> anyhow::Result<motif::segment::SegmenterConfig> {
+        let mut c = motif::segment::SegmenterConfig::default();
+        let check = |name: &str, v: f64, ok: bool| -> anyhow::Result<f64> {
+            if ok && v.is_finite() {
+                Ok(v)
+            } else {
+                Err(Reported(format!("--{name} {v} is out of range")).into())
+            }
+        };
+        if let Some(v) = self.enter_log_prob {
+            c.enter_log_prob = check("enter-log-prob", v, v < 0.0)?;
+        }
+        if let Some(v) = self.exit_log_prob {
+            c.exit_log_prob = check("exit-log-prob", v, v < 0.0)?;
+        }
+        if let Some(v) = self.decision_delay {
+            c.decision_delay_s = check("decision-delay", v, v >= 0.0)?;
+        }
+        Ok(c)
+    }
+}
+
 /// Files that extend the built-in skeleton maps and label schemes.
 #[derive(Args)]
 pub struct ConfigArgs {

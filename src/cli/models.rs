@@ -7,7 +7,7 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::{ConfigArgs, Reported};
+use super::{ConfigArgs, Reported, SegmenterArgs};
 use motif::clip::Clip;
 use motif::eval;
 use motif::recognizer::Recognizer;
@@ -160,6 +160,12 @@ pub struct EvalSegmentArgs {
     /// The full report as JSON.
     #[arg(long)]
     json: bool,
+    /// Use the clips the model was trained on instead of its held-out ones: for choosing
+    /// settings without looking at the validation clips.
+    #[arg(long)]
+    training: bool,
+    #[command(flatten)]
+    segmenter: SegmenterArgs,
     #[command(flatten)]
     extra: ConfigArgs,
 }
@@ -175,7 +181,12 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
             .unwrap_or_default()
     };
     let mut actions = model_clips(&recognizer, &args.data, &schemes)?;
-    actions.retain(|c| recognizer.info.validation_files.contains(&name(c)));
+    let info = &recognizer.info;
+    if args.training {
+        actions.retain(|c| info.training_files.contains(&name(c)));
+    } else {
+        actions.retain(|c| info.validation_files.contains(&name(c)));
+    }
     let distractor_map = recognizer
         .info
         .distractors
@@ -188,16 +199,29 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
         None,
         &schemes,
     )?;
-    distractors.retain(|c| recognizer.info.validation_distractors.contains(&name(c)));
+    // Distractor clips the background saw are the ones not held out.
+    distractors.retain(|c| info.validation_distractors.contains(&name(c)) != args.training);
     if actions.is_empty() {
         return Err(Reported(format!(
-            "{}: none of the model's held-out clips are here",
-            args.data.display()
+            "{}: none of the model's {} clips are here",
+            args.data.display(),
+            if args.training {
+                "training"
+            } else {
+                "held-out"
+            }
         ))
         .into());
     }
-    let report =
-        eval::segmentation::evaluate(&recognizer, &actions, &distractors, &maps, args.seed);
+    let config = args.segmenter.config()?;
+    let report = eval::segmentation::evaluate(
+        &recognizer,
+        &actions,
+        &distractors,
+        &maps,
+        config,
+        args.seed,
+    );
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -331,7 +355,7 @@ pub fn model(command: &ModelCommand) -> anyhow::Result<()> {
             }
             let p = &r.preprocess;
             println!(
-                "preprocess: {} fps, filter {} ({}), features {:?} over {:?}",
+                "preprocess: {} fps, filter {} ({}), features {:?} over {:?}, hips in {:?} frame",
                 p.fps,
                 p.filter,
                 if p.zero_phase {
@@ -340,7 +364,8 @@ pub fn model(command: &ModelCommand) -> anyhow::Result<()> {
                     "causal"
                 },
                 p.features.kind,
-                p.features.joints
+                p.features.joints,
+                p.features.heading
             );
             println!("columns:    {} ({})", r.columns.len(), r.columns.join(", "));
             println!(

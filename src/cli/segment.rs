@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use serde_json::{Map, Value, json};
 
-use super::{ConfigArgs, Reported};
+use super::{ConfigArgs, Reported, SegmenterArgs};
 use motif::clip::Clip;
 use motif::frame::nominal_fps;
 use motif::recognizer::Recognizer;
@@ -39,6 +39,8 @@ pub struct SegmentArgs {
     /// online (the live stage) or exhaustive (the thesis's window search).
     #[arg(long, value_enum, default_value = "online")]
     method: Method,
+    #[command(flatten)]
+    segmenter: SegmenterArgs,
     #[command(flatten)]
     extra: ConfigArgs,
 }
@@ -182,7 +184,7 @@ pub fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         &maps,
         SegmenterConfig {
             likelihood_every: args.likelihoods,
-            ..SegmenterConfig::default()
+            ..args.segmenter.config()?
         },
     )
     .map_err(|e| bad(&e))?;

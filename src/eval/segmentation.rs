@@ -39,6 +39,10 @@ pub struct Trial {
     pub detected: bool,
     /// |found − true| start, frames (when detected).
     pub start_error: Option<f64>,
+    /// found − true start, frames (when detected): positive is late.
+    pub start_offset: Option<i64>,
+    /// found − true end, frames (when detected): positive is late.
+    pub end_offset: Option<i64>,
     /// |found − true| end, frames (when detected).
     pub end_error: Option<f64>,
     /// Seconds from the clip's true end to the segment event (when detected).
@@ -116,17 +120,17 @@ fn segments_of(
     Some(found)
 }
 
-/// Evaluates segmentation on `actions` (held-out trained clips) and `distractors` (held-out
-/// other motion), all at the model's rate and on one skeleton.
+/// Evaluates segmentation with `config` on `actions` (held-out trained clips) and `distractors`
+/// (held-out other motion), all at the model's rate and on one skeleton.
 pub fn evaluate(
     recognizer: &Recognizer,
     actions: &[Selected],
     distractors: &[Selected],
     maps: &CanonicalMaps,
+    config: SegmenterConfig,
     seed: u64,
 ) -> SegmentationReport {
     let fps = recognizer.preprocess.fps;
-    let config = SegmenterConfig::default();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let read = |s: &Selected| Clip::read(&s.path).ok();
     let distractor_clips: Vec<(String, Clip)> = distractors
@@ -181,6 +185,8 @@ pub fn evaluate(
             padding,
             detected: hit.is_some(),
             start_error: hit.map(|g| (g.start_frame as f64 - first as f64).abs()),
+            start_offset: hit.map(|g| g.start_frame as i64 - first as i64),
+            end_offset: hit.map(|g| g.end_frame as i64 - last as i64),
             end_error: hit.map(|g| (g.end_frame as f64 - last as f64).abs()),
             latency_s: hit.map(|g| (g.decided_frame as f64 - g.end_frame as f64) / fps),
             extra_segments: found.len() - usize::from(hit.is_some()),
