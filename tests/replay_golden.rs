@@ -81,7 +81,19 @@ fn the_exhaustive_method_finds_the_same_actions_in_the_session() {
         .map(|s| s["action"].as_str().unwrap())
         .collect();
     assert_eq!(actions, ["walk", "run", "walk"]);
-    // The joins are at frames 215 and 330 (walk | run+dash | walk).
-    assert!((segments[1]["start_frame"].as_i64().unwrap() - 215).abs() <= 6);
-    assert!((segments[2]["start_frame"].as_i64().unwrap() - 330).abs() <= 10);
+    // The pieces are walk 0–214, run 221–315, dash 322–341, walk 348–562 (six transition
+    // frames between pieces; `replay/README.md`). The dash is shorter than any training run.
+    let span = |s: &serde_json::Value| {
+        (
+            s["start_frame"].as_i64().unwrap(),
+            s["end_frame"].as_i64().unwrap(),
+        )
+    };
+    for (segment, (start, end)) in segments.iter().zip([(0, 214), (221, 315), (348, 562)]) {
+        let (s, e) = span(segment);
+        assert!(
+            (s - start).abs() <= 2 && (e - end).abs() <= 2,
+            "{s}–{e} vs {start}–{end}"
+        );
+    }
 }

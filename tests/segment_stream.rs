@@ -9,9 +9,11 @@ use std::path::PathBuf;
 
 use motif::clip::Clip;
 use motif::eval::streams;
+use motif::frame::Motion;
 use motif::recognizer::Recognizer;
 use motif::segment::{Event, Segment, Segmenter, SegmenterConfig};
 use motif::skeleton::canonical::CanonicalMaps;
+use motif::transforms::resample;
 
 fn find(data: &std::path::Path, name: &str) -> PathBuf {
     let path = data
@@ -44,11 +46,14 @@ struct Tally {
     latencies: Vec<f64>,
 }
 
-/// Segments 10 streams of held-out clips; `offset` (0 or 1) picks which clips.
-fn run_streams(offset: usize) -> Option<Tally> {
+/// 10 streams of held-out clips (distractor, action, distractor, action, distractor), with
+/// their clip names and skeleton; `offset` (0 or 1) picks which clips.
+fn held_out_streams(
+    model: &Recognizer,
+    offset: usize,
+) -> Option<Vec<([String; 5], Clip, streams::Stream)>> {
     let data = common::shared_data()?;
     let data = data.join("bandai-namco-research-motiondataset/dataset");
-    let model = Recognizer::load(&common::repo().join("models/default.motif")).unwrap();
     let maps = CanonicalMaps::builtin();
     let held = |list: &[String]| {
         list.iter()
@@ -61,8 +66,7 @@ fn run_streams(offset: usize) -> Option<Tally> {
         held(&model.info.validation_distractors),
     );
     assert!(actions.len() >= 20 && distractors.len() >= 30);
-    let (mut found, mut total, mut extra) = (0, 0, 0);
-    let (mut starts, mut ends, mut latencies) = (Vec::new(), Vec::new(), Vec::new());
+    let mut out = Vec::new();
     for i in 0..10 {
         // 20 action clips spread evenly over the sorted held-out list (every style, both actions).
         let pick = |k: usize| {
@@ -70,7 +74,7 @@ fn run_streams(offset: usize) -> Option<Tally> {
         };
         let a = [pick(2 * i), pick(2 * i + 1)];
         let d = |k: usize| &distractors[(3 * i + k + 30 * offset) % distractors.len()];
-        let names = [d(0), a[0], d(1), a[1], d(2)];
+        let names = [d(0), a[0], d(1), a[1], d(2)].map(|n| n.to_string());
         let clips: Vec<Clip> = names
             .iter()
             .map(|n| Clip::read(find(&data, n)).unwrap())
@@ -78,24 +82,38 @@ fn run_streams(offset: usize) -> Option<Tally> {
         let refs: Vec<&Clip> = clips.iter().collect();
         let map = maps.resolve(&clips[0].skeleton).unwrap();
         let stream = streams::join(&refs, &map);
-        let mut segmenter = Segmenter::new(
-            &model,
-            &clips[0].skeleton,
-            &maps,
-            SegmenterConfig::default(),
-        )
-        .unwrap();
-        let mut segments: Vec<(Segment, String)> = Vec::new();
-        let mut on_event = |s: &Segmenter, e: Event| {
-            if let Event::Segment(seg) = e {
-                segments.push((seg, s.action_name(seg.action).to_string()));
-            }
-        };
-        for frame in stream.motion.frames() {
-            segmenter.process(frame, &mut on_event);
+        out.push((names, clips[0].clone(), stream));
+    }
+    Some(out)
+}
+
+/// Runs the online stage over `motion` (at the model's rate): its segments and action names.
+fn segment(model: &Recognizer, template: &Clip, motion: &Motion) -> Vec<(Segment, String)> {
+    let maps = CanonicalMaps::builtin();
+    let mut segmenter =
+        Segmenter::new(model, &template.skeleton, &maps, SegmenterConfig::default()).unwrap();
+    let mut segments: Vec<(Segment, String)> = Vec::new();
+    let mut on_event = |s: &Segmenter, e: Event| {
+        if let Event::Segment(seg) = e {
+            segments.push((seg, s.action_name(seg.action).to_string()));
         }
-        segmenter.flush(&mut on_event);
-        for (piece, name) in [(1, names[1]), (3, names[3])] {
+    };
+    for frame in motion.frames() {
+        segmenter.process(frame, &mut on_event);
+    }
+    segmenter.flush(&mut on_event);
+    segments
+}
+
+/// Segments 10 streams of held-out clips; `offset` (0 or 1) picks which clips.
+fn run_streams(offset: usize) -> Option<Tally> {
+    let model = Recognizer::load(&common::repo().join("models/default.motif")).unwrap();
+    let (mut found, mut total, mut extra) = (0, 0, 0);
+    let (mut starts, mut ends, mut latencies) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, (names, template, stream)) in held_out_streams(&model, offset)?.into_iter().enumerate()
+    {
+        let segments = segment(&model, &template, &stream.motion);
+        for (piece, name) in [(1, &names[1]), (3, &names[3])] {
             total += 1;
             let (first, last) = stream.pieces[piece];
             let truth = if name.contains("_walk_") {
@@ -123,8 +141,8 @@ fn run_streams(offset: usize) -> Option<Tally> {
             .collect();
         println!(
             "stream {i}: {got:?}; truth {:?} {:?}",
-            (names[1], stream.pieces[1]),
-            (names[3], stream.pieces[3])
+            (&names[1], stream.pieces[1]),
+            (&names[3], stream.pieces[3])
         );
     }
     Some(Tally {
@@ -161,11 +179,17 @@ fn streams_of_held_out_clips_are_segmented_at_the_right_frames() {
             median(&mut ends),
             median(&mut latencies)
         );
-        // Where this first version stands (issue 5 asks for 95%): a regression guard, not the goal.
         assert!(
-            found * 100 >= total * 80,
+            found * 100 >= total * 95,
             "{label}: detected {found} of {total}"
         );
+        // Issue 5: below the thesis HMM's 1.97 frames; ends are a guard (see docs/RESULTS.md).
+        assert!(
+            mean(&starts) < 1.97,
+            "{label}: start error {}",
+            mean(&starts)
+        );
+        assert!(mean(&ends) < 2.5, "{label}: end error {}", mean(&ends));
     }
 }
 
@@ -218,10 +242,8 @@ fn bad_frames_are_dropped_or_kept_and_counted() {
 }
 
 /// The same motion given at 30 fps and resampled to 120 fps (both as BVH files through
-/// `motif segment`) gives the same segments. Issue 5 asks for one frame at 30 fps; today a start
-/// can move by up to 3 frames (0.1 s): going back down to 30 fps runs the anti-alias low-pass,
-/// which changes the frames slightly, and starts (the standing prelude) are where the segmenter
-/// is least sure. This guards the current state; ends agree within a frame.
+/// `motif segment`) gives the same segments, within one frame at 30 fps (issue 5). Going back
+/// down to 30 fps runs the anti-alias low-pass, which changes the frames slightly.
 #[test]
 fn the_same_clip_at_30_and_120_fps_gives_the_same_segments() {
     let root = common::repo();
@@ -271,13 +293,58 @@ fn the_same_clip_at_30_and_120_fps_gives_the_same_segments() {
     assert!(a.len() >= 3, "walk, run, walk");
     for ((na, sa, ea), (nb, sb, eb)) in a.iter().zip(&b) {
         assert_eq!(na, nb);
-        assert!((sa - sb).abs() <= 3.0 / 30.0 + 1e-9, "start {sa} vs {sb}");
+        assert!((sa - sb).abs() <= 1.0 / 30.0 + 1e-9, "start {sa} vs {sb}");
         assert!((ea - eb).abs() <= 1.0 / 30.0 + 1e-9, "end {ea} vs {eb}");
     }
 }
 
-/// `motif eval segment` on the shared data: the Table 7.3 layout, and the detection rate and
-/// distractor-only false-segment rate this version reaches (a guard on where it stands).
+/// The 20 held-out streams above, each also resampled to 120 fps and back (what `motif segment`
+/// does with a 120 fps file). Issue 5 asks for the same segments within one frame at 30 fps;
+/// measured: most boundaries agree within a frame, but a few that the segmenter is unsure of
+/// move further (up to 11 frames), and one stream splits a run in two. This guards that state;
+/// the single replay stream above meets the target.
+#[test]
+fn held_out_streams_at_120_fps_give_nearly_the_same_segments() {
+    let model = Recognizer::load(&common::repo().join("models/default.motif")).unwrap();
+    let (mut boundaries, mut within, mut same_count, mut streams) = (0, 0, 0, 0);
+    for offset in [0, 1] {
+        let Some(list) = held_out_streams(&model, offset) else {
+            return;
+        };
+        for (names, template, stream) in list {
+            let up = resample::resample(&template.skeleton, &stream.motion, 120.0).unwrap();
+            let back = resample::resample(&template.skeleton, &up, 30.0).unwrap();
+            let span = |v: Vec<(Segment, String)>| -> Vec<(String, u64, u64)> {
+                v.into_iter()
+                    .map(|(s, n)| (n, s.start_frame, s.end_frame))
+                    .collect()
+            };
+            let a = span(segment(&model, &template, &stream.motion));
+            let b = span(segment(&model, &template, &back));
+            streams += 1;
+            if a.len() != b.len() {
+                println!("{names:?}: {a:?} at 30 fps, {b:?} from 120 fps");
+                continue;
+            }
+            same_count += 1;
+            for ((na, sa, ea), (nb, sb, eb)) in a.iter().zip(&b) {
+                assert_eq!(na, nb, "{names:?}");
+                boundaries += 2;
+                within += usize::from(sa.abs_diff(*sb) <= 1) + usize::from(ea.abs_diff(*eb) <= 1);
+            }
+        }
+    }
+    println!(
+        "{same_count}/{streams} streams give as many segments; {within}/{boundaries} boundaries \
+         within one frame"
+    );
+    assert!(same_count + 1 >= streams, "{same_count} of {streams}");
+    assert!(within * 100 >= boundaries * 85, "{within} of {boundaries}");
+}
+
+/// `motif eval segment` on the shared data: the Table 7.3 layout and issue 5's targets that this
+/// version meets (detection, start error, false segments, latency), with a guard on the end
+/// error (the thesis's 1.61 frames is missed; docs/RESULTS.md).
 #[test]
 fn eval_segment_prints_the_table_and_meets_its_current_figures() {
     let Some(data) = common::shared_data() else {
@@ -312,6 +379,35 @@ fn eval_segment_prints_the_table_and_meets_its_current_figures() {
     );
     let minutes = report["distractor_minutes"].as_f64().unwrap();
     assert!(minutes > 10.0 && report["false_segments"].as_f64().unwrap() <= minutes / 5.0);
+    let hits: Vec<&serde_json::Value> = trials.iter().filter(|t| t["detected"] == true).collect();
+    let mean =
+        |key: &str| hits.iter().map(|t| t[key].as_f64().unwrap()).sum::<f64>() / hits.len() as f64;
+    assert!(
+        mean("start_error") < 1.97,
+        "start error {}",
+        mean("start_error")
+    );
+    assert!(mean("end_error") < 2.0, "end error {}", mean("end_error"));
+    let mut latencies: Vec<f64> = hits
+        .iter()
+        .map(|t| t["latency_s"].as_f64().unwrap())
+        .collect();
+    assert!(median(&mut latencies) < 0.5);
+    let text = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args([
+            "eval",
+            "segment",
+            "--model",
+            "models/default.motif",
+            "--data",
+        ])
+        .arg(data.join("bandai-namco-research-motiondataset"))
+        .current_dir(common::repo())
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&text.stdout);
+    println!("{text}");
+    assert!(text.contains("start") && text.contains("walk") && text.contains("run"));
 }
 
 /// `likelihoods` events come at the configured rate, sum to 1, lead with the action under way,

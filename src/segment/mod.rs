@@ -2,8 +2,11 @@
 //! events out, with bounded work per frame.
 //!
 //! [`Segmenter`] is a synchronous stage built once from a [`Recognizer`] that has a background
-//! model. Per frame: causal low-pass filter → features → encoder → one step of the composite
-//! decoder ([`decoder`]: Viterbi over background + action HMMs, by token passing). Events:
+//! model. Per frame: causal low-pass filter (if the model has one; the default model has none,
+//! see `config/train/default.toml`) → features → encoder → one step of the composite decoder
+//! ([`decoder`]: Viterbi over background + action HMMs, by token passing). The background may
+//! carry an outlier state (training config `model.outlier`) that keeps random motion and
+//! glitches out of the actions. Events:
 //! - `onset` when the best path has been inside an action for `onset_s` seconds;
 //! - `segment` when the best path has been back in the background for `decision_delay_s` after
 //!   leaving an action (or at [`Segmenter::flush`] when the stream ends inside one). Its action
