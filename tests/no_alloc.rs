@@ -126,6 +126,27 @@ fn per_frame_paths_allocate_nothing_after_build() {
     });
     assert_eq!(n, 0, "segmenter");
     assert!(events >= 2, "{events} events");
+    // Numbered frames with short gaps (bridged), a long gap (restart) and late frames.
+    let mut number = 10_000;
+    let n = allocations(|| {
+        for (t, frame) in clip.motion.frames().enumerate() {
+            number += match t {
+                50 => 40,
+                _ if t % 7 == 3 => 2,
+                _ => 1,
+            };
+            segmenter.process_numbered(number, frame, |_, _| events += 1);
+            if t % 11 == 5 {
+                segmenter.process_numbered(number - 1, frame, |_, _| events += 1);
+            }
+        }
+    });
+    assert_eq!(n, 0, "segmenter, numbered frames with gaps");
+    let counts = segmenter.input_counts();
+    assert!(
+        counts.bridged > 0 && counts.gaps > 0 && counts.out_of_order > 0,
+        "{counts:?}"
+    );
 
     let fk = ForwardKinematics::new(&clip.skeleton);
     let mut pose = fk.new_pose();

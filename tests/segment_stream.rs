@@ -241,6 +241,82 @@ fn bad_frames_are_dropped_or_kept_and_counted() {
     );
 }
 
+/// Runs the default model over numbered frames; returns (action, start, end) and the counts.
+fn numbered(
+    clip: &Clip,
+    frames: impl IntoIterator<Item = u64>,
+) -> (Vec<(String, u64, u64)>, motif::segment::InputCounts) {
+    let model = Recognizer::load(&common::repo().join("models/default.motif")).unwrap();
+    let maps = CanonicalMaps::builtin();
+    let mut segmenter =
+        Segmenter::new(&model, &clip.skeleton, &maps, SegmenterConfig::default()).unwrap();
+    let mut segments = Vec::new();
+    let mut on_event = |s: &Segmenter, e: Event| {
+        if let Event::Segment(g) = e {
+            segments.push((
+                s.action_name(g.action).to_string(),
+                g.start_frame,
+                g.end_frame,
+            ));
+        }
+    };
+    for n in frames {
+        segmenter.process_numbered(n, clip.motion.frame(n as usize), &mut on_event);
+    }
+    segmenter.flush(&mut on_event);
+    (segments, segmenter.input_counts())
+}
+
+/// Missing frame numbers: short gaps are bridged (the same segments as the whole stream, within a
+/// frame), late and duplicated frames are dropped, and a long gap ends the open segment and
+/// restarts the stage; every count is right and frame numbers stay the input's.
+#[test]
+fn gaps_in_frame_numbers_are_bridged_or_restart_the_stage() {
+    let clip =
+        Clip::read(common::repo().join("replay/sessions/walk-run-dash-walk.bvh.gz")).unwrap();
+    let n = clip.motion.len() as u64;
+    let (clean, counts) = numbered(&clip, 0..n);
+    assert_eq!(counts, Default::default());
+    assert_eq!(clean.len(), 3, "{clean:?}");
+    // Every 9th frame missing, one frame sent twice and one late.
+    let mut order: Vec<u64> = (0..n).filter(|t| t % 9 != 4).collect();
+    order.insert(100, order[99]);
+    order.swap(300, 301);
+    let (bridged, counts) = numbered(&clip, order.iter().copied());
+    // Taken: each number above all before it; the rest up to the last is interpolated.
+    let mut top = None;
+    let taken = order
+        .iter()
+        .filter(|&&t| {
+            let new = top.is_none_or(|m| t > m);
+            top = top.max(Some(t));
+            new
+        })
+        .count() as u64;
+    assert_eq!(counts.out_of_order, 2, "{counts:?}");
+    assert_eq!(counts.bridged, top.unwrap() + 1 - taken, "{counts:?}");
+    assert_eq!(counts.gaps, 0);
+    assert_eq!(bridged.len(), clean.len(), "{bridged:?} vs {clean:?}");
+    for ((a, s, e), (b, s2, e2)) in clean.iter().zip(&bridged) {
+        assert_eq!(a, b);
+        assert!(
+            s.abs_diff(*s2) <= 1 && e.abs_diff(*e2) <= 1,
+            "{clean:?} vs {bridged:?}"
+        );
+    }
+    // 1.3 s missing in the first walk: two walks, either side of the gap.
+    let (cut, counts) = numbered(&clip, (0..n).filter(|t| !(70..110).contains(t)));
+    assert_eq!((counts.gaps, counts.bridged), (1, 0), "{counts:?}");
+    assert_eq!(cut.len(), 4, "{cut:?}");
+    assert_eq!(cut[0].0, "walk");
+    assert!(
+        cut[0].2 < 70 && cut[1].0 == "walk" && cut[1].1 >= 110,
+        "{cut:?}"
+    );
+    let last = cut.last().unwrap();
+    assert!(last.2.abs_diff(clean[2].2) <= 1, "{cut:?}");
+}
+
 /// The same motion given at 30 fps and resampled to 120 fps (both as BVH files through
 /// `motif segment`) gives the same segments, within one frame at 30 fps (issue 5). Going back
 /// down to 30 fps runs the anti-alias low-pass, which changes the frames slightly.

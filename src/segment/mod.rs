@@ -14,10 +14,14 @@
 //!   buffer) by the action's style models, by per-frame log-likelihood; confidences are the
 //!   softmax of the per-frame log-likelihoods of the rival models over those frames.
 //!
-//! Frame numbers are the input stream's (at the model's rate; resample first otherwise). A
-//! feature row needs two frames, so observation `k` covers input frames `k` and `k + 1`; a
-//! segment of observations `[s, e]` spans input frames `s ..= e + 1`, moved back by the causal
-//! filter's group delay (rounded to frames), since the filtered signal lags the input by it.
+//! Frame numbers are the input stream's (at the model's rate; resample first otherwise): given
+//! by the source with [`Segmenter::process_numbered`], or counted by [`Segmenter::process`]. A
+//! feature row needs two frames, so each observation covers two input frames, whose numbers are
+//! kept beside it; a segment spans the first frame of its first observation to the last of its
+//! last, moved back by the causal filter's group delay (rounded to frames), since the filtered
+//! signal lags the input by it. Short gaps in the numbers are bridged with interpolated frames,
+//! long ones restart the stage (see `process_numbered`); late, duplicated, non-finite and
+//! wrong-length frames are dropped; all of it is counted ([`InputCounts`]).
 
 pub mod decoder;
 pub mod exhaustive;
@@ -53,12 +57,21 @@ pub struct SegmenterConfig {
     /// Emit a `likelihoods` event every this many frames (0: never).
     #[serde(default)]
     pub likelihood_every: u64,
+    /// Gaps in frame numbers up to this long (seconds) are bridged with interpolated frames;
+    /// longer ones end the open segment and restart the stage.
+    #[serde(default = "bridge_default")]
+    pub bridge_gap_s: f64,
+}
+
+fn bridge_default() -> f64 {
+    0.25
 }
 
 impl Default for SegmenterConfig {
     /// Entering costs e^-40 and leaving e^-150 (leaving dearer, so a slow walk is not cut into
     /// pieces at its pauses), chosen on the tuning streams of `tests/segment_stream.rs`;
-    /// half the shortest training sample; decisions after 0.3 s; onsets after 0.3 s.
+    /// half the shortest training sample; decisions after 0.3 s; onsets after 0.3 s; gaps up to
+    /// 0.25 s bridged.
     fn default() -> Self {
         SegmenterConfig {
             enter_log_prob: -40.0,
@@ -68,6 +81,7 @@ impl Default for SegmenterConfig {
             onset_s: 0.3,
             max_segment_s: 60.0,
             likelihood_every: 0,
+            bridge_gap_s: bridge_default(),
         }
     }
 }
@@ -166,18 +180,34 @@ pub struct Segmenter {
     /// Counters of odd input.
     counts: InputCounts,
     previous: Vec<f64>,
+    /// Input frame numbers of each observation's two frames, by observation (ring, as `ring`).
+    obs_first: Vec<u64>,
+    obs_last: Vec<u64>,
+    /// Number of the last frame taken into the stage, and the next number expected.
+    last_number: Option<u64>,
+    next_number: u64,
+    /// Longest gap bridged, in frames.
+    max_gap: u64,
+    /// Which channels are rotations (interpolated the short way round when bridging).
+    rotation: Vec<bool>,
+    scratch: Vec<f64>,
 }
 
 /// What the stage did with odd input frames.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct InputCounts {
-    /// Frames with a NaN or infinite value: dropped (the stream is bridged over them, as if
-    /// they had not arrived; frame numbers still count them).
+    /// Frames with a NaN or infinite value: dropped (a gap, bridged like a missing frame).
     pub non_finite: u64,
     /// Frames identical to the one before (a frozen source): kept (their velocity is 0).
     pub repeated: u64,
     /// Frames of the wrong length: dropped.
     pub wrong_length: u64,
+    /// Frames whose number is not after the last one seen (late or duplicated): dropped.
+    pub out_of_order: u64,
+    /// Frames put in by interpolation where frame numbers (or dropped frames) left a short gap.
+    pub bridged: u64,
+    /// Gaps too long to bridge: each ended the open segment and restarted the stage.
+    pub gaps: u64,
 }
 
 impl Segmenter {
@@ -278,6 +308,21 @@ impl Segmenter {
                 .collect(),
             counts: InputCounts::default(),
             previous: vec![f64::NAN; skeleton.channel_count()],
+            obs_first: vec![0; capacity as usize],
+            obs_last: vec![0; capacity as usize],
+            last_number: None,
+            next_number: 0,
+            max_gap: (config.bridge_gap_s.max(0.0) * pre.fps).round() as u64,
+            rotation: skeleton
+                .joints()
+                .iter()
+                .flat_map(|j| {
+                    j.channels
+                        .iter()
+                        .map(|c| matches!(c, crate::skeleton::ChannelKind::Rotation(_)))
+                })
+                .collect(),
+            scratch: vec![0.0; skeleton.channel_count()],
         })
     }
 
@@ -304,6 +349,7 @@ impl Segmenter {
 
     /// Forgets the stream (after a gap): filters, features and decoder start afresh.
     pub fn reset(&mut self) {
+        self.last_number = None;
         self.previous.fill(f64::NAN);
         self.filter.reset();
         self.features.reset();
@@ -360,12 +406,29 @@ impl Segmenter {
         Segment {
             action: span.action,
             style,
-            start_frame: span.start.saturating_sub(self.lag),
-            end_frame: (span.end + 1).saturating_sub(self.lag),
+            start_frame: self
+                .first_frame(span.start, span.end)
+                .saturating_sub(self.lag),
+            end_frame: self.last_frame(span.end).saturating_sub(self.lag),
             confidence,
             style_confidence,
             decided_frame: self.frames.saturating_sub(1),
         }
+    }
+
+    /// Input frame number of the first frame of observation `k`, given a later observation
+    /// `now` (observations older than the ring are counted back from it).
+    fn first_frame(&self, k: u64, now: u64) -> u64 {
+        if now - k < self.capacity {
+            self.obs_first[(k % self.capacity) as usize]
+        } else {
+            self.obs_first[(now % self.capacity) as usize].saturating_sub(now - k)
+        }
+    }
+
+    /// Input frame number of the last frame of observation `k` (a recent one).
+    fn last_frame(&self, k: u64) -> u64 {
+        self.obs_last[(k % self.capacity) as usize]
     }
 
     /// Normalised likelihood of every model (index 0 the background, then the actions) at the
@@ -379,11 +442,33 @@ impl Segmenter {
         self.counts
     }
 
-    /// Takes one frame (all channels, at the model's rate); calls `emit` for each event.
-    /// A frame with a non-finite value or the wrong length is dropped and counted
-    /// ([`Self::input_counts`]); it still advances the frame count.
-    pub fn process(&mut self, frame: &[f64], mut emit: impl FnMut(&Self, Event)) {
-        self.frames += 1;
+    /// Takes the next frame (all channels, at the model's rate), numbered one after the last;
+    /// calls `emit` for each event. See [`Self::process_numbered`].
+    pub fn process(&mut self, frame: &[f64], emit: impl FnMut(&Self, Event)) {
+        self.process_numbered(self.next_number, frame, emit);
+    }
+
+    /// Takes frame number `number` of the stream (all channels, at the model's rate); calls
+    /// `emit` for each event, whose frame numbers are these numbers. Odd input is counted
+    /// ([`Self::input_counts`]), never fatal:
+    /// - a number not after the last one seen (late, duplicated) is dropped;
+    /// - a frame of the wrong length or with a non-finite value is dropped;
+    /// - a gap since the last frame taken (missing numbers, dropped frames) of up to
+    ///   `bridge_gap_s` is filled with frames interpolated between the two (rotation channels
+    ///   the short way round), so velocities stay right; a longer gap ends the open segment
+    ///   (as [`Self::flush`]) and restarts the stage, which then goes on from this frame.
+    pub fn process_numbered(
+        &mut self,
+        number: u64,
+        frame: &[f64],
+        mut emit: impl FnMut(&Self, Event),
+    ) {
+        if number < self.next_number {
+            self.counts.out_of_order += 1;
+            return;
+        }
+        self.next_number = number + 1;
+        self.frames = number + 1;
         if frame.len() != self.previous.len() {
             self.counts.wrong_length += 1;
             return;
@@ -392,9 +477,42 @@ impl Segmenter {
             self.counts.non_finite += 1;
             return;
         }
+        if let Some(last) = self.last_number {
+            let gap = number - last - 1;
+            if gap > self.max_gap {
+                self.counts.gaps += 1;
+                self.flush(&mut emit);
+                self.reset();
+            } else if gap > 0 {
+                let mut scratch = std::mem::take(&mut self.scratch);
+                for i in 1..=gap {
+                    let t = i as f64 / (gap + 1) as f64;
+                    for (c, out) in scratch.iter_mut().enumerate() {
+                        let (a, b) = (self.previous[c], frame[c]);
+                        let step = if self.rotation[c] {
+                            crate::skeleton::euler::wrap_degrees(b - a)
+                        } else {
+                            b - a
+                        };
+                        *out = a + step * t;
+                    }
+                    self.counts.bridged += 1;
+                    self.take(last + i, &scratch, &mut emit);
+                }
+                self.scratch = scratch;
+            }
+        }
+        self.take(number, frame, &mut emit);
+    }
+
+    /// Runs a checked frame through the stage.
+    fn take(&mut self, number: u64, frame: &[f64], emit: &mut impl FnMut(&Self, Event)) {
         if frame == self.previous.as_slice() {
             self.counts.repeated += 1;
         }
+        let before = self.last_number.unwrap_or(number);
+        self.last_number = Some(number);
+        self.frames = number + 1;
         self.previous.copy_from_slice(frame);
         self.filter.process(frame, &mut self.filtered);
         if !self.features.process(&self.filtered, &mut self.row) {
@@ -403,15 +521,18 @@ impl Segmenter {
         self.obs.clear();
         self.encoder.encode(&self.row, &mut self.obs);
         let k = self.decoder.frame();
-        let at = (k % self.capacity) as usize * self.dim;
+        let slot = (k % self.capacity) as usize;
+        let at = slot * self.dim;
         self.ring[at..at + self.dim].copy_from_slice(&self.obs);
+        self.obs_first[slot] = before;
+        self.obs_last[slot] = number;
         self.decoder.step(&self.models, &self.obs);
         let now = self.decoder.frame() - 1;
         let (model, start, last) = self.decoder.best_path();
         if let Some(span) = last
             && now.saturating_sub(span.end) >= (self.config.decision_delay_s * self.fps) as u64
         {
-            self.emit_new(span, &mut emit);
+            self.emit_new(span, emit);
         }
         if model > 0
             && now.saturating_sub(start) >= (self.config.onset_s * self.fps) as u64
@@ -422,7 +543,7 @@ impl Segmenter {
                 self,
                 Event::Onset {
                     action: model,
-                    start_frame: start.saturating_sub(self.lag),
+                    start_frame: self.first_frame(start, now).saturating_sub(self.lag),
                     frame: self.frames - 1,
                 },
             );
