@@ -27,8 +27,10 @@
 //! - [`eval`]: classification tables and test streams.
 //! - [`summary`]: what `motif inspect` reports about a clip.
 //! - [`config`]: loading and validating TOML configuration.
+//! - [`engine`]: the live engine: OSC/UDP source, per-performer pipelines on their own threads,
+//!   JSON-lines sink; the OSC and Vicon wire formats.
 //!
-//! Dependencies point down: `eval` → `train`, `segment` → `recognizer` → `model`,
+//! Dependencies point down: `engine` → `segment`, `eval` → `train`, `segment` → `recognizer` → `model`,
 //! `transforms`, `clip` → `codec` → `skeleton`, `frame`; `dataset` and `summary` sit beside
 //! `clip`; a model knows no transforms, a transform no files or sockets; `config` (TOML
 //! loading) is at the bottom.
@@ -39,6 +41,7 @@ pub mod clip;
 pub mod codec;
 pub mod config;
 pub mod dataset;
+pub mod engine;
 pub mod eval;
 pub mod frame;
 pub mod model;

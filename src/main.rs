@@ -32,6 +32,14 @@ enum Command {
     /// Inspect or export a model file.
     #[command(subcommand)]
     Model(cli::models::ModelCommand),
+    /// Run the live engine: OSC in, events out as JSON lines (config/default.toml).
+    Run(cli::engine::RunArgs),
+    /// Send a BVH file as OSC frames in real time, or replay it into an in-process engine.
+    Replay(cli::engine::ReplayArgs),
+    /// Replay the shipped session through the default model, printing events as they happen.
+    Demo(cli::engine::DemoArgs),
+    /// Check an engine config and every model and skeleton it names, without running.
+    CheckConfig(cli::engine::CheckConfigArgs),
 }
 
 /// Exit status for bad input (a malformed file, a bad config or option): 2, as for usage errors.
@@ -51,6 +59,10 @@ fn main() -> ExitCode {
         Command::Segment(args) => cli::segment::run(args).map(|()| true),
         Command::Eval(command) => cli::models::eval(command).map(|()| true),
         Command::Model(command) => cli::models::model(command).map(|()| true),
+        Command::Run(args) => cli::engine::run(args).map(|()| true),
+        Command::Replay(args) => cli::engine::replay(args).map(|()| true),
+        Command::Demo(args) => cli::engine::demo(args).map(|()| true),
+        Command::CheckConfig(args) => cli::engine::check_config(args).map(|()| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

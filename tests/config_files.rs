@@ -5,6 +5,7 @@ mod common;
 
 use motif::config;
 use motif::dataset::labels::{BUILTIN_LABELS_TOML, LabelsConfig};
+use motif::engine::config::EngineConfig;
 use motif::skeleton::canonical::{BUILTIN_SKELETONS_TOML, CanonicalMapsConfig};
 use motif::train::TrainConfig;
 
@@ -44,9 +45,20 @@ fn every_config_file_loads_and_validates() {
                 }
                 continue;
             }
+            "default.toml" => {
+                EngineConfig::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            }
+            "examples" => {
+                for entry in std::fs::read_dir(&path).unwrap() {
+                    let file = entry.unwrap().path();
+                    EngineConfig::load(&file).unwrap_or_else(|e| panic!("{e}"));
+                    checked += 1;
+                }
+                continue;
+            }
             other => panic!("config/{other} has no loader in this test: add one"),
         }
         checked += 1;
     }
-    assert!(checked >= 6, "{checked}");
+    assert!(checked >= 9, "{checked}");
 }

@@ -1,5 +1,6 @@
 //! The command-line verbs. Each module holds one verb's arguments and its `run`.
 
+pub mod engine;
 pub mod features;
 pub mod inspect;
 pub mod models;

@@ -45,59 +45,6 @@ pub struct SegmentArgs {
     extra: ConfigArgs,
 }
 
-/// One event as JSON, with names, times (s) and frames of the input file.
-fn event_json(s: &Segmenter, event: &Event, to_input: &dyn Fn(u64) -> u64, fps_in: f64) -> Value {
-    match *event {
-        Event::Onset {
-            action,
-            start_frame,
-            frame,
-        } => json!({
-            "event": "onset", "action": s.action_name(action),
-            "start_frame": to_input(start_frame), "frame": to_input(frame),
-            "time": to_input(frame) as f64 / fps_in,
-        }),
-        Event::Likelihoods {
-            frame,
-            leader,
-            phase,
-        } => {
-            let likelihoods: Map<String, Value> = s
-                .likelihoods()
-                .iter()
-                .enumerate()
-                .map(|(m, l)| (s.action_name(m).to_string(), (*l).into()))
-                .collect();
-            json!({
-                "event": "likelihoods", "frame": to_input(frame), "time": to_input(frame) as f64 / fps_in,
-                "leader": s.action_name(leader), "phase": phase, "likelihoods": likelihoods,
-            })
-        }
-        Event::Segment(seg) => {
-            let (start, end) = (to_input(seg.start_frame), to_input(seg.end_frame));
-            let action_scores: Map<String, Value> = (1..s.segment_scores().len())
-                .map(|a| (s.action_name(a).to_string(), s.segment_scores()[a].into()))
-                .collect();
-            let style_scores: Map<String, Value> = s
-                .style_scores(seg.action)
-                .iter()
-                .enumerate()
-                .map(|(i, v)| (s.style_name(seg.action, i).to_string(), (*v).into()))
-                .collect();
-            json!({
-                "event": "segment", "action": s.action_name(seg.action),
-                "style": seg.style.map(|i| s.style_name(seg.action, i)),
-                "start_frame": start, "end_frame": end,
-                "start_time": start as f64 / fps_in, "end_time": end as f64 / fps_in,
-                "confidence": seg.confidence, "style_confidence": seg.style_confidence,
-                "action_scores": action_scores, "style_scores": style_scores,
-                "decided_frame": to_input(seg.decided_frame),
-                "latency_s": (to_input(seg.decided_frame) as f64 - end as f64) / fps_in,
-            })
-        }
-    }
-}
-
 /// The thesis's search over the file's zero-phase features: one `segment` line per window.
 fn exhaustive(
     recognizer: &Recognizer,
@@ -190,7 +137,9 @@ pub fn run(args: &SegmentArgs) -> anyhow::Result<()> {
     .map_err(|e| bad(&e))?;
     let to_input = |f: u64| (f as f64 * fps_in / fps).round() as u64;
     let mut lines = Vec::new();
-    let mut collect = |s: &Segmenter, e: Event| lines.push(event_json(s, &e, &to_input, fps_in));
+    let mut collect = |s: &Segmenter, e: Event| {
+        lines.push(motif::engine::events::event_json(s, &e, &to_input, fps_in))
+    };
     for frame in motion.frames() {
         segmenter.process(frame, &mut collect);
     }

@@ -1,0 +1,356 @@
+//! `motif run`, `motif replay`, `motif demo` and `motif check-config`: the live engine.
+
+use std::io::Write;
+use std::net::{SocketAddr, UdpSocket};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use clap::Args;
+
+use super::Reported;
+use motif::clip::Clip;
+use motif::config::ConfigError;
+use motif::engine::config::EngineConfig;
+use motif::engine::osc::{self, FrameMessage};
+use motif::engine::{Engine, Report};
+use motif::frame::{Motion, nominal_fps};
+use motif::transforms::resample;
+
+/// The shipped engine config and demo session, relative to the repository root.
+const DEFAULT_CONFIG: &str = "config/default.toml";
+const DEMO_SESSION: &str = "replay/sessions/walk-run-dash-walk.bvh.gz";
+
+/// A config error with one problem per line.
+fn config_error(e: ConfigError) -> Reported {
+    match e {
+        ConfigError::Invalid { origin, problems } => Reported(format!(
+            "{origin}: {} problem{}:\n  {}",
+            problems.len(),
+            if problems.len() == 1 { "" } else { "s" },
+            problems.join("\n  ")
+        )),
+        other => Reported(other.to_string()),
+    }
+}
+
+fn load_config(path: &Path) -> anyhow::Result<EngineConfig> {
+    Ok(EngineConfig::load(path).map_err(config_error)?)
+}
+
+fn engine(config: &EngineConfig) -> anyhow::Result<Engine> {
+    let out: Box<dyn Write + Send> = if config.output.jsonl == "-" {
+        Box::new(std::io::stdout())
+    } else {
+        let path = &config.output.jsonl;
+        let file = std::fs::File::create(path)
+            .map_err(|e| Reported(format!("output.jsonl {path}: {e}")))?;
+        Box::new(std::io::BufWriter::new(file))
+    };
+    Ok(Engine::new(config.clone(), out).map_err(|e| Reported(e.to_string()))?)
+}
+
+fn summary(report: &Report) {
+    let rejected: u64 = report.rejected.values().sum();
+    eprintln!(
+        "motif: {} datagrams, {} frames routed, {} rejected {:?}, {} events",
+        report.datagrams, report.frames, rejected, report.rejected, report.events
+    );
+}
+
+/// Arguments of `motif run`.
+#[derive(Args)]
+pub struct RunArgs {
+    /// The engine config (TOML; see config/default.toml).
+    #[arg(long, value_name = "FILE")]
+    config: PathBuf,
+    /// Write the bound OSC port here once listening (useful with port 0).
+    #[arg(long, value_name = "FILE")]
+    port_file: Option<PathBuf>,
+}
+
+async fn shutdown_signal() {
+    let ctrl_c = tokio::signal::ctrl_c();
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{SignalKind, signal};
+        match signal(SignalKind::terminate()) {
+            Ok(mut term) => {
+                tokio::select! {
+                    _ = ctrl_c => {},
+                    _ = term.recv() => {},
+                }
+            }
+            Err(_) => {
+                let _ = ctrl_c.await;
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = ctrl_c.await;
+    }
+}
+
+/// A UDP socket bound to `bind`, with a large receive buffer (4 MiB asked; the system may
+/// give less) so bursts are not lost in the kernel while the engine is busy.
+fn udp_socket(bind: &str) -> std::io::Result<tokio::net::UdpSocket> {
+    let address: SocketAddr = bind
+        .parse()
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))?;
+    let socket = socket2::Socket::new(
+        socket2::Domain::for_address(address),
+        socket2::Type::DGRAM,
+        Some(socket2::Protocol::UDP),
+    )?;
+    if let Err(e) = socket.set_recv_buffer_size(4 << 20) {
+        tracing::warn!("could not enlarge the receive buffer: {e}");
+    }
+    socket.bind(&address.into())?;
+    socket.set_nonblocking(true)?;
+    tokio::net::UdpSocket::from_std(socket.into())
+}
+
+/// `motif run`: listen until Ctrl-C or SIGTERM, then score what was received and stop.
+pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    let config = load_config(&args.config)?;
+    let mut engine = engine(&config)?;
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()?;
+    let max = config.limits.max_datagram;
+    let result: anyhow::Result<()> = runtime.block_on(async {
+        let socket = udp_socket(&config.osc.bind)
+            .map_err(|e| Reported(format!("osc.bind {}: {e}", config.osc.bind)))?;
+        let local = socket.local_addr()?;
+        eprintln!("motif: listening for OSC on {local}");
+        if let Some(path) = &args.port_file {
+            std::fs::write(path, format!("{}\n", local.port()))?;
+        }
+        // One byte more than the limit, so an oversize datagram shows as such.
+        let mut buffer = vec![0u8; max + 1];
+        let shutdown = shutdown_signal();
+        tokio::pin!(shutdown);
+        let mut errors = 0u64;
+        loop {
+            tokio::select! {
+                received = socket.recv_from(&mut buffer) => match received {
+                    Ok((n, _)) => engine.datagram(&buffer[..n]),
+                    Err(e) => {
+                        errors += 1;
+                        if errors.is_power_of_two() {
+                            tracing::warn!("receiving: {e} ({errors} so far)");
+                        }
+                    }
+                },
+                _ = &mut shutdown => break,
+            }
+        }
+        Ok(())
+    });
+    let report = engine.finish()?;
+    summary(&report);
+    result
+}
+
+/// Arguments of `motif replay`.
+#[derive(Args)]
+pub struct ReplayArgs {
+    /// A BVH file, plain or gzipped.
+    #[arg(value_name = "FILE")]
+    file: PathBuf,
+    /// Send at this rate (resampled; rotations by slerp) [default: the file's own].
+    #[arg(long, value_name = "F")]
+    fps: Option<f64>,
+    /// Play this many times faster than real time (frames keep their capture times).
+    #[arg(long, default_value_t = 1.0)]
+    speed: f64,
+    /// Start again at the end, numbering on, until interrupted.
+    #[arg(long = "loop")]
+    repeat: bool,
+    /// The performer name sent with each frame.
+    #[arg(long, default_value = "replay")]
+    performer: String,
+    /// Send OSC to this address instead of running the engine in-process.
+    #[arg(long, value_name = "HOST:PORT")]
+    to: Option<SocketAddr>,
+    /// The engine config for an in-process replay.
+    #[arg(long, value_name = "FILE", default_value = DEFAULT_CONFIG)]
+    config: PathBuf,
+}
+
+/// The frames to play, at `fps` (or the file's rate).
+fn frames(file: &Path, fps: Option<f64>) -> anyhow::Result<(Motion, f64)> {
+    let clip = Clip::read(file).map_err(|e| Reported(e.to_string()))?;
+    let rate = fps.unwrap_or_else(|| nominal_fps(clip.motion.fps()));
+    if !(rate > 0.0 && rate.is_finite()) {
+        return Err(Reported(format!("--fps {rate} must be a positive rate")).into());
+    }
+    let motion = resample::resample(&clip.skeleton, &clip.motion, rate)
+        .map_err(|e| Reported(format!("{}: {e}", file.display())))?;
+    Ok((motion, rate))
+}
+
+/// Sends one frame: (number, channel values, capture time in Unix seconds).
+type SendFrame<'a> = dyn FnMut(u64, &[f64], f64) -> anyhow::Result<()> + 'a;
+
+/// Plays `motion` in real time (over `speed`): `send(number, frame, capture_time)` at each
+/// frame's due time, scheduled from the start (not by fixed sleeps, so delays do not add up).
+/// Returns (frames sent, frames sent more than 2 ms late).
+fn play(
+    motion: &Motion,
+    fps: f64,
+    speed: f64,
+    repeat: bool,
+    send: &mut SendFrame,
+) -> anyhow::Result<(u64, u64)> {
+    let start = Instant::now();
+    let unix = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64());
+    let (mut number, mut late) = (0u64, 0u64);
+    loop {
+        for frame in motion.frames() {
+            let t = number as f64 / fps;
+            let due = start + Duration::from_secs_f64(t / speed);
+            let now = Instant::now();
+            if due > now {
+                std::thread::sleep(due - now);
+            } else if now - due > Duration::from_millis(2) {
+                late += 1;
+            }
+            send(number, frame, unix + t)?;
+            number += 1;
+        }
+        if !repeat {
+            return Ok((number, late));
+        }
+    }
+}
+
+/// `motif replay`.
+pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
+    if !(args.speed > 0.0 && args.speed.is_finite()) {
+        return Err(Reported(format!("--speed {} must be positive", args.speed)).into());
+    }
+    let (motion, fps) = frames(&args.file, args.fps)?;
+    match args.to {
+        Some(to) => {
+            let bind = if to.ip().is_loopback() {
+                "127.0.0.1:0"
+            } else {
+                "0.0.0.0:0"
+            };
+            let socket = UdpSocket::bind(bind)?;
+            let (sent, late) = play(&motion, fps, args.speed, args.repeat, &mut |n, f, t| {
+                let bytes = osc::encode_frame(&args.performer, n, f, Some(t));
+                socket.send_to(&bytes, to)?;
+                Ok(())
+            })?;
+            eprintln!(
+                "motif: sent {sent} frames at {fps} fps to {to} ({late} more than 2 ms late)"
+            );
+            Ok(())
+        }
+        None => in_process(
+            &args.config,
+            &motion,
+            fps,
+            args.speed,
+            args.repeat,
+            &args.performer,
+        ),
+    }
+}
+
+/// Replays into an engine in this process; events go to the config's sink as they happen.
+fn in_process(
+    config: &Path,
+    motion: &Motion,
+    fps: f64,
+    speed: f64,
+    repeat: bool,
+    performer: &str,
+) -> anyhow::Result<()> {
+    let config = load_config(config)?;
+    let mut engine = engine(&config)?;
+    play(motion, fps, speed, repeat, &mut |number, frame, t| {
+        engine.push(FrameMessage {
+            performer: performer.to_string(),
+            number,
+            values: frame.to_vec(),
+            capture_time: Some(t),
+        });
+        Ok(())
+    })?;
+    let report = engine.finish()?;
+    summary(&report);
+    Ok(())
+}
+
+/// Arguments of `motif demo`.
+#[derive(Args)]
+pub struct DemoArgs {
+    /// Play this many times faster than real time.
+    #[arg(long, default_value_t = 1.0)]
+    speed: f64,
+    /// Send at this rate (the session is resampled, as a 120 fps capture would arrive).
+    #[arg(long, default_value_t = 120.0)]
+    fps: f64,
+}
+
+/// `motif demo`: the shipped session replayed through the default model, events as they happen.
+pub fn demo(args: &DemoArgs) -> anyhow::Result<()> {
+    for path in [DEFAULT_CONFIG, DEMO_SESSION] {
+        if !Path::new(path).is_file() {
+            return Err(Reported(format!(
+                "{path} is not here: run motif demo from the repository's root"
+            ))
+            .into());
+        }
+    }
+    if !(args.speed > 0.0 && args.speed.is_finite()) {
+        return Err(Reported(format!("--speed {} must be positive", args.speed)).into());
+    }
+    eprintln!(
+        "motif: replaying {DEMO_SESSION} (walk, run, dash, walk; 18.8 s) at {} fps through the default model",
+        args.fps
+    );
+    let (motion, fps) = frames(Path::new(DEMO_SESSION), Some(args.fps))?;
+    in_process(
+        Path::new(DEFAULT_CONFIG),
+        &motion,
+        fps,
+        args.speed,
+        false,
+        "demo",
+    )
+}
+
+/// Arguments of `motif check-config`.
+#[derive(Args)]
+pub struct CheckConfigArgs {
+    /// The engine config to check.
+    #[arg(value_name = "FILE")]
+    config: PathBuf,
+}
+
+/// `motif check-config`: load and check the config and every model and skeleton it names.
+pub fn check_config(args: &CheckConfigArgs) -> anyhow::Result<()> {
+    let config = load_config(&args.config)?;
+    let engine = Engine::new(config.clone(), Box::new(std::io::sink()))
+        .map_err(|e| Reported(format!("{}: {e}", args.config.display())))?;
+    engine.finish()?;
+    println!(
+        "{}: ok (OSC on {}, {} declared performer{}, model {})",
+        args.config.display(),
+        config.osc.bind,
+        config.performers.len(),
+        if config.performers.len() == 1 {
+            ""
+        } else {
+            "s"
+        },
+        config.defaults.model.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,297 @@
+//! The engine's configuration (`config/default.toml`, `config/examples/*.toml`).
+//!
+//! Relative paths in a config file are taken from the file's own folder, so a config works from
+//! any current directory. Every listener binds to 127.0.0.1 unless the file names another
+//! address. [`EngineConfig::load`] reads, checks and resolves a file, listing every problem at
+//! once.
+
+use std::collections::BTreeSet;
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{self, ConfigError};
+
+/// The rates `auto` snaps to.
+pub const SNAP_RATES: [f64; 6] = [30.0, 60.0, 90.0, 100.0, 120.0, 240.0];
+
+/// A performer's frame rate: estimated from the first second of frames, or given.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Rate {
+    /// From frame numbers and capture times (OSC timetags) or arrival times, snapped to
+    /// [`SNAP_RATES`].
+    #[default]
+    Auto,
+    /// This many frames per second.
+    Fixed(f64),
+}
+
+impl Serialize for Rate {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Rate::Auto => s.serialize_str("auto"),
+            Rate::Fixed(f) => s.serialize_f64(*f),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Rate {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Rate, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Text(String),
+            Number(f64),
+        }
+        match Raw::deserialize(d)? {
+            Raw::Text(t) if t == "auto" => Ok(Rate::Auto),
+            Raw::Text(t) => Err(serde::de::Error::custom(format!(
+                "rate {t:?} is neither \"auto\" nor a number of frames per second"
+            ))),
+            Raw::Number(f) => Ok(Rate::Fixed(f)),
+        }
+    }
+}
+
+/// The OSC/UDP source.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OscConfig {
+    /// Address to listen on (`127.0.0.1:9100`; port 0 picks a free port).
+    pub bind: String,
+}
+
+/// What every performer gets unless its own entry says otherwise.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Defaults {
+    /// The model file.
+    pub model: PathBuf,
+    /// A BVH file whose hierarchy is the performers' skeleton (its motion is not used).
+    pub skeleton: PathBuf,
+    /// Frame rate of incoming frames.
+    #[serde(default)]
+    pub fps: Rate,
+}
+
+/// A declared performer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PerformerConfig {
+    /// The name senders use (`s performer` in OSC).
+    pub name: String,
+    /// Its model (default: `defaults.model`).
+    #[serde(default)]
+    pub model: Option<PathBuf>,
+    /// Its skeleton (default: `defaults.skeleton`).
+    #[serde(default)]
+    pub skeleton: Option<PathBuf>,
+    /// Its rate (default: `defaults.fps`).
+    #[serde(default)]
+    pub fps: Option<Rate>,
+}
+
+/// Where events go.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputConfig {
+    /// JSON lines: `-` for standard output, or a file path.
+    #[serde(default = "stdout")]
+    pub jsonl: String,
+    /// Also emit a `likelihoods` event every this many model frames (0: never).
+    #[serde(default)]
+    pub likelihoods_every: u64,
+}
+
+fn stdout() -> String {
+    "-".into()
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        OutputConfig {
+            jsonl: stdout(),
+            likelihoods_every: 0,
+        }
+    }
+}
+
+/// Safety limits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    /// Largest datagram taken, in bytes; longer ones are rejected.
+    #[serde(default = "max_datagram")]
+    pub max_datagram: usize,
+    /// Most performers at once; frames for more are rejected.
+    #[serde(default = "max_performers")]
+    pub max_performers: usize,
+    /// Frames queued per performer before new ones are dropped (and counted).
+    #[serde(default = "queue")]
+    pub queue: usize,
+    /// Seconds between counter reports in the log (0: only at shutdown).
+    #[serde(default = "report_every")]
+    pub report_every_s: f64,
+}
+
+fn max_datagram() -> usize {
+    65_507
+}
+fn max_performers() -> usize {
+    64
+}
+fn queue() -> usize {
+    4096
+}
+fn report_every() -> f64 {
+    10.0
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_datagram: max_datagram(),
+            max_performers: max_performers(),
+            queue: queue(),
+            report_every_s: report_every(),
+        }
+    }
+}
+
+/// A whole engine config file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EngineConfig {
+    /// The OSC source.
+    pub osc: OscConfig,
+    /// Defaults for every performer.
+    pub defaults: Defaults,
+    /// Declared performers.
+    #[serde(default)]
+    pub performers: Vec<PerformerConfig>,
+    /// Event output.
+    #[serde(default)]
+    pub output: OutputConfig,
+    /// Limits.
+    #[serde(default)]
+    pub limits: Limits,
+}
+
+impl EngineConfig {
+    /// Reads `path`, checks every value (listing every problem) and resolves relative paths
+    /// against the file's folder.
+    pub fn load(path: &Path) -> Result<EngineConfig, ConfigError> {
+        let mut config: EngineConfig = config::read_toml(path)?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        config.resolve(base);
+        config.validate(&path.display().to_string())?;
+        Ok(config)
+    }
+
+    /// Makes relative paths relative to `base`.
+    pub fn resolve(&mut self, base: &Path) {
+        let fix = |p: &mut PathBuf| {
+            if p.is_relative() {
+                *p = base.join(&*p);
+            }
+        };
+        fix(&mut self.defaults.model);
+        fix(&mut self.defaults.skeleton);
+        for p in &mut self.performers {
+            if let Some(m) = &mut p.model {
+                fix(m);
+            }
+            if let Some(s) = &mut p.skeleton {
+                fix(s);
+            }
+        }
+        if self.output.jsonl != "-" {
+            let mut p = PathBuf::from(&self.output.jsonl);
+            fix(&mut p);
+            self.output.jsonl = p.display().to_string();
+        }
+    }
+
+    /// Every problem in the config, or `Ok`.
+    pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+        let mut problems = Vec::new();
+        let address = |key: &str, text: &str, problems: &mut Vec<String>| {
+            if text.parse::<SocketAddr>().is_err() {
+                problems.push(format!(
+                    "{key} = {text:?} is not an address like 127.0.0.1:9100"
+                ));
+            }
+        };
+        address("osc.bind", &self.osc.bind, &mut problems);
+        let mut check = |ok: bool, what: String| {
+            if !ok {
+                problems.push(what);
+            }
+        };
+        let file =
+            |key: &str, p: &Path| (p.is_file(), format!("{key}: {} is not a file", p.display()));
+        let (ok, what) = file("defaults.model", &self.defaults.model);
+        check(ok, what);
+        let (ok, what) = file("defaults.skeleton", &self.defaults.skeleton);
+        check(ok, what);
+        let rate_ok = |r: &Rate| match r {
+            Rate::Auto => true,
+            Rate::Fixed(f) => *f > 0.0 && f.is_finite() && *f <= 10_000.0,
+        };
+        check(
+            rate_ok(&self.defaults.fps),
+            "defaults.fps must be \"auto\" or a rate in (0, 10000]".into(),
+        );
+        let mut names = BTreeSet::new();
+        for (i, p) in self.performers.iter().enumerate() {
+            let key = format!("performers[{i}]");
+            check(!p.name.trim().is_empty(), format!("{key}.name is empty"));
+            check(
+                names.insert(p.name.clone()),
+                format!("{key}.name {:?} is declared twice", p.name),
+            );
+            if let Some(m) = &p.model {
+                let (ok, what) = file(&format!("{key}.model"), m);
+                check(ok, what);
+            }
+            if let Some(s) = &p.skeleton {
+                let (ok, what) = file(&format!("{key}.skeleton"), s);
+                check(ok, what);
+            }
+            if let Some(r) = &p.fps {
+                check(
+                    rate_ok(r),
+                    format!("{key}.fps must be \"auto\" or a rate in (0, 10000]"),
+                );
+            }
+        }
+        let l = &self.limits;
+        check(
+            (64..=65_507).contains(&l.max_datagram),
+            "limits.max_datagram must be in [64, 65507]".into(),
+        );
+        check(
+            (1..=10_000).contains(&l.max_performers),
+            "limits.max_performers must be in [1, 10000]".into(),
+        );
+        check(
+            (16..=1_000_000).contains(&l.queue),
+            "limits.queue must be in [16, 1000000]".into(),
+        );
+        check(
+            l.report_every_s >= 0.0 && l.report_every_s.is_finite(),
+            "limits.report_every_s must be 0 or more".into(),
+        );
+        check(
+            self.performers.len() <= l.max_performers,
+            "more performers declared than limits.max_performers".into(),
+        );
+        config::problems_to_result(origin, problems)
+    }
+
+    /// The declared entry of `name`, if any.
+    pub fn performer(&self, name: &str) -> Option<&PerformerConfig> {
+        self.performers.iter().find(|p| p.name == name)
+    }
+}

@@ -1,0 +1,331 @@
+//! The live engine: sources → per-performer pipelines → sinks.
+//!
+//! ```text
+//!  UDP socket ──(tokio task: recv, decode OSC)──► Engine::datagram ──► route by performer
+//!                                                         │ bounded crossbeam queue each
+//!                          ┌──────────────────────────────┴─────────────┐
+//!                   performer thread: Pipeline           performer thread: Pipeline
+//!                   (rate, gaps, resample, segment)      (one per performer)
+//!                          └────────────── events (JSON) ───────────────┘
+//!                                               ▼ bounded queue
+//!                                   sink thread: JSON lines (stdout / file)
+//! ```
+//!
+//! Async only at the edge (the socket); every stage in the middle is synchronous and owned by
+//! one thread, so a heavy performer never delays another. A full performer queue drops the new
+//! frame and counts it (the network keeps going); the event queue blocks instead, so no event
+//! is ever lost. [`Engine::finish`] closes the queues: every queued frame is still scored, open
+//! segments are emitted, each performer ends with a `counters` event, a `source` event gives the
+//! datagram and rejection counts, and the sink is flushed.
+
+pub mod config;
+pub mod events;
+pub mod osc;
+pub mod performer;
+pub mod vicon;
+
+use std::collections::{BTreeMap, HashMap};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::Instant;
+
+use crossbeam_channel::{Receiver, Sender, TrySendError, bounded};
+use serde_json::Value;
+
+use crate::clip::Clip;
+use crate::recognizer::Recognizer;
+use crate::segment::SegmenterConfig;
+use crate::skeleton::Skeleton;
+use config::{EngineConfig, Rate};
+use osc::{FrameMessage, Rejection};
+use performer::{Input, Pipeline};
+
+/// Why the engine cannot start.
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    /// A model file could not be loaded.
+    #[error("{path}: {message}")]
+    Model {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// A skeleton file could not be read.
+    #[error("{path}: {message}")]
+    Skeleton {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// A performer's pipeline cannot run its model on its skeleton.
+    #[error("performer {performer}: {message}")]
+    Pipeline {
+        /// The performer.
+        performer: String,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// A performer's thread and queue.
+struct Handle {
+    tx: Sender<Input>,
+    dropped: Arc<std::sync::atomic::AtomicU64>,
+    thread: JoinHandle<()>,
+}
+
+/// What the engine saw, reported at the end.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Report {
+    /// Datagrams received.
+    pub datagrams: u64,
+    /// Frames routed to a performer.
+    pub frames: u64,
+    /// Rejected datagrams or messages, by reason.
+    pub rejected: BTreeMap<&'static str, u64>,
+    /// Events written.
+    pub events: u64,
+}
+
+/// The engine: routes frames to performer pipelines and their events to the sink.
+pub struct Engine {
+    config: EngineConfig,
+    segmenter: SegmenterConfig,
+    models: HashMap<PathBuf, Arc<Recognizer>>,
+    skeletons: HashMap<PathBuf, Skeleton>,
+    performers: HashMap<String, Handle>,
+    events: Option<Sender<Value>>,
+    sink: Option<JoinHandle<std::io::Result<u64>>>,
+    clock: Instant,
+    report: Report,
+}
+
+fn load_model(path: &Path) -> Result<Arc<Recognizer>, EngineError> {
+    Recognizer::load(path)
+        .map(Arc::new)
+        .map_err(|e| EngineError::Model {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
+}
+
+fn load_skeleton(path: &Path) -> Result<Skeleton, EngineError> {
+    Clip::read(path)
+        .map(|c| c.skeleton)
+        .map_err(|e| EngineError::Skeleton {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
+}
+
+impl Engine {
+    /// An engine for `config` writing JSON lines to `out`. Loads every model and skeleton the
+    /// config names and builds the declared performers' pipelines now, so a bad file fails at
+    /// start-up, not at the first frame.
+    pub fn new(config: EngineConfig, out: Box<dyn Write + Send>) -> Result<Engine, EngineError> {
+        let mut models = HashMap::new();
+        let mut skeletons = HashMap::new();
+        let d = &config.defaults;
+        for path in std::iter::once(&d.model)
+            .chain(config.performers.iter().filter_map(|p| p.model.as_ref()))
+        {
+            if !models.contains_key(path) {
+                models.insert(path.clone(), load_model(path)?);
+            }
+        }
+        for path in std::iter::once(&d.skeleton)
+            .chain(config.performers.iter().filter_map(|p| p.skeleton.as_ref()))
+        {
+            if !skeletons.contains_key(path) {
+                skeletons.insert(path.clone(), load_skeleton(path)?);
+            }
+        }
+        let (tx, rx) = bounded::<Value>(4096);
+        let sink = std::thread::Builder::new()
+            .name("motif-sink".into())
+            .spawn(move || write_lines(rx, out))
+            .expect("spawning the sink thread");
+        let segmenter = SegmenterConfig {
+            likelihood_every: config.output.likelihoods_every,
+            ..SegmenterConfig::default()
+        };
+        let mut engine = Engine {
+            config,
+            segmenter,
+            models,
+            skeletons,
+            performers: HashMap::new(),
+            events: Some(tx),
+            sink: Some(sink),
+            clock: Instant::now(),
+            report: Report::default(),
+        };
+        let declared: Vec<String> = engine
+            .config
+            .performers
+            .iter()
+            .map(|p| p.name.clone())
+            .collect();
+        for name in declared {
+            engine.add_performer(&name)?;
+        }
+        Ok(engine)
+    }
+
+    /// Seconds since the engine started.
+    pub fn now(&self) -> f64 {
+        self.clock.elapsed().as_secs_f64()
+    }
+
+    fn add_performer(&mut self, name: &str) -> Result<(), EngineError> {
+        let entry = self.config.performer(name).cloned();
+        let d = &self.config.defaults;
+        let model_path = entry
+            .as_ref()
+            .and_then(|p| p.model.clone())
+            .unwrap_or(d.model.clone());
+        let skeleton_path = entry
+            .as_ref()
+            .and_then(|p| p.skeleton.clone())
+            .unwrap_or(d.skeleton.clone());
+        let rate: Rate = entry.as_ref().and_then(|p| p.fps).unwrap_or(d.fps);
+        let model = self.models[&model_path].clone();
+        let skeleton = self.skeletons[&skeleton_path].clone();
+        let mut pipeline =
+            Pipeline::new(name, model, skeleton, rate, self.segmenter).map_err(|e| {
+                EngineError::Pipeline {
+                    performer: name.to_string(),
+                    message: e.to_string(),
+                }
+            })?;
+        let (tx, rx) = bounded::<Input>(self.config.limits.queue);
+        let events = self.events.clone().expect("the engine is running");
+        let dropped = Arc::new(std::sync::atomic::AtomicU64::new(0));
+        let counter = dropped.clone();
+        let every = self.config.limits.report_every_s;
+        let performer = name.to_string();
+        let thread = std::thread::Builder::new()
+            .name(format!("motif-{name}"))
+            .spawn(move || {
+                let mut emit = |v: Value| {
+                    // Blocks when the sink is behind: events are never dropped.
+                    let _ = events.send(v);
+                };
+                let mut last_report = Instant::now();
+                for input in rx.iter() {
+                    pipeline.push(input, &mut emit);
+                    if every > 0.0 && last_report.elapsed().as_secs_f64() >= every {
+                        last_report = Instant::now();
+                        let c = pipeline.counts();
+                        tracing::info!(performer = %performer, ?c, "counters");
+                    }
+                }
+                let dropped = counter.load(std::sync::atomic::Ordering::Relaxed);
+                pipeline.finish(dropped, &mut emit);
+            })
+            .expect("spawning a performer thread");
+        self.performers.insert(
+            name.to_string(),
+            Handle {
+                tx,
+                dropped,
+                thread,
+            },
+        );
+        Ok(())
+    }
+
+    fn reject(&mut self, r: Rejection) {
+        *self.report.rejected.entry(r.name()).or_default() += 1;
+    }
+
+    /// Takes one frame message: routes it to its performer (created on its first frame).
+    pub fn push(&mut self, frame: FrameMessage) {
+        if !self.performers.contains_key(&frame.performer) {
+            if self.performers.len() >= self.config.limits.max_performers {
+                *self
+                    .report
+                    .rejected
+                    .entry("too_many_performers")
+                    .or_default() += 1;
+                return;
+            }
+            if let Err(e) = self.add_performer(&frame.performer) {
+                tracing::error!("{e}");
+                *self.report.rejected.entry("performer_failed").or_default() += 1;
+                return;
+            }
+        }
+        let input = Input {
+            number: frame.number,
+            values: frame.values,
+            capture_time: frame.capture_time,
+            arrival: self.now(),
+        };
+        let handle = &self.performers[&frame.performer];
+        match handle.tx.try_send(input) {
+            Ok(()) => self.report.frames += 1,
+            Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => {
+                handle
+                    .dropped
+                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            }
+        }
+    }
+
+    /// Takes one datagram from the OSC socket.
+    pub fn datagram(&mut self, bytes: &[u8]) {
+        self.report.datagrams += 1;
+        let (frames, rejected) = osc::decode(bytes, self.config.limits.max_datagram);
+        for r in rejected {
+            self.reject(r);
+        }
+        for f in frames {
+            self.push(f);
+        }
+    }
+
+    /// The counters of sources and routing so far.
+    pub fn report(&self) -> &Report {
+        &self.report
+    }
+
+    /// Stops: every queued frame is scored, open segments are emitted, each performer writes
+    /// its `counters` event, and the sink is flushed. Returns what the engine saw.
+    pub fn finish(mut self) -> std::io::Result<Report> {
+        let mut names: Vec<String> = self.performers.keys().cloned().collect();
+        names.sort();
+        for name in names {
+            if let Some(h) = self.performers.remove(&name) {
+                drop(h.tx);
+                let _ = h.thread.join();
+            }
+        }
+        if let Some(events) = self.events.take() {
+            let r = &self.report;
+            let _ = events.send(serde_json::json!({
+                "event": "source", "datagrams": r.datagrams, "frames": r.frames,
+                "rejected": r.rejected,
+            }));
+        }
+        if let Some(sink) = self.sink.take() {
+            self.report.events = sink.join().unwrap_or(Ok(0))?;
+        }
+        Ok(self.report.clone())
+    }
+}
+
+/// Writes each event as one line, flushing after each so subscribers see it at once.
+fn write_lines(rx: Receiver<Value>, mut out: Box<dyn Write + Send>) -> std::io::Result<u64> {
+    let mut n = 0;
+    for v in rx.iter() {
+        writeln!(out, "{v}")?;
+        out.flush()?;
+        n += 1;
+    }
+    Ok(n)
+}

@@ -1,0 +1,252 @@
+//! The OSC wire format of motif's input (`docs/PROTOCOL.md`), decoded with `rosc`.
+//!
+//! `/motif/frame ,si f…`: performer, frame number, then one float per channel in the
+//! performer's skeleton channel order. Bundles are taken message by message; a bundle's timetag,
+//! when set (not "immediately"), is the capture time of its frames. Anything else is rejected
+//! with a reason, and a bad message inside a bundle does not spoil the good ones beside it.
+
+use rosc::{OscBundle, OscMessage, OscPacket, OscTime, OscType};
+
+/// The address of joint frames.
+pub const FRAME_ADDRESS: &str = "/motif/frame";
+/// The address of marker frames (not taken by this version: rejected with a reason).
+pub const MARKERS_ADDRESS: &str = "/motif/markers";
+
+/// One joint frame as received.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameMessage {
+    /// Who it is.
+    pub performer: String,
+    /// The sender's frame number.
+    pub number: u64,
+    /// Channel values.
+    pub values: Vec<f64>,
+    /// Capture time (seconds since the Unix epoch) from the enclosing bundle's timetag.
+    pub capture_time: Option<f64>,
+}
+
+/// Why a datagram or message was not taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Rejection {
+    /// Not an OSC packet (or truncated).
+    NotOsc,
+    /// Longer than `limits.max_datagram`.
+    Oversize,
+    /// An address motif does not take.
+    UnknownAddress,
+    /// `/motif/markers`: marker frames are not taken yet.
+    Markers,
+    /// `/motif/frame` without a performer name and an integer frame number first.
+    BadHeader,
+    /// A channel value that is not a float (or not finite).
+    BadValue,
+    /// A negative frame number.
+    NegativeNumber,
+}
+
+impl Rejection {
+    /// A short name for counters and logs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Rejection::NotOsc => "not_osc",
+            Rejection::Oversize => "oversize",
+            Rejection::UnknownAddress => "unknown_address",
+            Rejection::Markers => "markers_unsupported",
+            Rejection::BadHeader => "bad_header",
+            Rejection::BadValue => "bad_value",
+            Rejection::NegativeNumber => "negative_frame_number",
+        }
+    }
+}
+
+/// Seconds between the NTP epoch (1900) and the Unix epoch (1970).
+const NTP_UNIX: f64 = 2_208_988_800.0;
+
+/// An OSC timetag as Unix seconds; `None` for "immediately" (0, 1).
+pub fn timetag_seconds(t: OscTime) -> Option<f64> {
+    if t.seconds == 0 && t.fractional <= 1 {
+        return None;
+    }
+    Some(t.seconds as f64 - NTP_UNIX + t.fractional as f64 / 4_294_967_296.0)
+}
+
+/// Unix seconds as an OSC timetag.
+pub fn seconds_timetag(unix: f64) -> OscTime {
+    let ntp = unix + NTP_UNIX;
+    let seconds = ntp.floor();
+    OscTime {
+        seconds: seconds as u32,
+        fractional: ((ntp - seconds) * 4_294_967_296.0) as u32,
+    }
+}
+
+/// Decodes one datagram: the frames it holds and a rejection for each part that was not taken.
+pub fn decode(bytes: &[u8], max_datagram: usize) -> (Vec<FrameMessage>, Vec<Rejection>) {
+    let (mut frames, mut rejected) = (Vec::new(), Vec::new());
+    if bytes.len() > max_datagram {
+        rejected.push(Rejection::Oversize);
+        return (frames, rejected);
+    }
+    match rosc::decoder::decode_udp(bytes) {
+        Ok(([], packet)) => {
+            walk(&packet, None, &mut frames, &mut rejected);
+        }
+        _ => rejected.push(Rejection::NotOsc),
+    }
+    (frames, rejected)
+}
+
+fn walk(
+    packet: &OscPacket,
+    time: Option<f64>,
+    frames: &mut Vec<FrameMessage>,
+    rejected: &mut Vec<Rejection>,
+) {
+    match packet {
+        OscPacket::Message(m) => match message(m, time) {
+            Ok(f) => frames.push(f),
+            Err(r) => rejected.push(r),
+        },
+        OscPacket::Bundle(OscBundle { timetag, content }) => {
+            let time = timetag_seconds(*timetag).or(time);
+            for p in content {
+                walk(p, time, frames, rejected);
+            }
+        }
+    }
+}
+
+fn message(m: &OscMessage, capture_time: Option<f64>) -> Result<FrameMessage, Rejection> {
+    match m.addr.as_str() {
+        FRAME_ADDRESS => {}
+        MARKERS_ADDRESS => return Err(Rejection::Markers),
+        _ => return Err(Rejection::UnknownAddress),
+    }
+    let (performer, number) = match (m.args.first(), m.args.get(1)) {
+        (Some(OscType::String(p)), Some(OscType::Int(n))) if !p.is_empty() => {
+            (p.clone(), i64::from(*n))
+        }
+        (Some(OscType::String(p)), Some(OscType::Long(n))) if !p.is_empty() => (p.clone(), *n),
+        _ => return Err(Rejection::BadHeader),
+    };
+    let number = u64::try_from(number).map_err(|_| Rejection::NegativeNumber)?;
+    let values = m.args[2..]
+        .iter()
+        .map(|a| match a {
+            OscType::Float(f) if f.is_finite() => Ok(f64::from(*f)),
+            OscType::Double(f) if f.is_finite() => Ok(*f),
+            _ => Err(Rejection::BadValue),
+        })
+        .collect::<Result<Vec<f64>, Rejection>>()?;
+    Ok(FrameMessage {
+        performer,
+        number,
+        values,
+        capture_time,
+    })
+}
+
+/// Encodes one frame as a bundle with the capture time as its timetag (what `motif replay`
+/// sends).
+pub fn encode_frame(
+    performer: &str,
+    number: u64,
+    values: &[f64],
+    capture_time: Option<f64>,
+) -> Vec<u8> {
+    let mut args = Vec::with_capacity(values.len() + 2);
+    args.push(OscType::String(performer.to_string()));
+    args.push(OscType::Int(number as i32));
+    args.extend(values.iter().map(|v| OscType::Float(*v as f32)));
+    let message = OscPacket::Message(OscMessage {
+        addr: FRAME_ADDRESS.to_string(),
+        args,
+    });
+    let packet = OscPacket::Bundle(OscBundle {
+        timetag: capture_time.map_or(
+            OscTime {
+                seconds: 0,
+                fractional: 1,
+            },
+            seconds_timetag,
+        ),
+        content: vec![message],
+    });
+    // Encoding a well-formed packet does not fail.
+    rosc::encoder::encode(&packet).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frames_round_trip_and_bad_parts_are_rejected_with_reasons() {
+        let bytes = encode_frame("alice", 42, &[1.5, -2.0, 3.25], Some(1_700_000_000.25));
+        let (frames, rejected) = decode(&bytes, 65_507);
+        assert!(rejected.is_empty());
+        assert_eq!(frames.len(), 1);
+        let f = &frames[0];
+        assert_eq!((f.performer.as_str(), f.number), ("alice", 42));
+        assert_eq!(f.values, vec![1.5, -2.0, 3.25]);
+        assert!((f.capture_time.unwrap() - 1_700_000_000.25).abs() < 1e-6);
+
+        // A bundle with one good and three bad messages.
+        let good = OscMessage {
+            addr: FRAME_ADDRESS.into(),
+            args: vec![
+                OscType::String("bob".into()),
+                OscType::Int(1),
+                OscType::Float(0.5),
+            ],
+        };
+        let wrong_type = OscMessage {
+            addr: FRAME_ADDRESS.into(),
+            args: vec![
+                OscType::String("bob".into()),
+                OscType::Int(2),
+                OscType::Int(7),
+            ],
+        };
+        let no_number = OscMessage {
+            addr: FRAME_ADDRESS.into(),
+            args: vec![OscType::String("bob".into()), OscType::Float(2.0)],
+        };
+        let elsewhere = OscMessage {
+            addr: "/other".into(),
+            args: vec![],
+        };
+        let bundle = OscPacket::Bundle(OscBundle {
+            timetag: OscTime {
+                seconds: 0,
+                fractional: 1,
+            },
+            content: [good, wrong_type, no_number, elsewhere]
+                .into_iter()
+                .map(OscPacket::Message)
+                .collect(),
+        });
+        let bytes = rosc::encoder::encode(&bundle).unwrap();
+        let (frames, rejected) = decode(&bytes, 65_507);
+        assert_eq!(frames.len(), 1);
+        assert_eq!(frames[0].capture_time, None);
+        assert_eq!(
+            rejected,
+            vec![
+                Rejection::BadValue,
+                Rejection::BadHeader,
+                Rejection::UnknownAddress
+            ]
+        );
+        // Truncated, random and oversize datagrams.
+        assert_eq!(
+            decode(&bytes[..bytes.len() - 3], 65_507).1,
+            vec![Rejection::NotOsc]
+        );
+        assert_eq!(
+            decode(b"\x01\x02garbage", 65_507).1,
+            vec![Rejection::NotOsc]
+        );
+        assert_eq!(decode(&bytes, 16).1, vec![Rejection::Oversize]);
+    }
+}

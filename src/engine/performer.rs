@@ -1,0 +1,376 @@
+//! One performer's pipeline: frames at the sender's rate in, JSON events out.
+//!
+//! Synchronous (the engine gives each performer its own thread): rate estimation (for `auto`),
+//! gap handling at the input rate, the stream resampler to the model's rate, and the
+//! segmentation stage. Event frame numbers and times are the sender's: a model frame `f` is
+//! input frame `round(f · fps_in / fps_model)`.
+
+use std::sync::Arc;
+
+use serde::Serialize;
+use serde_json::Value;
+
+use super::config::{Rate, SNAP_RATES};
+use super::events::event_json;
+use crate::recognizer::Recognizer;
+use crate::segment::{SegmentError, Segmenter, SegmenterConfig};
+use crate::skeleton::canonical::CanonicalMaps;
+use crate::skeleton::{ChannelKind, Skeleton};
+use crate::transforms::resample::{ResampleError, StreamResampler};
+
+/// A frame for a performer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Input {
+    /// The sender's frame number.
+    pub number: u64,
+    /// Channel values in the skeleton's order.
+    pub values: Vec<f64>,
+    /// Capture time (seconds) if the sender gave one.
+    pub capture_time: Option<f64>,
+    /// Arrival time (seconds on the engine's clock).
+    pub arrival: f64,
+}
+
+/// What happened to a performer's frames.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct PerformerCounts {
+    /// Frames that reached the pipeline.
+    pub received: u64,
+    /// Frames dropped before the pipeline because its queue was full.
+    pub dropped: u64,
+    /// Frames with the wrong number of channels for the skeleton.
+    pub wrong_channels: u64,
+    /// Frames numbered below the last one taken.
+    pub out_of_order: u64,
+    /// Frames numbered the same as the last one taken.
+    pub duplicated: u64,
+    /// Gaps too long to bridge (each restarted the stage).
+    pub gaps: u64,
+    /// Frames interpolated into short gaps.
+    pub bridged: u64,
+    /// Frames with non-finite values.
+    pub non_finite: u64,
+}
+
+/// Why a performer's pipeline cannot be built.
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    /// The segmenter cannot run this model on this skeleton.
+    #[error(transparent)]
+    Segment(#[from] SegmentError),
+    /// The rate cannot be resampled.
+    #[error(transparent)]
+    Resample(#[from] ResampleError),
+}
+
+/// The part that runs once the rate is known.
+struct Running {
+    fps_in: f64,
+    resampler: Option<StreamResampler>,
+    segmenter: Segmenter,
+    last: Option<u64>,
+    previous: Vec<f64>,
+    scratch: Vec<f64>,
+    /// Model frame number of the resampler's next output.
+    out_next: u64,
+}
+
+/// One performer's pipeline.
+pub struct Pipeline {
+    name: String,
+    recognizer: Arc<Recognizer>,
+    skeleton: Skeleton,
+    maps: CanonicalMaps,
+    rate: Rate,
+    config: SegmenterConfig,
+    rotation: Vec<bool>,
+    pending: Vec<Input>,
+    running: Option<Running>,
+    counts: PerformerCounts,
+}
+
+/// Seconds of frames `auto` looks at before deciding the rate.
+const AUTO_SECONDS: f64 = 1.0;
+
+/// The nearest of [`SNAP_RATES`] to `fps` (by ratio).
+pub fn snap_rate(fps: f64) -> f64 {
+    SNAP_RATES
+        .into_iter()
+        .min_by(|a, b| (fps / a).ln().abs().total_cmp(&(fps / b).ln().abs()))
+        .unwrap_or(120.0)
+}
+
+/// The rate of `frames` from their numbers and capture times (or arrival times), snapped.
+fn estimate(frames: &[Input]) -> Option<f64> {
+    let (first, last) = (frames.first()?, frames.last()?);
+    let time = |f: &Input| {
+        if frames.iter().all(|f| f.capture_time.is_some()) {
+            f.capture_time.unwrap_or(f.arrival)
+        } else {
+            f.arrival
+        }
+    };
+    let span = time(last) - time(first);
+    let count = last.number.checked_sub(first.number)? as f64;
+    (span > 0.0 && count > 0.0).then(|| snap_rate(count / span))
+}
+
+impl Pipeline {
+    /// A pipeline for `name` with this model, skeleton and rate.
+    pub fn new(
+        name: &str,
+        recognizer: Arc<Recognizer>,
+        skeleton: Skeleton,
+        rate: Rate,
+        config: SegmenterConfig,
+    ) -> Result<Pipeline, PipelineError> {
+        let maps = CanonicalMaps::builtin();
+        // Fail now, not at the first frame, if the model cannot run on this skeleton.
+        Segmenter::new(&recognizer, &skeleton, &maps, config)?;
+        let rotation = skeleton
+            .joints()
+            .iter()
+            .flat_map(|j| {
+                j.channels
+                    .iter()
+                    .map(|c| matches!(c, ChannelKind::Rotation(_)))
+            })
+            .collect();
+        Ok(Pipeline {
+            name: name.to_string(),
+            recognizer,
+            skeleton,
+            maps,
+            rate,
+            config,
+            rotation,
+            pending: Vec::new(),
+            running: None,
+            counts: PerformerCounts::default(),
+        })
+    }
+
+    /// The counters so far (`dropped` is kept by the caller).
+    pub fn counts(&self) -> PerformerCounts {
+        let mut c = self.counts;
+        if let Some(r) = &self.running {
+            let s = r.segmenter.input_counts();
+            c.bridged += s.bridged;
+            c.gaps += s.gaps;
+            c.non_finite = s.non_finite;
+        }
+        c
+    }
+
+    /// The input rate, once known.
+    pub fn fps_in(&self) -> Option<f64> {
+        self.running.as_ref().map(|r| r.fps_in)
+    }
+
+    fn start(&mut self, fps_in: f64) -> Result<(), PipelineError> {
+        let model_fps = self.recognizer.preprocess.fps;
+        let resampler = if (fps_in - model_fps).abs() > 1e-9 {
+            Some(StreamResampler::new(&self.skeleton, fps_in, model_fps)?)
+        } else {
+            None
+        };
+        let segmenter = Segmenter::new(&self.recognizer, &self.skeleton, &self.maps, self.config)?;
+        let channels = self.skeleton.channel_count();
+        self.running = Some(Running {
+            fps_in,
+            resampler,
+            segmenter,
+            last: None,
+            previous: vec![0.0; channels],
+            scratch: vec![0.0; channels],
+            out_next: 0,
+        });
+        Ok(())
+    }
+
+    /// Takes one frame; calls `emit` with each event.
+    pub fn push(&mut self, input: Input, emit: &mut dyn FnMut(Value)) {
+        self.counts.received += 1;
+        if input.values.len() != self.skeleton.channel_count() {
+            self.counts.wrong_channels += 1;
+            return;
+        }
+        if self.running.is_none() {
+            self.pending.push(input);
+            let ready = match self.rate {
+                Rate::Fixed(f) => Some(f),
+                Rate::Auto => {
+                    let (a, b) = (&self.pending[0], &self.pending[self.pending.len() - 1]);
+                    let span = match (a.capture_time, b.capture_time) {
+                        (Some(x), Some(y)) => y - x,
+                        _ => b.arrival - a.arrival,
+                    };
+                    (span >= AUTO_SECONDS || self.pending.len() >= 4 * 240)
+                        .then(|| estimate(&self.pending))
+                        .flatten()
+                }
+            };
+            if let Some(fps) = ready {
+                self.begin(fps, emit);
+            }
+            return;
+        }
+        self.process(input, emit);
+    }
+
+    fn begin(&mut self, fps: f64, emit: &mut dyn FnMut(Value)) {
+        if let Err(e) = self.start(fps) {
+            tracing::error!(performer = %self.name, "cannot start at {fps} fps: {e}");
+            self.pending.clear();
+            return;
+        }
+        tracing::info!(performer = %self.name, fps, "performer started");
+        let mut pending = std::mem::take(&mut self.pending);
+        pending.sort_by_key(|f| f.number);
+        for f in pending {
+            self.process(f, emit);
+        }
+    }
+
+    fn process(&mut self, input: Input, emit: &mut dyn FnMut(Value)) {
+        let name = self.name.as_str();
+        let Some(run) = self.running.as_mut() else {
+            return;
+        };
+        match run.last {
+            Some(last) if input.number == last => {
+                self.counts.duplicated += 1;
+                return;
+            }
+            Some(last) if input.number < last => {
+                self.counts.out_of_order += 1;
+                return;
+            }
+            _ => {}
+        }
+        let model_fps = self.recognizer.preprocess.fps;
+        let fps_in = run.fps_in;
+        let to_input = |f: u64| (f as f64 * fps_in / model_fps).round() as u64;
+        let mut out = |s: &Segmenter, e: crate::segment::Event| {
+            let mut v = event_json(s, &e, &to_input, fps_in);
+            if let Value::Object(map) = &mut v {
+                map.insert("performer".into(), name.into());
+            }
+            emit(v);
+        };
+        let Running {
+            resampler,
+            segmenter,
+            last,
+            previous,
+            scratch,
+            out_next,
+            ..
+        } = run;
+        let Some(resampler) = resampler else {
+            // Same rate: the segmenter handles numbering, gaps and bad values itself.
+            segmenter.process_numbered(input.number, &input.values, &mut out);
+            *last = Some(input.number);
+            return;
+        };
+        if input.values.iter().any(|v| !v.is_finite()) {
+            self.counts.non_finite += 1;
+            return;
+        }
+        let ratio = model_fps / fps_in;
+        match *last {
+            None => *out_next = (input.number as f64 * ratio).round() as u64,
+            Some(l) => {
+                let gap = input.number - l - 1;
+                if gap as f64 > self.config.bridge_gap_s * fps_in {
+                    self.counts.gaps += 1;
+                    segmenter.flush(&mut out);
+                    segmenter.reset();
+                    resampler.reset();
+                    *out_next = (input.number as f64 * ratio).round() as u64;
+                } else {
+                    for i in 1..=gap {
+                        let t = i as f64 / (gap + 1) as f64;
+                        for (c, v) in scratch.iter_mut().enumerate() {
+                            let (a, b) = (previous[c], input.values[c]);
+                            let step = if self.rotation[c] {
+                                crate::skeleton::euler::wrap_degrees(b - a)
+                            } else {
+                                b - a
+                            };
+                            *v = a + step * t;
+                        }
+                        self.counts.bridged += 1;
+                        resampler.process(scratch, |frame| {
+                            segmenter.process_numbered(*out_next, frame, &mut out);
+                            *out_next += 1;
+                        });
+                    }
+                }
+            }
+        }
+        resampler.process(&input.values, |frame| {
+            segmenter.process_numbered(*out_next, frame, &mut out);
+            *out_next += 1;
+        });
+        previous.copy_from_slice(&input.values);
+        *last = Some(input.number);
+    }
+
+    /// Ends the stream: frames still waiting for a rate are run (at the rate they suggest, or
+    /// the model's), an open segment is emitted, and a `counters` event closes the performer.
+    pub fn finish(&mut self, dropped: u64, emit: &mut dyn FnMut(Value)) {
+        if self.running.is_none() && !self.pending.is_empty() {
+            let fps = match self.rate {
+                Rate::Fixed(f) => f,
+                Rate::Auto => estimate(&self.pending).unwrap_or(self.recognizer.preprocess.fps),
+            };
+            self.begin(fps, emit);
+        }
+        let name = self.name.clone();
+        if let Some(run) = self.running.as_mut() {
+            let model_fps = self.recognizer.preprocess.fps;
+            let fps_in = run.fps_in;
+            let to_input = |f: u64| (f as f64 * fps_in / model_fps).round() as u64;
+            run.segmenter.flush(|s, e| {
+                let mut v = event_json(s, &e, &to_input, fps_in);
+                if let Value::Object(map) = &mut v {
+                    map.insert("performer".into(), name.as_str().into());
+                }
+                emit(v);
+            });
+        }
+        let mut counts = self.counts();
+        counts.dropped = dropped;
+        let mut v = serde_json::json!({
+            "event": "counters", "performer": name, "fps": self.fps_in(),
+        });
+        if let (Value::Object(map), Ok(Value::Object(c))) = (&mut v, serde_json::to_value(counts)) {
+            map.extend(c);
+        }
+        emit(v);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rates_snap_to_the_nearest_common_one() {
+        assert_eq!(snap_rate(119.2), 120.0);
+        assert_eq!(snap_rate(29.97), 30.0);
+        assert_eq!(snap_rate(93.0), 90.0);
+        assert_eq!(snap_rate(101.0), 100.0);
+        assert_eq!(snap_rate(500.0), 240.0);
+        let frames: Vec<Input> = (0..61)
+            .map(|i| Input {
+                number: 1000 + i,
+                values: vec![],
+                capture_time: Some(i as f64 / 59.94),
+                arrival: 0.0,
+            })
+            .collect();
+        assert_eq!(estimate(&frames), Some(60.0));
+    }
+}

@@ -1,0 +1,337 @@
+//! The live engine end to end, on real sockets on 127.0.0.1: `motif run` on port 0, frames from
+//! `motif replay`, from a third-party OSC sender (python-osc) and from hand-made datagrams, and
+//! the events in its JSON-lines file.
+
+mod common;
+
+use std::net::UdpSocket;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+const WALK: &str = "replay/bandai/dataset-2_walk_masculine_002.bvh.gz";
+
+/// A running `motif run` with its config in a temporary folder.
+struct Running {
+    child: Child,
+    port: u16,
+    events: PathBuf,
+    _dir: tempfile::TempDir,
+}
+
+/// Starts `motif run` with `extra` TOML after the shared settings; waits for its port.
+fn start(extra: &str) -> Running {
+    let dir = tempfile::tempdir().unwrap();
+    let root = common::repo();
+    let events = dir.path().join("events.jsonl");
+    let config = format!(
+        "[osc]\nbind = \"127.0.0.1:0\"\n\n[defaults]\nmodel = {:?}\nskeleton = {:?}\nfps = \"auto\"\n\n\
+         [output]\njsonl = {:?}\n\n{extra}",
+        root.join("models/default.motif"),
+        root.join(WALK),
+        events,
+    );
+    let path = dir.path().join("engine.toml");
+    std::fs::write(&path, config).unwrap();
+    let port_file = dir.path().join("port");
+    let child = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args(["run", "--config"])
+        .arg(&path)
+        .arg("--port-file")
+        .arg(&port_file)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let port = loop {
+        if let Some(p) = std::fs::read_to_string(&port_file)
+            .ok()
+            .and_then(|t| t.trim().parse::<u16>().ok())
+        {
+            break p;
+        }
+        assert!(Instant::now() < deadline, "motif run did not start");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    Running {
+        child,
+        port,
+        events,
+        _dir: dir,
+    }
+}
+
+impl Running {
+    /// SIGTERM, wait, and the events written.
+    fn stop(self) -> Vec<Value> {
+        let status = Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let out = self.child.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "motif run: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::read_to_string(&self.events)
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect()
+    }
+}
+
+fn of<'a>(events: &'a [Value], kind: &str, performer: &str) -> Vec<&'a Value> {
+    events
+        .iter()
+        .filter(|e| e["event"] == kind && e["performer"] == performer)
+        .collect()
+}
+
+fn replay(port: u16, file: &Path, extra: &[&str]) {
+    let out = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .arg("replay")
+        .arg(file)
+        .args(extra)
+        .args(["--to", &format!("127.0.0.1:{port}")])
+        .current_dir(common::repo())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn a_replayed_walk_at_120_fps_comes_out_as_a_walk_segment() {
+    let engine = start("");
+    let walk = common::repo().join(WALK);
+    replay(
+        engine.port,
+        &walk,
+        &["--fps", "120", "--speed", "4", "--performer", "alice"],
+    );
+    let events = engine.stop();
+    let segments = of(&events, "segment", "alice");
+    assert_eq!(segments.len(), 1, "{events:?}");
+    let s = segments[0];
+    assert_eq!(
+        (s["action"].as_str(), s["style"].as_str()),
+        (Some("walk"), Some("masculine"))
+    );
+    // The clip is 215 frames at 30 fps: 857 at 120 fps, numbered from 0.
+    assert!(s["start_frame"].as_u64().unwrap() <= 8, "{s}");
+    assert!(s["end_frame"].as_u64().unwrap() >= 845, "{s}");
+    let counters = of(&events, "counters", "alice");
+    let c = counters[0];
+    assert_eq!(
+        c["fps"], 120.0,
+        "the rate was estimated from the bundles' timetags"
+    );
+    assert_eq!(
+        (c["received"].as_u64(), c["dropped"].as_u64()),
+        (Some(857), Some(0)),
+        "{c}"
+    );
+}
+
+/// python-osc, a third-party sender, sends plain messages (no bundles, no timetags): the
+/// performer is declared at 30 fps, so the rate does not depend on how fast they arrive.
+#[test]
+fn frames_from_python_osc_are_segmented() {
+    let Some(python) = common::reference_python() else {
+        return;
+    };
+    let engine = start("[[performers]]\nname = \"py\"\nfps = 30\n");
+    let script = r#"
+import gzip, sys, time
+from bvh import Bvh
+from pythonosc.udp_client import SimpleUDPClient
+mocap = Bvh(gzip.open(sys.argv[1], "rt").read())
+client = SimpleUDPClient("127.0.0.1", int(sys.argv[2]))
+for n, frame in enumerate(mocap.frames):
+    client.send_message("/motif/frame", ["py", n] + [float(v) for v in frame])
+    time.sleep(0.002)
+print(len(mocap.frames))
+"#;
+    let out = Command::new(python)
+        .args(["-c", script])
+        .arg(common::repo().join(WALK))
+        .arg(engine.port.to_string())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let sent: u64 = String::from_utf8_lossy(&out.stdout).trim().parse().unwrap();
+    let events = engine.stop();
+    let segments = of(&events, "segment", "py");
+    assert_eq!(segments.len(), 1, "{events:?}");
+    assert_eq!(segments[0]["action"], "walk");
+    assert_eq!(
+        of(&events, "counters", "py")[0]["received"].as_u64(),
+        Some(sent)
+    );
+}
+
+/// Valid frames of two performers interleaved with malformed datagrams: every valid frame is
+/// scored, every malformed one counted by reason, and late and repeated frames handled.
+#[test]
+fn malformed_datagrams_are_counted_and_never_disturb_valid_frames() {
+    let engine = start(
+        "[[performers]]\nname = \"a\"\nfps = 30\n\n[[performers]]\nname = \"b\"\nfps = 30\n\n\
+         [limits]\nmax_datagram = 4096\n",
+    );
+    let clip = motif::clip::Clip::read(common::repo().join(WALK)).unwrap();
+    let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let to = format!("127.0.0.1:{}", engine.port);
+    let send = |bytes: &[u8]| {
+        socket.send_to(bytes, &to).unwrap();
+    };
+    let frame = |p: &str, n: u64| {
+        motif::engine::osc::encode_frame(p, n, clip.motion.frame(n as usize), None)
+    };
+    let mut x = 0x9E37_79B9_u32;
+    let mut random = |len: usize| -> Vec<u8> {
+        (0..len)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                x as u8
+            })
+            .collect()
+    };
+    let n = clip.motion.len() as u64;
+    let mut malformed = 0;
+    for t in 0..n {
+        send(&frame("a", t));
+        send(&frame("b", t));
+        match t % 5 {
+            0 => send(&random(40 + t as usize % 200)),
+            1 => {
+                let mut bytes = frame("a", t);
+                bytes.truncate(bytes.len() / 2);
+                send(&bytes);
+            }
+            2 => {
+                // The same bytes with another address of the same length.
+                let mut bytes = frame("a", t);
+                let at = bytes
+                    .windows(12)
+                    .position(|w| w == b"/motif/frame")
+                    .unwrap();
+                bytes[at..at + 12].copy_from_slice(b"/motif/xxxxx");
+                send(&bytes);
+            }
+            3 => send(&vec![0u8; 6_000]), // over limits.max_datagram
+            _ => {
+                // Wrong argument types: an int where a float belongs.
+                let packet = rosc::OscPacket::Message(rosc::OscMessage {
+                    addr: "/motif/frame".into(),
+                    args: vec![
+                        rosc::OscType::String("a".into()),
+                        rosc::OscType::Int(t as i32),
+                        rosc::OscType::Int(1),
+                    ],
+                });
+                send(&rosc::encoder::encode(&packet).unwrap());
+            }
+        }
+        malformed += 1;
+        if t % 50 == 7 {
+            send(&frame("b", t)); // a repeat
+            send(&frame("b", t.saturating_sub(3))); // late
+        }
+        // About 1,000 frames a second per performer: faster than any capture system.
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let events = engine.stop();
+    for p in ["a", "b"] {
+        let c = of(&events, "counters", p)[0];
+        assert_eq!(c["dropped"].as_u64(), Some(0), "{c}");
+        let received = c["received"].as_u64().unwrap();
+        let scored = received
+            - c["duplicated"].as_u64().unwrap()
+            - c["out_of_order"].as_u64().unwrap()
+            - c["wrong_channels"].as_u64().unwrap();
+        assert_eq!(scored, n, "{p}: every valid frame scored: {c}");
+        let segments = of(&events, "segment", p);
+        assert_eq!(segments.len(), 1, "{p}: {segments:?}");
+        assert_eq!(segments[0]["action"], "walk");
+    }
+    let b = of(&events, "counters", "b")[0];
+    let repeats = (0..n).filter(|t| t % 50 == 7).count() as u64;
+    assert_eq!(b["duplicated"].as_u64(), Some(repeats), "{b}");
+    assert_eq!(b["out_of_order"].as_u64(), Some(repeats), "{b}");
+    let source = events.iter().find(|e| e["event"] == "source").unwrap();
+    let rejected: u64 = source["rejected"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|v| v.as_u64().unwrap())
+        .sum();
+    assert_eq!(rejected, malformed, "{source}");
+    let reasons = source["rejected"].as_object().unwrap();
+    for reason in ["not_osc", "oversize", "unknown_address", "bad_value"] {
+        assert!(reasons.contains_key(reason), "{reason}: {source}");
+    }
+}
+
+#[test]
+fn shipped_configs_load_and_a_bad_one_lists_every_problem() {
+    let root = common::repo();
+    let mut files = vec![root.join("config/default.toml")];
+    for entry in std::fs::read_dir(root.join("config/examples")).unwrap() {
+        files.push(entry.unwrap().path());
+    }
+    assert!(files.len() >= 3);
+    for file in &files {
+        let out = Command::new(env!("CARGO_BIN_EXE_motif"))
+            .arg("check-config")
+            .arg(file)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            file.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        "[osc]\nbind = \"nowhere\"\n[defaults]\nmodel = \"none.motif\"\nskeleton = \"none.bvh\"\nfps = 0\n\
+         [limits]\nqueue = 2\n",
+    )
+    .unwrap();
+    for verb in ["check-config", "run"] {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_motif"));
+        command.arg(verb);
+        if verb == "run" {
+            command.arg("--config");
+        }
+        let out = command.arg(&bad).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{verb}");
+        let text = String::from_utf8_lossy(&out.stderr);
+        for key in [
+            "osc.bind",
+            "defaults.model",
+            "defaults.skeleton",
+            "defaults.fps",
+            "limits.queue",
+        ] {
+            assert!(text.contains(key), "{verb}: {key} missing from {text}");
+        }
+    }
+}
