@@ -34,6 +34,8 @@ enum Command {
     Model(cli::models::ModelCommand),
     /// Run the live engine: OSC in, events out as JSON lines (config/default.toml).
     Run(cli::engine::RunArgs),
+    /// Run the live engine and record every frame received, per performer, to BVH.
+    Record(cli::engine::RecordArgs),
     /// Send a BVH file as OSC frames in real time, or replay it into an in-process engine.
     Replay(cli::engine::ReplayArgs),
     /// Replay the shipped session through the default model, printing events as they happen.
@@ -60,6 +62,7 @@ fn main() -> ExitCode {
         Command::Eval(command) => cli::models::eval(command).map(|()| true),
         Command::Model(command) => cli::models::model(command).map(|()| true),
         Command::Run(args) => cli::engine::run(args).map(|()| true),
+        Command::Record(args) => cli::engine::record(args).map(|()| true),
         Command::Replay(args) => cli::engine::replay(args).map(|()| true),
         Command::Demo(args) => cli::engine::demo(args).map(|()| true),
         Command::CheckConfig(args) => cli::engine::check_config(args).map(|()| true),

@@ -335,3 +335,64 @@ fn shipped_configs_load_and_a_bad_one_lists_every_problem() {
         }
     }
 }
+
+/// A session recorded by `motif record`, replayed with `motif replay`, gives the same events as
+/// it did live, field for field.
+#[test]
+fn a_recorded_session_replays_to_the_same_events() {
+    let root = common::repo();
+    let rec = tempfile::tempdir().unwrap();
+    let engine = start(&format!("[record]\ndir = {:?}\n", rec.path()));
+    replay(
+        engine.port,
+        &root.join("replay/sessions/walk-run-dash-walk.bvh.gz"),
+        &["--fps", "120", "--speed", "8", "--performer", "alice"],
+    );
+    let live = engine.stop();
+    let bvh = rec.path().join("alice.bvh");
+    let info = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args(["inspect", "--json"])
+        .arg(&bvh)
+        .output()
+        .unwrap();
+    assert!(info.status.success(), "the recording reads as BVH");
+    let info: Value = serde_json::from_slice(&info.stdout).unwrap();
+    assert_eq!(info["frames"], 2249);
+    assert_eq!(info["fps"], 120.0);
+    // Replay the recording into an in-process engine writing to another file.
+    let out = rec.path().join("replayed.jsonl");
+    let config = rec.path().join("replay.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "[osc]\nbind = \"127.0.0.1:0\"\n[defaults]\nmodel = {:?}\nskeleton = {:?}\n[output]\njsonl = {:?}\n",
+            root.join("models/default.motif"),
+            root.join(WALK),
+            out
+        ),
+    )
+    .unwrap();
+    let status = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .arg("replay")
+        .arg(&bvh)
+        .args(["--speed", "20", "--performer", "alice", "--config"])
+        .arg(&config)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let replayed: Vec<Value> = std::fs::read_to_string(&out)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let decisions = |events: &[Value]| -> Vec<Value> {
+        events
+            .iter()
+            .filter(|e| e["event"] == "segment" || e["event"] == "onset")
+            .cloned()
+            .collect()
+    };
+    let (a, b) = (decisions(&live), decisions(&replayed));
+    assert!(a.len() >= 6, "{a:?}");
+    assert_eq!(a, b);
+}

@@ -12,6 +12,7 @@ use motif::clip::Clip;
 use motif::config::ConfigError;
 use motif::engine::config::EngineConfig;
 use motif::engine::osc::{self, FrameMessage};
+use motif::engine::record::Stamp;
 use motif::engine::{Engine, Report};
 use motif::frame::{Motion, nominal_fps};
 use motif::transforms::resample;
@@ -110,10 +111,37 @@ fn udp_socket(bind: &str) -> std::io::Result<tokio::net::UdpSocket> {
     tokio::net::UdpSocket::from_std(socket.into())
 }
 
+/// Arguments of `motif record`.
+#[derive(Args)]
+pub struct RecordArgs {
+    /// The engine config (TOML; see config/default.toml).
+    #[arg(long, value_name = "FILE")]
+    config: PathBuf,
+    /// The folder for `{performer}.bvh` and `{performer}.frames.csv`.
+    #[arg(short = 'o', long = "out", value_name = "DIR")]
+    out: PathBuf,
+    /// Write the bound OSC port here once listening (useful with port 0).
+    #[arg(long, value_name = "FILE")]
+    port_file: Option<PathBuf>,
+}
+
+/// `motif record`: `motif run` with every received frame recorded into `-o DIR`.
+pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
+    let mut config = load_config(&args.config)?;
+    config.record = Some(motif::engine::config::RecordConfig {
+        dir: args.out.clone(),
+    });
+    serve(&config, args.port_file.as_deref())
+}
+
 /// `motif run`: listen until Ctrl-C or SIGTERM, then score what was received and stop.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let config = load_config(&args.config)?;
-    let mut engine = engine(&config)?;
+    serve(&config, args.port_file.as_deref())
+}
+
+fn serve(config: &EngineConfig, port_file: Option<&Path>) -> anyhow::Result<()> {
+    let mut engine = engine(config)?;
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()?;
@@ -123,7 +151,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             .map_err(|e| Reported(format!("osc.bind {}: {e}", config.osc.bind)))?;
         let local = socket.local_addr()?;
         eprintln!("motif: listening for OSC on {local}");
-        if let Some(path) = &args.port_file {
+        if let Some(path) = port_file {
             std::fs::write(path, format!("{}\n", local.port()))?;
         }
         // One byte more than the limit, so an oversize datagram shows as such.
@@ -232,6 +260,10 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     if !(args.speed > 0.0 && args.speed.is_finite()) {
         return Err(Reported(format!("--speed {} must be positive", args.speed)).into());
     }
+    let sidecar = motif::engine::record::sidecar_path(&args.file);
+    if sidecar.is_file() {
+        return replay_recording(args, &sidecar);
+    }
     let (motion, fps) = frames(&args.file, args.fps)?;
     match args.to {
         Some(to) => {
@@ -260,6 +292,74 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
             &args.performer,
         ),
     }
+}
+
+/// Replays a recording (`motif record`): the recorded frames with their recorded numbers and
+/// capture times (arrival times where the sender gave none), paced by those times.
+fn replay_recording(args: &ReplayArgs, sidecar: &Path) -> anyhow::Result<()> {
+    if args.fps.is_some() || args.repeat {
+        return Err(Reported(format!(
+            "{}: a recording (with {}) replays as recorded: --fps and --loop do not apply",
+            args.file.display(),
+            sidecar.display()
+        ))
+        .into());
+    }
+    let clip = Clip::read(&args.file).map_err(|e| Reported(e.to_string()))?;
+    let stamps =
+        motif::engine::record::read_sidecar(sidecar).map_err(|e| Reported(e.to_string()))?;
+    if stamps.len() != clip.motion.len() {
+        return Err(Reported(format!(
+            "{}: {} frames but {} rows in {}",
+            args.file.display(),
+            clip.motion.len(),
+            stamps.len(),
+            sidecar.display()
+        ))
+        .into());
+    }
+    let time = |s: &Stamp| s.capture_time.unwrap_or(s.arrival);
+    enum Target {
+        Socket(UdpSocket, SocketAddr),
+        Engine(Box<Engine>),
+    }
+    let mut target = match args.to {
+        Some(to) => {
+            let bind = if to.ip().is_loopback() {
+                "127.0.0.1:0"
+            } else {
+                "0.0.0.0:0"
+            };
+            Target::Socket(UdpSocket::bind(bind)?, to)
+        }
+        None => Target::Engine(Box::new(engine(&load_config(&args.config)?)?)),
+    };
+    let t0 = stamps.first().map_or(0.0, time);
+    let start = Instant::now();
+    for (s, frame) in stamps.iter().zip(clip.motion.frames()) {
+        let due = start + Duration::from_secs_f64(((time(s) - t0) / args.speed).max(0.0));
+        let now = Instant::now();
+        if due > now {
+            std::thread::sleep(due - now);
+        }
+        match &mut target {
+            Target::Socket(socket, to) => {
+                let bytes = osc::encode_frame(&args.performer, s.number, frame, Some(time(s)));
+                socket.send_to(&bytes, *to)?;
+            }
+            Target::Engine(engine) => engine.push(FrameMessage {
+                performer: args.performer.clone(),
+                number: s.number,
+                values: frame.to_vec(),
+                capture_time: Some(time(s)),
+            }),
+        }
+    }
+    match target {
+        Target::Engine(engine) => summary(&engine.finish()?),
+        Target::Socket(_, to) => eprintln!("motif: sent {} recorded frames to {to}", stamps.len()),
+    }
+    Ok(())
 }
 
 /// Replays into an engine in this process; events go to the config's sink as they happen.
@@ -337,7 +437,12 @@ pub struct CheckConfigArgs {
 /// `motif check-config`: load and check the config and every model and skeleton it names.
 pub fn check_config(args: &CheckConfigArgs) -> anyhow::Result<()> {
     let config = load_config(&args.config)?;
-    let engine = Engine::new(config.clone(), Box::new(std::io::sink()))
+    // Build everything but the recordings (checking must not create files).
+    let dry = EngineConfig {
+        record: None,
+        ..config.clone()
+    };
+    let engine = Engine::new(dry, Box::new(std::io::sink()))
         .map_err(|e| Reported(format!("{}: {e}", args.config.display())))?;
     engine.finish()?;
     println!(

@@ -117,6 +117,14 @@ impl Default for OutputConfig {
     }
 }
 
+/// Recording every frame received (`motif record` sets it too).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordConfig {
+    /// The folder: one `{performer}.bvh` and `{performer}.frames.csv` each.
+    pub dir: PathBuf,
+}
+
 /// Safety limits.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -173,6 +181,9 @@ pub struct EngineConfig {
     /// Event output.
     #[serde(default)]
     pub output: OutputConfig,
+    /// Recording (omit: none).
+    #[serde(default)]
+    pub record: Option<RecordConfig>,
     /// Limits.
     #[serde(default)]
     pub limits: Limits,
@@ -205,6 +216,9 @@ impl EngineConfig {
             if let Some(s) = &mut p.skeleton {
                 fix(s);
             }
+        }
+        if let Some(r) = &mut self.record {
+            fix(&mut r.dir);
         }
         if self.output.jsonl != "-" {
             let mut p = PathBuf::from(&self.output.jsonl);

@@ -22,6 +22,7 @@ pub mod config;
 pub mod events;
 pub mod osc;
 pub mod performer;
+pub mod record;
 pub mod vicon;
 
 use std::collections::{BTreeMap, HashMap};
@@ -58,6 +59,14 @@ pub enum EngineError {
     Skeleton {
         /// The file.
         path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// A performer's recording cannot be started.
+    #[error("recording performer {performer}: {message}")]
+    Record {
+        /// The performer.
+        performer: String,
         /// What went wrong.
         message: String,
     },
@@ -208,6 +217,18 @@ impl Engine {
         let counter = dropped.clone();
         let every = self.config.limits.report_every_s;
         let performer = name.to_string();
+        let mut recorder = match &self.config.record {
+            Some(r) => Some(
+                record::Recorder::new(&r.dir, name, &self.skeletons[&skeleton_path]).map_err(
+                    |e| EngineError::Record {
+                        performer: name.to_string(),
+                        message: e.to_string(),
+                    },
+                )?,
+            ),
+            None => None,
+        };
+        let model_fps = self.models[&model_path].preprocess.fps;
         let thread = std::thread::Builder::new()
             .name(format!("motif-{name}"))
             .spawn(move || {
@@ -217,6 +238,12 @@ impl Engine {
                 };
                 let mut last_report = Instant::now();
                 for input in rx.iter() {
+                    if let Some(r) = &mut recorder
+                        && let Err(e) = r.push(&input)
+                    {
+                        tracing::error!(performer = %performer, "recording stopped: {e}");
+                        recorder = None;
+                    }
                     pipeline.push(input, &mut emit);
                     if every > 0.0 && last_report.elapsed().as_secs_f64() >= every {
                         last_report = Instant::now();
@@ -226,6 +253,14 @@ impl Engine {
                 }
                 let dropped = counter.load(std::sync::atomic::Ordering::Relaxed);
                 pipeline.finish(dropped, &mut emit);
+                if let Some(r) = recorder {
+                    match r.finish(pipeline.fps_in().unwrap_or(model_fps)) {
+                        Ok(path) => {
+                            tracing::info!(performer = %performer, "recorded {}", path.display())
+                        }
+                        Err(e) => tracing::error!(performer = %performer, "recording: {e}"),
+                    }
+                }
             })
             .expect("spawning a performer thread");
         self.performers.insert(
