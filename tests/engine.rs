@@ -17,6 +17,8 @@ const WALK: &str = "replay/bandai/dataset-2_walk_masculine_002.bvh.gz";
 struct Running {
     child: Child,
     port: u16,
+    /// The Vicon port, when the config has a `[vicon]` source.
+    vicon: Option<u16>,
     events: PathBuf,
     _dir: tempfile::TempDir,
 }
@@ -45,19 +47,25 @@ fn start(extra: &str) -> Running {
         .spawn()
         .unwrap();
     let deadline = Instant::now() + Duration::from_secs(20);
-    let port = loop {
-        if let Some(p) = std::fs::read_to_string(&port_file)
-            .ok()
-            .and_then(|t| t.trim().parse::<u16>().ok())
+    let text = loop {
+        if let Ok(t) = std::fs::read_to_string(&port_file)
+            && t.ends_with('\n')
         {
-            break p;
+            break t;
         }
         assert!(Instant::now() < deadline, "motif run did not start");
         std::thread::sleep(Duration::from_millis(20));
     };
+    let mut lines = text.lines();
+    let port = lines.next().unwrap().parse().unwrap();
+    let vicon = lines
+        .next()
+        .and_then(|l| l.strip_prefix("vicon "))
+        .map(|p| p.parse().unwrap());
     Running {
         child,
         port,
+        vicon,
         events,
         _dir: dir,
     }
@@ -395,4 +403,69 @@ fn a_recorded_session_replays_to_the_same_events() {
     let (a, b) = (decisions(&live), decisions(&replayed));
     assert!(a.len() >= 6, "{a:?}");
     assert_eq!(a, b);
+}
+
+/// The Vicon Tracker source: the walk sent as one object per joint (global rotations and
+/// positions, packets built in Tracker's layout) comes out as the same walk segment.
+#[test]
+fn a_walk_from_vicon_tracker_packets_is_segmented() {
+    use motif::engine::vicon::{ViconObject, ViconPacket, encode};
+    use motif::skeleton::Axis;
+    let engine = start(
+        "[vicon]\nbind = \"127.0.0.1:0\"\nperformer = \"tracker\"\n\n\
+         [[performers]]\nname = \"tracker\"\nfps = 30\n",
+    );
+    let port = engine.vicon.expect("the engine reports its Vicon port");
+    let clip = motif::clip::Clip::read(common::repo().join(WALK)).unwrap();
+    let fk = motif::skeleton::kinematics::ForwardKinematics::new(&clip.skeleton);
+    let mut pose = fk.new_pose();
+    let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    for (t, frame) in clip.motion.frames().enumerate() {
+        fk.solve(frame, &mut pose);
+        let objects = clip
+            .skeleton
+            .joints()
+            .iter()
+            .enumerate()
+            .map(|(i, j)| ViconObject {
+                id: i as u8,
+                name: j.name.clone(),
+                translation_mm: (pose.positions[i] * 10.0).into(),
+                rotation_rad: motif::skeleton::euler::from_matrix(
+                    &[Axis::X, Axis::Y, Axis::Z],
+                    &pose.rotations[i],
+                )
+                .map(f64::to_radians),
+            })
+            .collect();
+        let packet = ViconPacket {
+            frame_number: 5_000 + t as u32,
+            objects,
+        };
+        socket
+            .send_to(&encode(&packet), ("127.0.0.1", port))
+            .unwrap();
+        if t % 3 == 0 {
+            socket.send_to(b"\x01\x00", ("127.0.0.1", port)).unwrap(); // truncated
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let events = engine.stop();
+    let segments = of(&events, "segment", "tracker");
+    assert_eq!(segments.len(), 1, "{events:?}");
+    assert_eq!(segments[0]["action"], "walk");
+    assert_eq!(segments[0]["style"], "masculine");
+    assert!(segments[0]["start_frame"].as_u64().unwrap() >= 5_000);
+    let c = of(&events, "counters", "tracker")[0];
+    assert_eq!(
+        c["received"].as_u64(),
+        Some(clip.motion.len() as u64),
+        "{c}"
+    );
+    let source = events.iter().find(|e| e["event"] == "source").unwrap();
+    assert_eq!(
+        source["rejected"]["vicon_truncated"].as_u64(),
+        Some(clip.motion.len().div_ceil(3) as u64),
+        "{source}"
+    );
 }

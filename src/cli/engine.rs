@@ -134,6 +134,17 @@ pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
     serve(&config, args.port_file.as_deref())
 }
 
+/// Receives from `socket`, or waits forever when there is none.
+async fn recv_maybe(
+    socket: Option<&tokio::net::UdpSocket>,
+    buffer: &mut [u8],
+) -> std::io::Result<usize> {
+    match socket {
+        Some(s) => s.recv_from(buffer).await.map(|(n, _)| n),
+        None => std::future::pending().await,
+    }
+}
+
 /// `motif run`: listen until Ctrl-C or SIGTERM, then score what was received and stop.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let config = load_config(&args.config)?;
@@ -151,9 +162,23 @@ fn serve(config: &EngineConfig, port_file: Option<&Path>) -> anyhow::Result<()> 
             .map_err(|e| Reported(format!("osc.bind {}: {e}", config.osc.bind)))?;
         let local = socket.local_addr()?;
         eprintln!("motif: listening for OSC on {local}");
+        let vicon = match &config.vicon {
+            Some(v) => {
+                let s = udp_socket(&v.bind)
+                    .map_err(|e| Reported(format!("vicon.bind {}: {e}", v.bind)))?;
+                eprintln!("motif: listening for Vicon Tracker on {}", s.local_addr()?);
+                Some(s)
+            }
+            None => None,
+        };
         if let Some(path) = port_file {
-            std::fs::write(path, format!("{}\n", local.port()))?;
+            let mut text = format!("{}\n", local.port());
+            if let Some(v) = &vicon {
+                text += &format!("vicon {}\n", v.local_addr()?.port());
+            }
+            std::fs::write(path, text)?;
         }
+        let mut vicon_buffer = vec![0u8; 65_536];
         // One byte more than the limit, so an oversize datagram shows as such.
         let mut buffer = vec![0u8; max + 1];
         let shutdown = shutdown_signal();
@@ -167,6 +192,15 @@ fn serve(config: &EngineConfig, port_file: Option<&Path>) -> anyhow::Result<()> 
                         errors += 1;
                         if errors.is_power_of_two() {
                             tracing::warn!("receiving: {e} ({errors} so far)");
+                        }
+                    }
+                },
+                received = recv_maybe(vicon.as_ref(), &mut vicon_buffer) => match received {
+                    Ok(n) => engine.vicon_datagram(&vicon_buffer[..n]),
+                    Err(e) => {
+                        errors += 1;
+                        if errors.is_power_of_two() {
+                            tracing::warn!("receiving Vicon: {e} ({errors} so far)");
                         }
                     }
                 },

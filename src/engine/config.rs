@@ -62,6 +62,32 @@ pub struct OscConfig {
     pub bind: String,
 }
 
+/// The Vicon Tracker UDP object stream source.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViconConfig {
+    /// Address to listen on (Tracker sends to port 51001).
+    pub bind: String,
+    /// The performer its frames belong to.
+    #[serde(default = "vicon_performer")]
+    pub performer: String,
+    /// Tracker object name → joint name of the performer's skeleton (omit: objects named like
+    /// joints are those joints).
+    #[serde(default)]
+    pub objects: std::collections::BTreeMap<String, String>,
+    /// Skeleton units per millimetre (0.1 for a skeleton in centimetres).
+    #[serde(default = "per_mm")]
+    pub units_per_mm: f64,
+}
+
+fn vicon_performer() -> String {
+    "vicon".into()
+}
+
+fn per_mm() -> f64 {
+    0.1
+}
+
 /// What every performer gets unless its own entry says otherwise.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -173,6 +199,9 @@ impl Default for Limits {
 pub struct EngineConfig {
     /// The OSC source.
     pub osc: OscConfig,
+    /// The Vicon Tracker source (omit: none).
+    #[serde(default)]
+    pub vicon: Option<ViconConfig>,
     /// Defaults for every performer.
     pub defaults: Defaults,
     /// Declared performers.
@@ -238,6 +267,15 @@ impl EngineConfig {
             }
         };
         address("osc.bind", &self.osc.bind, &mut problems);
+        if let Some(v) = &self.vicon {
+            address("vicon.bind", &v.bind, &mut problems);
+            if v.performer.trim().is_empty() {
+                problems.push("vicon.performer is empty".into());
+            }
+            if !(v.units_per_mm > 0.0 && v.units_per_mm.is_finite()) {
+                problems.push("vicon.units_per_mm must be positive".into());
+            }
+        }
         let mut check = |ok: bool, what: String| {
             if !ok {
                 problems.push(what);

@@ -111,6 +111,8 @@ pub struct Engine {
     sink: Option<JoinHandle<std::io::Result<u64>>>,
     clock: Instant,
     report: Report,
+    /// The Vicon source's mapper and scratch frame, when configured.
+    vicon: Option<(vicon::ViconMapper, Vec<f64>)>,
 }
 
 fn load_model(path: &Path) -> Result<Arc<Recognizer>, EngineError> {
@@ -172,7 +174,22 @@ impl Engine {
             sink: Some(sink),
             clock: Instant::now(),
             report: Report::default(),
+            vicon: None,
         };
+        if let Some(v) = engine.config.vicon.clone() {
+            let skeleton = engine
+                .config
+                .performer(&v.performer)
+                .and_then(|p| p.skeleton.clone())
+                .unwrap_or(engine.config.defaults.skeleton.clone());
+            let mapper =
+                vicon::ViconMapper::new(&engine.skeletons[&skeleton], &v.objects, v.units_per_mm)
+                    .map_err(|message| EngineError::Pipeline {
+                    performer: v.performer.clone(),
+                    message,
+                })?;
+            engine.vicon = Some((mapper, Vec::new()));
+        }
         let declared: Vec<String> = engine
             .config
             .performers
@@ -229,6 +246,7 @@ impl Engine {
             None => None,
         };
         let model_fps = self.models[&model_path].preprocess.fps;
+        let clock = self.clock;
         let thread = std::thread::Builder::new()
             .name(format!("motif-{name}"))
             .spawn(move || {
@@ -244,7 +262,9 @@ impl Engine {
                         tracing::error!(performer = %performer, "recording stopped: {e}");
                         recorder = None;
                     }
+                    let arrival = input.arrival;
                     pipeline.push(input, &mut emit);
+                    pipeline.note_latency(clock.elapsed().as_secs_f64() - arrival);
                     if every > 0.0 && last_report.elapsed().as_secs_f64() >= every {
                         last_report = Instant::now();
                         let c = pipeline.counts();
@@ -322,6 +342,47 @@ impl Engine {
         for f in frames {
             self.push(f);
         }
+    }
+
+    /// Takes one datagram from the Vicon socket: a frame for the Vicon performer.
+    pub fn vicon_datagram(&mut self, bytes: &[u8]) {
+        self.report.datagrams += 1;
+        let Some((mapper, mut frame)) = self.vicon.take() else {
+            return;
+        };
+        match vicon::decode(bytes) {
+            Err(e) => {
+                let reason = match e {
+                    vicon::ViconError::Truncated => "vicon_truncated",
+                    vicon::ViconError::ItemSize(_) => "vicon_item_size",
+                    vicon::ViconError::Trailing(_) => "vicon_trailing_bytes",
+                    vicon::ViconError::NonFinite => "vicon_non_finite",
+                };
+                *self.report.rejected.entry(reason).or_default() += 1;
+            }
+            Ok(packet) => {
+                if mapper.frame(&packet, &mut frame) == 0 {
+                    *self
+                        .report
+                        .rejected
+                        .entry("vicon_no_mapped_object")
+                        .or_default() += 1;
+                } else {
+                    let performer = self
+                        .config
+                        .vicon
+                        .as_ref()
+                        .map_or("vicon".to_string(), |v| v.performer.clone());
+                    self.push(FrameMessage {
+                        performer,
+                        number: u64::from(packet.frame_number),
+                        values: frame.clone(),
+                        capture_time: None,
+                    });
+                }
+            }
+        }
+        self.vicon = Some((mapper, frame));
     }
 
     /// The counters of sources and routing so far.

@@ -87,7 +87,13 @@ pub struct Pipeline {
     pending: Vec<Input>,
     running: Option<Running>,
     counts: PerformerCounts,
+    /// Microseconds from each frame's arrival to the end of its processing (the first
+    /// [`LATENCY_SAMPLES`]).
+    latencies: Vec<u32>,
 }
+
+/// Latency samples kept per performer (4 MB; about 2.3 hours at 120 fps).
+pub const LATENCY_SAMPLES: usize = 1 << 20;
 
 /// Seconds of frames `auto` looks at before deciding the rate.
 const AUTO_SECONDS: f64 = 1.0;
@@ -147,6 +153,7 @@ impl Pipeline {
             pending: Vec::new(),
             running: None,
             counts: PerformerCounts::default(),
+            latencies: Vec::new(),
         })
     }
 
@@ -160,6 +167,25 @@ impl Pipeline {
             c.non_finite = s.non_finite;
         }
         c
+    }
+
+    /// Notes how long a frame took from arrival to the end of its processing.
+    pub fn note_latency(&mut self, seconds: f64) {
+        if self.latencies.len() < LATENCY_SAMPLES {
+            self.latencies
+                .push((seconds * 1e6).clamp(0.0, u32::MAX as f64) as u32);
+        }
+    }
+
+    /// p50, p99 and max of the latencies noted, in microseconds.
+    pub fn latency_us(&self) -> Option<[u32; 3]> {
+        let mut v = self.latencies.clone();
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_unstable();
+        let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+        Some([at(0.5), at(0.99), v[v.len() - 1]])
     }
 
     /// The input rate, once known.
@@ -347,6 +373,12 @@ impl Pipeline {
         });
         if let (Value::Object(map), Ok(Value::Object(c))) = (&mut v, serde_json::to_value(counts)) {
             map.extend(c);
+            if let Some([p50, p99, max]) = self.latency_us() {
+                map.insert(
+                    "latency_us".into(),
+                    serde_json::json!({"p50": p50, "p99": p99, "max": max}),
+                );
+            }
         }
         emit(v);
     }

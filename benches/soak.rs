@@ -1,0 +1,210 @@
+//! Soak: N performers (default 16) streaming at 120 fps over loopback OSC into `motif run` for
+//! S seconds (default 60). Reports frames sent and received, dropped frames, the time from a
+//! frame's arrival to the end of its processing (p50 / p99 / max, from the engine's own
+//! counters), the engine's CPU use, and its resident memory before any frame, every 10 s and at
+//! the end. Baseline in the same
+//! run: the one-way loopback UDP latency of a datagram of the same size (ping-pong / 2).
+//!
+//! `cargo bench --bench soak`; `MOTIF_SOAK_SECONDS` and `MOTIF_SOAK_PERFORMERS` change the
+//! defaults. Not part of the test suite (it takes a minute).
+
+use std::net::UdpSocket;
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use motif::clip::Clip;
+use motif::engine::osc::encode_frame;
+use motif::transforms::resample;
+
+fn env(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+/// (utime + stime in seconds, RSS in KiB) of a process, from /proc.
+fn usage(pid: u32) -> (f64, u64) {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+    let fields: Vec<&str> = stat
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
+        .split_whitespace()
+        .collect();
+    let ticks = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    // Fields 14 and 15 of stat (utime, stime), counted after the ")" that ends the name.
+    let cpu = (ticks(11) + ticks(12)) / 100.0;
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
+    let rss = status
+        .lines()
+        .find(|l| l.starts_with("VmRSS:"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0);
+    (cpu, rss)
+}
+
+fn percentile(v: &mut [f64], q: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+/// One-way loopback latency of `size`-byte datagrams, microseconds (p50, p99).
+fn loopback_baseline(size: usize) -> (f64, f64) {
+    let a = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let b = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let payload = vec![7u8; size];
+    let mut buffer = vec![0u8; size + 16];
+    let mut times = Vec::new();
+    for _ in 0..5_000 {
+        let t = Instant::now();
+        a.send_to(&payload, b.local_addr().unwrap()).unwrap();
+        let (_, from) = b.recv_from(&mut buffer).unwrap();
+        b.send_to(&payload, from).unwrap();
+        a.recv_from(&mut buffer).unwrap();
+        times.push(t.elapsed().as_secs_f64() * 1e6 / 2.0);
+    }
+    (percentile(&mut times, 0.5), percentile(&mut times, 0.99))
+}
+
+fn main() {
+    let seconds = env("MOTIF_SOAK_SECONDS", 60);
+    let performers = env("MOTIF_SOAK_PERFORMERS", 16);
+    let fps = 120.0;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let clip = Clip::read(root.join("replay/sessions/walk-run-dash-walk.bvh.gz")).unwrap();
+    let motion = resample::resample(&clip.skeleton, &clip.motion, fps).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let events = dir.path().join("events.jsonl");
+    let config = dir.path().join("soak.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "[osc]\nbind = \"127.0.0.1:0\"\n[defaults]\nmodel = {:?}\nskeleton = {:?}\nfps = 120\n\
+             [output]\njsonl = {:?}\n[limits]\nreport_every_s = 0\n",
+            root.join("models/default.motif"),
+            root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"),
+            events
+        ),
+    )
+    .unwrap();
+    let port_file = dir.path().join("port");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args(["run", "--config"])
+        .arg(&config)
+        .arg("--port-file")
+        .arg(&port_file)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let port: u16 = loop {
+        if let Some(p) = std::fs::read_to_string(&port_file)
+            .ok()
+            .and_then(|t| t.trim().parse().ok())
+        {
+            break p;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let size = encode_frame("performer-00", 0, motion.frame(0), Some(0.0)).len();
+    let (base50, base99) = loopback_baseline(size);
+    let (cpu0, rss0) = usage(child.id());
+    let start = Instant::now();
+    let unix = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .unwrap()
+        .as_secs_f64();
+    let total = (seconds as f64 * fps) as u64;
+    let mut rss_series: Vec<u64> = Vec::new();
+    let sent: u64 = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..performers)
+            .map(|p| {
+                let motion = &motion;
+                scope.spawn(move || {
+                    let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+                    let name = format!("performer-{p:02}");
+                    // Spread the performers over one frame period.
+                    let offset = p as f64 / (performers as f64 * fps);
+                    for n in 0..total {
+                        let t = n as f64 / fps + offset;
+                        let due = start + Duration::from_secs_f64(t);
+                        let now = Instant::now();
+                        if due > now {
+                            std::thread::sleep(due - now);
+                        }
+                        let frame = motion.frame((n % motion.len() as u64) as usize);
+                        let bytes = encode_frame(&name, n, frame, Some(unix + t));
+                        socket.send_to(&bytes, ("127.0.0.1", port)).unwrap();
+                    }
+                    total
+                })
+            })
+            .collect();
+        // Resident memory every 10 s while the senders run.
+        while start.elapsed().as_secs_f64() + 10.0 < seconds as f64 {
+            std::thread::sleep(Duration::from_secs(10));
+            rss_series.push(usage(child.id()).1);
+        }
+        handles.into_iter().map(|h| h.join().unwrap()).sum()
+    });
+    let wall = start.elapsed().as_secs_f64();
+    let (cpu1, rss1) = usage(child.id());
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    child.wait().unwrap();
+    let lines: Vec<serde_json::Value> = std::fs::read_to_string(&events)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let counters: Vec<&serde_json::Value> =
+        lines.iter().filter(|e| e["event"] == "counters").collect();
+    let sum = |key: &str| {
+        counters
+            .iter()
+            .map(|c| c[key].as_u64().unwrap_or(0))
+            .sum::<u64>()
+    };
+    let worst = |key: &str| {
+        counters
+            .iter()
+            .map(|c| c["latency_us"][key].as_u64().unwrap_or(0))
+            .max()
+            .unwrap_or(0)
+    };
+    let segments = lines.iter().filter(|e| e["event"] == "segment").count();
+    println!(
+        "soak: {performers} performers × {fps} fps × {seconds} s over loopback OSC ({size}-byte datagrams)"
+    );
+    println!(
+        "  frames sent {sent}, received {}, dropped in the engine {}",
+        sum("received"),
+        sum("dropped")
+    );
+    println!(
+        "  lost before the engine (kernel / socket) {}",
+        sent.saturating_sub(sum("received") + sum("dropped"))
+    );
+    println!("  segments {segments}");
+    println!(
+        "  arrival → processed, worst performer: p50 {} µs, p99 {} µs, max {} µs",
+        worst("p50"),
+        worst("p99"),
+        worst("max")
+    );
+    println!("  baseline, loopback UDP one way: p50 {base50:.1} µs, p99 {base99:.1} µs");
+    println!(
+        "  engine CPU {:.1}% of one core over {wall:.1} s",
+        100.0 * (cpu1 - cpu0) / wall
+    );
+    println!("  RSS (KiB): {rss0} before any frame, every 10 s {rss_series:?}, {rss1} at the end");
+}
