@@ -469,3 +469,109 @@ fn a_walk_from_vicon_tracker_packets_is_segmented() {
         "{source}"
     );
 }
+
+/// A marker performer: the walk sent as `/motif/markers` (one position per canonical joint, from
+/// forward kinematics) through the position-feature model comes out as the same walk; joint
+/// frames for it, and marker frames for a joint performer, are rejected as the wrong kind.
+#[test]
+fn a_walk_as_marker_positions_is_segmented() {
+    use motif::skeleton::canonical::{CanonicalJoint, CanonicalMaps};
+    let root = common::repo();
+    let clip = motif::clip::Clip::read(root.join(WALK)).unwrap();
+    let map = CanonicalMaps::builtin().resolve(&clip.skeleton).unwrap();
+    let joints: Vec<CanonicalJoint> = CanonicalJoint::ALL
+        .into_iter()
+        .filter(|j| map.get(*j).is_some())
+        .collect();
+    let names: Vec<String> = joints.iter().map(|j| format!("{:?}", j.name())).collect();
+    let engine = start(&format!(
+        "[[performers]]\nname = \"mk\"\nfps = 30\nmodel = {:?}\nmarkers = [{}]\n\n\
+         [[performers]]\nname = \"joints\"\nfps = 30\n",
+        root.join("models/markers.motif"),
+        names.join(", ")
+    ));
+    let fk = motif::skeleton::kinematics::ForwardKinematics::new(&clip.skeleton);
+    let mut pose = fk.new_pose();
+    let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let to = ("127.0.0.1", engine.port);
+    let mut wrong = 0;
+    for (t, frame) in clip.motion.frames().enumerate() {
+        fk.solve(frame, &mut pose);
+        let positions: Vec<f64> = joints
+            .iter()
+            .flat_map(|j| {
+                let p = pose.positions[map.get(*j).unwrap()];
+                [p.x, p.y, p.z]
+            })
+            .collect();
+        let n = t as u64;
+        socket
+            .send_to(
+                &motif::engine::osc::encode_markers("mk", n, &positions, None),
+                to,
+            )
+            .unwrap();
+        if t % 10 == 0 {
+            socket
+                .send_to(&motif::engine::osc::encode_frame("mk", n, frame, None), to)
+                .unwrap();
+            socket
+                .send_to(
+                    &motif::engine::osc::encode_markers("joints", n, &positions, None),
+                    to,
+                )
+                .unwrap();
+            wrong += 2;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let events = engine.stop();
+    let segments = of(&events, "segment", "mk");
+    assert_eq!(segments.len(), 1, "{events:?}");
+    assert_eq!(segments[0]["action"], "walk");
+    assert_eq!(segments[0]["style"], "masculine");
+    let c = of(&events, "counters", "mk")[0];
+    assert_eq!(
+        c["received"].as_u64(),
+        Some(clip.motion.len() as u64),
+        "{c}"
+    );
+    let source = events.iter().find(|e| e["event"] == "source").unwrap();
+    assert_eq!(
+        source["rejected"]["wrong_kind_for_performer"].as_u64(),
+        Some(wrong),
+        "{source}"
+    );
+}
+
+/// A marker set that lacks joints the model was trained on is refused at start-up, with the
+/// first missing column named, rather than scored wrongly.
+#[test]
+fn a_marker_set_the_model_cannot_use_is_refused_at_start() {
+    let root = common::repo();
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("few.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "[osc]\nbind = \"127.0.0.1:0\"\n[defaults]\nmodel = {:?}\nskeleton = {:?}\n\n\
+             [[performers]]\nname = \"few\"\nmodel = {:?}\nmarkers = [\"hips\", \"left_upper_leg\", \
+             \"left_lower_leg\", \"left_foot\", \"right_upper_leg\", \"right_lower_leg\", \"right_foot\"]\n",
+            root.join("models/default.motif"),
+            root.join(WALK),
+            root.join("models/markers.motif"),
+        ),
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .arg("check-config")
+        .arg(&config)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let text = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        text.contains("feature columns") && text.contains("spine.pos_right"),
+        "{text}"
+    );
+}

@@ -299,6 +299,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
         return replay_recording(args, &sidecar);
     }
     let (motion, fps) = frames(&args.file, args.fps)?;
+    let markers = motif::engine::markers::is_marker_skeleton(&Clip::read(&args.file)?.skeleton);
     match args.to {
         Some(to) => {
             let bind = if to.ip().is_loopback() {
@@ -308,7 +309,11 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
             };
             let socket = UdpSocket::bind(bind)?;
             let (sent, late) = play(&motion, fps, args.speed, args.repeat, &mut |n, f, t| {
-                let bytes = osc::encode_frame(&args.performer, n, f, Some(t));
+                let bytes = if markers {
+                    osc::encode_markers(&args.performer, n, f, Some(t))
+                } else {
+                    osc::encode_frame(&args.performer, n, f, Some(t))
+                };
                 socket.send_to(&bytes, to)?;
                 Ok(())
             })?;
@@ -324,6 +329,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
             args.speed,
             args.repeat,
             &args.performer,
+            markers,
         ),
     }
 }
@@ -353,6 +359,7 @@ fn replay_recording(args: &ReplayArgs, sidecar: &Path) -> anyhow::Result<()> {
         .into());
     }
     let time = |s: &Stamp| s.capture_time.unwrap_or(s.arrival);
+    let as_markers = motif::engine::markers::is_marker_skeleton(&clip.skeleton);
     enum Target {
         Socket(UdpSocket, SocketAddr),
         Engine(Box<Engine>),
@@ -378,7 +385,12 @@ fn replay_recording(args: &ReplayArgs, sidecar: &Path) -> anyhow::Result<()> {
         }
         match &mut target {
             Target::Socket(socket, to) => {
-                let bytes = osc::encode_frame(&args.performer, s.number, frame, Some(time(s)));
+                let encode = if as_markers {
+                    osc::encode_markers
+                } else {
+                    osc::encode_frame
+                };
+                let bytes = encode(&args.performer, s.number, frame, Some(time(s)));
                 socket.send_to(&bytes, *to)?;
             }
             Target::Engine(engine) => engine.push(FrameMessage {
@@ -386,6 +398,7 @@ fn replay_recording(args: &ReplayArgs, sidecar: &Path) -> anyhow::Result<()> {
                 number: s.number,
                 values: frame.to_vec(),
                 capture_time: Some(time(s)),
+                markers: as_markers,
             }),
         }
     }
@@ -404,6 +417,7 @@ fn in_process(
     speed: f64,
     repeat: bool,
     performer: &str,
+    markers: bool,
 ) -> anyhow::Result<()> {
     let config = load_config(config)?;
     let mut engine = engine(&config)?;
@@ -413,6 +427,7 @@ fn in_process(
             number,
             values: frame.to_vec(),
             capture_time: Some(t),
+            markers,
         });
         Ok(())
     })?;
@@ -457,6 +472,7 @@ pub fn demo(args: &DemoArgs) -> anyhow::Result<()> {
         args.speed,
         false,
         "demo",
+        false,
     )
 }
 

@@ -116,6 +116,14 @@ pub struct PerformerConfig {
     /// Its rate (default: `defaults.fps`).
     #[serde(default)]
     pub fps: Option<Rate>,
+    /// A marker performer: the canonical joint of each marker of its `/motif/markers` frames, in
+    /// order (its model must use position features, e.g. `models/markers.motif`; `skeleton` is
+    /// then not used).
+    #[serde(default)]
+    pub markers: Option<Vec<crate::skeleton::canonical::CanonicalJoint>>,
+    /// The world's up axis of its marker positions.
+    #[serde(default)]
+    pub up: crate::skeleton::canonical::UpAxis,
 }
 
 /// Where events go.
@@ -310,6 +318,11 @@ impl EngineConfig {
             if let Some(s) = &p.skeleton {
                 let (ok, what) = file(&format!("{key}.skeleton"), s);
                 check(ok, what);
+            }
+            if let Some(m) = &p.markers {
+                for problem in super::markers::problems(m) {
+                    check(false, format!("{key}.{problem}"));
+                }
             }
             if let Some(r) = &p.fps {
                 check(

@@ -20,6 +20,7 @@
 
 pub mod config;
 pub mod events;
+pub mod markers;
 pub mod osc;
 pub mod performer;
 pub mod record;
@@ -83,6 +84,8 @@ pub enum EngineError {
 /// A performer's thread and queue.
 struct Handle {
     tx: Sender<Input>,
+    /// Whether it takes `/motif/markers` (else `/motif/frame`).
+    markers: bool,
     dropped: Arc<std::sync::atomic::AtomicU64>,
     thread: JoinHandle<()>,
 }
@@ -220,14 +223,24 @@ impl Engine {
             .unwrap_or(d.skeleton.clone());
         let rate: Rate = entry.as_ref().and_then(|p| p.fps).unwrap_or(d.fps);
         let model = self.models[&model_path].clone();
-        let skeleton = self.skeletons[&skeleton_path].clone();
-        let mut pipeline =
-            Pipeline::new(name, model, skeleton, rate, self.segmenter).map_err(|e| {
-                EngineError::Pipeline {
-                    performer: name.to_string(),
-                    message: e.to_string(),
-                }
-            })?;
+        let marker_list = entry.as_ref().and_then(|p| p.markers.clone());
+        let failed = |message: String| EngineError::Pipeline {
+            performer: name.to_string(),
+            message,
+        };
+        let (skeleton, maps) = match &marker_list {
+            Some(m) => {
+                let up = entry.as_ref().map(|p| p.up).unwrap_or_default();
+                let maps = markers::maps(m, up).map_err(|e| failed(e.to_string()))?;
+                (markers::skeleton(m), maps)
+            }
+            None => (
+                self.skeletons[&skeleton_path].clone(),
+                crate::skeleton::canonical::CanonicalMaps::builtin(),
+            ),
+        };
+        let mut pipeline = Pipeline::new(name, model, skeleton.clone(), rate, self.segmenter, maps)
+            .map_err(|e| failed(e.to_string()))?;
         let (tx, rx) = bounded::<Input>(self.config.limits.queue);
         let events = self.events.clone().expect("the engine is running");
         let dropped = Arc::new(std::sync::atomic::AtomicU64::new(0));
@@ -235,14 +248,12 @@ impl Engine {
         let every = self.config.limits.report_every_s;
         let performer = name.to_string();
         let mut recorder = match &self.config.record {
-            Some(r) => Some(
-                record::Recorder::new(&r.dir, name, &self.skeletons[&skeleton_path]).map_err(
-                    |e| EngineError::Record {
-                        performer: name.to_string(),
-                        message: e.to_string(),
-                    },
-                )?,
-            ),
+            Some(r) => Some(record::Recorder::new(&r.dir, name, &skeleton).map_err(|e| {
+                EngineError::Record {
+                    performer: name.to_string(),
+                    message: e.to_string(),
+                }
+            })?),
             None => None,
         };
         let model_fps = self.models[&model_path].preprocess.fps;
@@ -287,6 +298,7 @@ impl Engine {
             name.to_string(),
             Handle {
                 tx,
+                markers: marker_list.is_some(),
                 dropped,
                 thread,
             },
@@ -322,6 +334,10 @@ impl Engine {
             arrival: self.now(),
         };
         let handle = &self.performers[&frame.performer];
+        if handle.markers != frame.markers {
+            self.reject(Rejection::WrongKind);
+            return;
+        }
         match handle.tx.try_send(input) {
             Ok(()) => self.report.frames += 1,
             Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => {
@@ -378,6 +394,7 @@ impl Engine {
                         number: u64::from(packet.frame_number),
                         values: frame.clone(),
                         capture_time: None,
+                        markers: false,
                     });
                 }
             }

@@ -1,7 +1,8 @@
 //! The OSC wire format of motif's input (`docs/PROTOCOL.md`), decoded with `rosc`.
 //!
 //! `/motif/frame ,si f…`: performer, frame number, then one float per channel in the
-//! performer's skeleton channel order. Bundles are taken message by message; a bundle's timetag,
+//! performer's skeleton channel order; `/motif/markers ,si f…`: performer, frame number, then
+//! x, y, z per marker in the order the performer's config names them. Bundles are taken message by message; a bundle's timetag,
 //! when set (not "immediately"), is the capture time of its frames. Anything else is rejected
 //! with a reason, and a bad message inside a bundle does not spoil the good ones beside it.
 
@@ -9,7 +10,7 @@ use rosc::{OscBundle, OscMessage, OscPacket, OscTime, OscType};
 
 /// The address of joint frames.
 pub const FRAME_ADDRESS: &str = "/motif/frame";
-/// The address of marker frames (not taken by this version: rejected with a reason).
+/// The address of marker frames: performer, frame number, then x, y, z per marker.
 pub const MARKERS_ADDRESS: &str = "/motif/markers";
 
 /// One joint frame as received.
@@ -23,6 +24,8 @@ pub struct FrameMessage {
     pub values: Vec<f64>,
     /// Capture time (seconds since the Unix epoch) from the enclosing bundle's timetag.
     pub capture_time: Option<f64>,
+    /// A `/motif/markers` frame (x, y, z per marker) rather than joint channels.
+    pub markers: bool,
 }
 
 /// Why a datagram or message was not taken.
@@ -34,8 +37,11 @@ pub enum Rejection {
     Oversize,
     /// An address motif does not take.
     UnknownAddress,
-    /// `/motif/markers`: marker frames are not taken yet.
+    /// `/motif/markers` whose values are not x, y, z triples.
     Markers,
+    /// `/motif/markers` for a performer not declared with `markers`, or `/motif/frame` for one
+    /// that is.
+    WrongKind,
     /// `/motif/frame` without a performer name and an integer frame number first.
     BadHeader,
     /// A channel value that is not a float (or not finite).
@@ -51,7 +57,8 @@ impl Rejection {
             Rejection::NotOsc => "not_osc",
             Rejection::Oversize => "oversize",
             Rejection::UnknownAddress => "unknown_address",
-            Rejection::Markers => "markers_unsupported",
+            Rejection::Markers => "markers_not_triples",
+            Rejection::WrongKind => "wrong_kind_for_performer",
             Rejection::BadHeader => "bad_header",
             Rejection::BadValue => "bad_value",
             Rejection::NegativeNumber => "negative_frame_number",
@@ -117,11 +124,11 @@ fn walk(
 }
 
 fn message(m: &OscMessage, capture_time: Option<f64>) -> Result<FrameMessage, Rejection> {
-    match m.addr.as_str() {
-        FRAME_ADDRESS => {}
-        MARKERS_ADDRESS => return Err(Rejection::Markers),
+    let markers = match m.addr.as_str() {
+        FRAME_ADDRESS => false,
+        MARKERS_ADDRESS => true,
         _ => return Err(Rejection::UnknownAddress),
-    }
+    };
     let (performer, number) = match (m.args.first(), m.args.get(1)) {
         (Some(OscType::String(p)), Some(OscType::Int(n))) if !p.is_empty() => {
             (p.clone(), i64::from(*n))
@@ -138,11 +145,15 @@ fn message(m: &OscMessage, capture_time: Option<f64>) -> Result<FrameMessage, Re
             _ => Err(Rejection::BadValue),
         })
         .collect::<Result<Vec<f64>, Rejection>>()?;
+    if markers && values.len() % 3 != 0 {
+        return Err(Rejection::Markers);
+    }
     Ok(FrameMessage {
         performer,
         number,
         values,
         capture_time,
+        markers,
     })
 }
 
@@ -154,12 +165,32 @@ pub fn encode_frame(
     values: &[f64],
     capture_time: Option<f64>,
 ) -> Vec<u8> {
+    encode(FRAME_ADDRESS, performer, number, values, capture_time)
+}
+
+/// Encodes one marker frame (x, y, z per marker) like [`encode_frame`].
+pub fn encode_markers(
+    performer: &str,
+    number: u64,
+    positions: &[f64],
+    capture_time: Option<f64>,
+) -> Vec<u8> {
+    encode(MARKERS_ADDRESS, performer, number, positions, capture_time)
+}
+
+fn encode(
+    address: &str,
+    performer: &str,
+    number: u64,
+    values: &[f64],
+    capture_time: Option<f64>,
+) -> Vec<u8> {
     let mut args = Vec::with_capacity(values.len() + 2);
     args.push(OscType::String(performer.to_string()));
     args.push(OscType::Int(number as i32));
     args.extend(values.iter().map(|v| OscType::Float(*v as f32)));
     let message = OscPacket::Message(OscMessage {
-        addr: FRAME_ADDRESS.to_string(),
+        addr: address.to_string(),
         args,
     });
     let packet = OscPacket::Bundle(OscBundle {

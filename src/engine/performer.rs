@@ -122,15 +122,15 @@ fn estimate(frames: &[Input]) -> Option<f64> {
 }
 
 impl Pipeline {
-    /// A pipeline for `name` with this model, skeleton and rate.
+    /// A pipeline for `name` with this model, skeleton (resolved by `maps`) and rate.
     pub fn new(
         name: &str,
         recognizer: Arc<Recognizer>,
         skeleton: Skeleton,
         rate: Rate,
         config: SegmenterConfig,
+        maps: CanonicalMaps,
     ) -> Result<Pipeline, PipelineError> {
-        let maps = CanonicalMaps::builtin();
         // Fail now, not at the first frame, if the model cannot run on this skeleton.
         Segmenter::new(&recognizer, &skeleton, &maps, config)?;
         let rotation = skeleton

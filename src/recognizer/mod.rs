@@ -66,6 +66,16 @@ pub enum PreprocessError {
     /// The clip has fewer than two frames, so no velocity.
     #[error("the clip has {0} frames; at least 2 are needed")]
     TooShort(usize),
+    /// The skeleton gives another number of feature columns than the model was trained on.
+    #[error(
+        "this skeleton gives {found} feature columns where the model was trained on {expected}"
+    )]
+    Columns {
+        /// The model's.
+        expected: usize,
+        /// The skeleton's.
+        found: usize,
+    },
 }
 
 impl PreprocessConfig {
@@ -262,7 +272,13 @@ impl Recognizer {
         clip: &Clip,
         maps: &CanonicalMaps,
     ) -> Result<Classification, PreprocessError> {
-        let (rows, _) = self.preprocess.feature_rows(clip, maps)?;
+        let (rows, found) = self.preprocess.feature_rows(clip, maps)?;
+        if found != self.columns.len() {
+            return Err(PreprocessError::Columns {
+                expected: self.columns.len(),
+                found,
+            });
+        }
         Ok(self.classify_observations(&self.encode(&rows)))
     }
 }
