@@ -258,6 +258,14 @@ fn malformed_datagrams_are_counted_and_never_disturb_valid_frames() {
         if t % 50 == 7 {
             send(&frame("b", t)); // a repeat
             send(&frame("b", t.saturating_sub(3))); // late
+            // The wrong number of channels for the skeleton.
+            let short = &clip.motion.frame(t as usize)[..5];
+            send(&motif::engine::osc::encode_frame(
+                "a",
+                100_000 + t,
+                short,
+                None,
+            ));
         }
         // About 1,000 frames a second per performer: faster than any capture system.
         std::thread::sleep(Duration::from_millis(1));
@@ -278,6 +286,8 @@ fn malformed_datagrams_are_counted_and_never_disturb_valid_frames() {
     }
     let b = of(&events, "counters", "b")[0];
     let repeats = (0..n).filter(|t| t % 50 == 7).count() as u64;
+    let a = of(&events, "counters", "a")[0];
+    assert_eq!(a["wrong_channels"].as_u64(), Some(repeats), "{a}");
     assert_eq!(b["duplicated"].as_u64(), Some(repeats), "{b}");
     assert_eq!(b["out_of_order"].as_u64(), Some(repeats), "{b}");
     let source = events.iter().find(|e| e["event"] == "source").unwrap();

@@ -71,8 +71,9 @@ pub struct ViconConfig {
     /// The performer its frames belong to.
     #[serde(default = "vicon_performer")]
     pub performer: String,
-    /// Tracker object name → joint name of the performer's skeleton (omit: objects named like
-    /// joints are those joints).
+    /// Tracker object name → joint of the performer's skeleton, by its name or its canonical
+    /// name (`hips`, `left_foot`; for a marker performer, the marker). Omit: objects named like
+    /// joints are those joints.
     #[serde(default)]
     pub objects: std::collections::BTreeMap<String, String>,
     /// Skeleton units per millimetre (0.1 for a skeleton in centimetres).
@@ -124,6 +125,9 @@ pub struct PerformerConfig {
     /// The world's up axis of its marker positions.
     #[serde(default)]
     pub up: crate::skeleton::canonical::UpAxis,
+    /// Its `likelihoods` event rate in model frames (default: `output.likelihoods_every`).
+    #[serde(default)]
+    pub likelihoods_every: Option<u64>,
 }
 
 /// Where events go.

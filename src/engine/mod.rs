@@ -114,8 +114,8 @@ pub struct Engine {
     sink: Option<JoinHandle<std::io::Result<u64>>>,
     clock: Instant,
     report: Report,
-    /// The Vicon source's mapper and scratch frame, when configured.
-    vicon: Option<(vicon::ViconMapper, Vec<f64>)>,
+    /// The Vicon source's mapper, scratch frame and whether its performer takes markers.
+    vicon: Option<(vicon::ViconMapper, Vec<f64>, bool)>,
 }
 
 fn load_model(path: &Path) -> Result<Arc<Recognizer>, EngineError> {
@@ -180,18 +180,30 @@ impl Engine {
             vicon: None,
         };
         if let Some(v) = engine.config.vicon.clone() {
-            let skeleton = engine
-                .config
-                .performer(&v.performer)
-                .and_then(|p| p.skeleton.clone())
-                .unwrap_or(engine.config.defaults.skeleton.clone());
-            let mapper =
-                vicon::ViconMapper::new(&engine.skeletons[&skeleton], &v.objects, v.units_per_mm)
-                    .map_err(|message| EngineError::Pipeline {
-                    performer: v.performer.clone(),
-                    message,
-                })?;
-            engine.vicon = Some((mapper, Vec::new()));
+            let entry = engine.config.performer(&v.performer).cloned();
+            let failed = |message: String| EngineError::Pipeline {
+                performer: v.performer.clone(),
+                message,
+            };
+            let (skeleton, maps, is_markers) = match entry.as_ref().and_then(|p| p.markers.clone())
+            {
+                Some(m) => {
+                    let up = entry.as_ref().map(|p| p.up).unwrap_or_default();
+                    let maps = markers::maps(&m, up).map_err(|e| failed(e.to_string()))?;
+                    (markers::skeleton(&m), maps, true)
+                }
+                None => {
+                    let path = entry
+                        .as_ref()
+                        .and_then(|p| p.skeleton.clone())
+                        .unwrap_or(engine.config.defaults.skeleton.clone());
+                    let maps = crate::skeleton::canonical::CanonicalMaps::builtin();
+                    (engine.skeletons[&path].clone(), maps, false)
+                }
+            };
+            let mapper = vicon::ViconMapper::new(&skeleton, &v.objects, v.units_per_mm, &maps)
+                .map_err(failed)?;
+            engine.vicon = Some((mapper, Vec::new(), is_markers));
         }
         let declared: Vec<String> = engine
             .config
@@ -239,7 +251,14 @@ impl Engine {
                 crate::skeleton::canonical::CanonicalMaps::builtin(),
             ),
         };
-        let mut pipeline = Pipeline::new(name, model, skeleton.clone(), rate, self.segmenter, maps)
+        let segmenter = SegmenterConfig {
+            likelihood_every: entry
+                .as_ref()
+                .and_then(|p| p.likelihoods_every)
+                .unwrap_or(self.segmenter.likelihood_every),
+            ..self.segmenter
+        };
+        let mut pipeline = Pipeline::new(name, model, skeleton.clone(), rate, segmenter, maps)
             .map_err(|e| failed(e.to_string()))?;
         let (tx, rx) = bounded::<Input>(self.config.limits.queue);
         let events = self.events.clone().expect("the engine is running");
@@ -363,7 +382,7 @@ impl Engine {
     /// Takes one datagram from the Vicon socket: a frame for the Vicon performer.
     pub fn vicon_datagram(&mut self, bytes: &[u8]) {
         self.report.datagrams += 1;
-        let Some((mapper, mut frame)) = self.vicon.take() else {
+        let Some((mapper, mut frame, is_markers)) = self.vicon.take() else {
             return;
         };
         match vicon::decode(bytes) {
@@ -394,12 +413,12 @@ impl Engine {
                         number: u64::from(packet.frame_number),
                         values: frame.clone(),
                         capture_time: None,
-                        markers: false,
+                        markers: is_markers,
                     });
                 }
             }
         }
-        self.vicon = Some((mapper, frame));
+        self.vicon = Some((mapper, frame, is_markers));
     }
 
     /// The counters of sources and routing so far.

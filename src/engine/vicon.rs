@@ -12,6 +12,7 @@ use std::collections::BTreeMap;
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::skeleton::canonical::{CanonicalJoint, CanonicalMaps};
 use crate::skeleton::euler::from_matrix;
 use crate::skeleton::kinematics::{ForwardKinematics, axis_rotation};
 use crate::skeleton::{Axis, ChannelKind, Skeleton};
@@ -149,15 +150,23 @@ pub struct ViconMapper {
 }
 
 impl ViconMapper {
-    /// A mapper for `skeleton`; `objects` maps object names to joint names (empty: every object
-    /// named like a joint is that joint). Errors name joints the skeleton lacks.
+    /// A mapper for `skeleton`; `objects` maps object names to joint names or canonical joint
+    /// names (`hips`, resolved through `maps`; for a marker skeleton, its markers). Empty: every
+    /// object named like a joint is that joint. Errors name joints the skeleton lacks.
     pub fn new(
         skeleton: &Skeleton,
         objects: &BTreeMap<String, String>,
         units_per_mm: f64,
+        maps: &CanonicalMaps,
     ) -> Result<ViconMapper, String> {
         let joints = skeleton.joints();
-        let index = |name: &str| joints.iter().position(|j| j.name == name);
+        let map = maps.resolve(skeleton).ok();
+        let index = |name: &str| {
+            joints.iter().position(|j| j.name == name).or_else(|| {
+                let canonical = CanonicalJoint::from_name(name)?;
+                map.as_ref()?.get(canonical)
+            })
+        };
         let pairs: Vec<(String, usize)> = if objects.is_empty() {
             joints
                 .iter()
@@ -296,7 +305,16 @@ mod tests {
                 .unwrap();
         let fk = ForwardKinematics::new(&clip.skeleton);
         let (mut a, mut b) = (fk.new_pose(), fk.new_pose());
-        let mapper = ViconMapper::new(&clip.skeleton, &BTreeMap::new(), 0.1).unwrap();
+        let maps = CanonicalMaps::builtin();
+        let mapper = ViconMapper::new(&clip.skeleton, &BTreeMap::new(), 0.1, &maps).unwrap();
+        // Canonical names resolve through the skeleton's map.
+        let mut canonical = BTreeMap::new();
+        canonical.insert("Pelvis".to_string(), "hips".to_string());
+        let by_part = ViconMapper::new(&clip.skeleton, &canonical, 0.1, &maps).unwrap();
+        assert_eq!(
+            by_part.objects[0].1, 1,
+            "hips is joint 1 (under joint_Root)"
+        );
         let mut frame = Vec::new();
         for t in [0, 50, 120] {
             let original = clip.motion.frame(t);
@@ -334,7 +352,7 @@ mod tests {
         // Unknown joints are an error.
         let mut bad = BTreeMap::new();
         bad.insert("Pelvis".to_string(), "NoSuchJoint".to_string());
-        assert!(ViconMapper::new(&clip.skeleton, &bad, 0.1).is_err());
+        assert!(ViconMapper::new(&clip.skeleton, &bad, 0.1, &maps).is_err());
     }
 
     #[test]
