@@ -100,6 +100,24 @@ fn of<'a>(events: &'a [Value], kind: &str, performer: &str) -> Vec<&'a Value> {
         .collect()
 }
 
+/// Checks that `performer` gave exactly one segment, a masculine walk, and received `frames`
+/// frames; returns the segment.
+fn one_masculine_walk<'a>(events: &'a [Value], performer: &str, frames: usize) -> &'a Value {
+    let segments = of(events, "segment", performer);
+    assert_eq!(segments.len(), 1, "{events:?}");
+    assert_eq!(segments[0]["action"], "walk");
+    assert_eq!(segments[0]["style"], "masculine");
+    let c = of(events, "counters", performer)[0];
+    assert_eq!(c["received"].as_u64(), Some(frames as u64), "{c}");
+    segments[0]
+}
+
+/// The `source` event's count of rejections for `reason` (0 when none).
+fn rejected(events: &[Value], reason: &str) -> u64 {
+    let source = events.iter().find(|e| e["event"] == "source").unwrap();
+    source["rejected"][reason].as_u64().unwrap_or(0)
+}
+
 fn replay(port: u16, file: &Path, extra: &[&str]) {
     let out = Command::new(env!("CARGO_BIN_EXE_motif"))
         .arg("replay")
@@ -461,22 +479,11 @@ fn a_walk_from_vicon_tracker_packets_is_segmented() {
         std::thread::sleep(Duration::from_millis(1));
     }
     let events = engine.stop();
-    let segments = of(&events, "segment", "tracker");
-    assert_eq!(segments.len(), 1, "{events:?}");
-    assert_eq!(segments[0]["action"], "walk");
-    assert_eq!(segments[0]["style"], "masculine");
-    assert!(segments[0]["start_frame"].as_u64().unwrap() >= 5_000);
-    let c = of(&events, "counters", "tracker")[0];
+    let segment = one_masculine_walk(&events, "tracker", clip.motion.len());
+    assert!(segment["start_frame"].as_u64().unwrap() >= 5_000);
     assert_eq!(
-        c["received"].as_u64(),
-        Some(clip.motion.len() as u64),
-        "{c}"
-    );
-    let source = events.iter().find(|e| e["event"] == "source").unwrap();
-    assert_eq!(
-        source["rejected"]["vicon_truncated"].as_u64(),
-        Some(clip.motion.len().div_ceil(3) as u64),
-        "{source}"
+        rejected(&events, "vicon_truncated"),
+        clip.motion.len().div_ceil(3) as u64
     );
 }
 
@@ -536,22 +543,8 @@ fn a_walk_as_marker_positions_is_segmented() {
         std::thread::sleep(Duration::from_millis(1));
     }
     let events = engine.stop();
-    let segments = of(&events, "segment", "mk");
-    assert_eq!(segments.len(), 1, "{events:?}");
-    assert_eq!(segments[0]["action"], "walk");
-    assert_eq!(segments[0]["style"], "masculine");
-    let c = of(&events, "counters", "mk")[0];
-    assert_eq!(
-        c["received"].as_u64(),
-        Some(clip.motion.len() as u64),
-        "{c}"
-    );
-    let source = events.iter().find(|e| e["event"] == "source").unwrap();
-    assert_eq!(
-        source["rejected"]["wrong_kind_for_performer"].as_u64(),
-        Some(wrong),
-        "{source}"
-    );
+    one_masculine_walk(&events, "mk", clip.motion.len());
+    assert_eq!(rejected(&events, "wrong_kind_for_performer"), wrong);
 }
 
 /// A marker set that lacks joints the model was trained on is refused at start-up, with the
