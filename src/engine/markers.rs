@@ -18,8 +18,12 @@ use crate::skeleton::{Axis, ChannelKind, Joint, Skeleton};
 /// The joints position features need: the hips and both legs.
 pub const REQUIRED: [CanonicalJoint; 7] = CanonicalJoint::LOWER7;
 
-/// The skeleton of a marker performer with these markers, in this order.
-pub fn skeleton(markers: &[CanonicalJoint]) -> Skeleton {
+/// The skeleton of a marker performer with these markers, in this order (an error if a marker
+/// is listed twice).
+pub fn skeleton(markers: &[CanonicalJoint]) -> Result<Skeleton, String> {
+    if let Some(problem) = problems(markers).into_iter().find(|p| p.contains("twice")) {
+        return Err(problem);
+    }
     let mut joints = vec![Joint {
         name: "markers".into(),
         parent: None,
@@ -41,8 +45,7 @@ pub fn skeleton(markers: &[CanonicalJoint]) -> Skeleton {
             end_site: None,
         });
     }
-    // Distinct names under one root, channels numbered in order: always a valid skeleton.
-    Skeleton::new(joints).expect("a marker skeleton is valid")
+    Skeleton::new(joints).map_err(|e| e.to_string())
 }
 
 /// Whether `skeleton` is a marker skeleton (as [`skeleton`] makes and recordings keep), whose
@@ -107,7 +110,7 @@ mod tests {
     #[test]
     fn a_marker_skeleton_gives_its_markers_back_and_resolves() {
         let markers = CanonicalJoint::LOWER7;
-        let s = skeleton(&markers);
+        let s = skeleton(&markers).unwrap();
         assert_eq!(s.channel_count(), 21);
         let frame: Vec<f64> = (0..21).map(|i| i as f64 * 1.5 - 4.0).collect();
         let fk = ForwardKinematics::new(&s);
@@ -127,5 +130,6 @@ mod tests {
         assert!(is_marker_skeleton(&s));
         assert_eq!(problems(&markers[..3]).len(), 1);
         assert_eq!(problems(&[markers, markers].concat()).len(), 7);
+        assert!(skeleton(&[markers, markers].concat()).is_err());
     }
 }

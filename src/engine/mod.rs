@@ -162,7 +162,10 @@ impl Engine {
         let sink = std::thread::Builder::new()
             .name("motif-sink".into())
             .spawn(move || write_lines(rx, out))
-            .expect("spawning the sink thread");
+            .map_err(|e| EngineError::Pipeline {
+                performer: "(sink)".into(),
+                message: format!("cannot start the sink thread: {e}"),
+            })?;
         let segmenter = SegmenterConfig {
             likelihood_every: config.output.likelihoods_every,
             ..SegmenterConfig::default()
@@ -190,7 +193,8 @@ impl Engine {
                 Some(m) => {
                     let up = entry.as_ref().map(|p| p.up).unwrap_or_default();
                     let maps = markers::maps(&m, up).map_err(|e| failed(e.to_string()))?;
-                    (markers::skeleton(&m), maps, true)
+                    let skeleton = markers::skeleton(&m).map_err(failed)?;
+                    (skeleton, maps, true)
                 }
                 None => {
                     let path = entry
@@ -244,7 +248,8 @@ impl Engine {
             Some(m) => {
                 let up = entry.as_ref().map(|p| p.up).unwrap_or_default();
                 let maps = markers::maps(m, up).map_err(|e| failed(e.to_string()))?;
-                (markers::skeleton(m), maps)
+                let skeleton = markers::skeleton(m).map_err(failed)?;
+                (skeleton, maps)
             }
             None => (
                 self.skeletons[&skeleton_path].clone(),
@@ -261,7 +266,10 @@ impl Engine {
         let mut pipeline = Pipeline::new(name, model, skeleton.clone(), rate, segmenter, maps)
             .map_err(|e| failed(e.to_string()))?;
         let (tx, rx) = bounded::<Input>(self.config.limits.queue);
-        let events = self.events.clone().expect("the engine is running");
+        let events = self
+            .events
+            .clone()
+            .ok_or_else(|| failed("the engine is stopping".into()))?;
         let dropped = Arc::new(std::sync::atomic::AtomicU64::new(0));
         let counter = dropped.clone();
         let every = self.config.limits.report_every_s;
@@ -312,7 +320,7 @@ impl Engine {
                     }
                 }
             })
-            .expect("spawning a performer thread");
+            .map_err(|e| failed(format!("cannot start its thread: {e}")))?;
         self.performers.insert(
             name.to_string(),
             Handle {
