@@ -220,7 +220,8 @@ pub struct ReplayArgs {
     /// A BVH file, plain or gzipped.
     #[arg(value_name = "FILE")]
     file: PathBuf,
-    /// Send at this rate (resampled; rotations by slerp) [default: the file's own].
+    /// Send at this rate (resampled; rotations by slerp), as a capture system at that rate would
+    /// [default: 120; a recording replays at its own].
     #[arg(long, value_name = "F")]
     fps: Option<f64>,
     /// Play this many times faster than real time (frames keep their capture times).
@@ -298,7 +299,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     if sidecar.is_file() {
         return replay_recording(args, &sidecar);
     }
-    let (motion, fps) = frames(&args.file, args.fps)?;
+    let (motion, fps) = frames(&args.file, Some(args.fps.unwrap_or(120.0)))?;
     let markers = motif::engine::markers::is_marker_skeleton(&Clip::read(&args.file)?.skeleton);
     match args.to {
         Some(to) => {
