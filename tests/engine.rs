@@ -25,12 +25,17 @@ struct Running {
 
 /// Starts `motif run` with `extra` TOML after the shared settings; waits for its port.
 fn start(extra: &str) -> Running {
+    start_with("", extra)
+}
+
+/// [`start`] with `output` lines added to the `[output]` table.
+fn start_with(output: &str, extra: &str) -> Running {
     let dir = tempfile::tempdir().unwrap();
     let root = common::repo();
     let events = dir.path().join("events.jsonl");
     let config = format!(
         "[osc]\nbind = \"127.0.0.1:0\"\n\n[defaults]\nmodel = {:?}\nskeleton = {:?}\nfps = \"auto\"\n\n\
-         [output]\njsonl = {:?}\n\n{extra}",
+         [output]\njsonl = {:?}\n{output}\n{extra}",
         root.join("models/default.motif"),
         root.join(WALK),
         events,
@@ -577,4 +582,66 @@ fn a_marker_set_the_model_cannot_use_is_refused_at_start() {
         text.contains("feature columns") && text.contains("spine.pos_right"),
         "{text}"
     );
+}
+
+/// OSC out: a python-osc server, as a game engine's OSC plugin would, receives the walk's
+/// `/motif/segment` with the documented arguments.
+#[test]
+fn python_osc_receives_the_segment_over_osc_out() {
+    let Some(python) = common::reference_python() else {
+        return;
+    };
+    let script = r#"
+import json, sys, threading
+from pythonosc.dispatcher import Dispatcher
+from pythonosc.osc_server import ThreadingOSCUDPServer
+got = []
+done = threading.Event()
+def handler(address, *args):
+    got.append([address] + list(args))
+    if address == "/motif/segment":
+        done.set()
+d = Dispatcher()
+d.set_default_handler(handler)
+server = ThreadingOSCUDPServer(("127.0.0.1", 0), d)
+print(server.server_address[1], flush=True)
+threading.Thread(target=server.serve_forever, daemon=True).start()
+done.wait(60)
+print(json.dumps(got), flush=True)
+"#;
+    let mut receiver = Command::new(python)
+        .args(["-c", script])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = std::io::BufReader::new(receiver.stdout.take().unwrap());
+    let mut line = String::new();
+    std::io::BufRead::read_line(&mut stdout, &mut line).unwrap();
+    let port: u16 = line.trim().parse().unwrap();
+    let engine = start_with(&format!("osc = [\"127.0.0.1:{port}\"]\n"), "");
+    replay(
+        engine.port,
+        &common::repo().join(WALK),
+        &["--speed", "4", "--performer", "alice"],
+    );
+    let events = engine.stop();
+    one_masculine_walk(&events, "alice", 857);
+    let mut text = String::new();
+    std::io::Read::read_to_string(&mut stdout, &mut text).unwrap();
+    assert!(receiver.wait().unwrap().success());
+    let got: Vec<Value> = serde_json::from_str(text.trim()).unwrap();
+    let segment = got
+        .iter()
+        .find(|m| m[0] == "/motif/segment")
+        .unwrap_or_else(|| panic!("{got:?}"));
+    assert_eq!(segment[1], "alice");
+    assert_eq!(
+        (segment[2].as_str(), segment[3].as_str()),
+        (Some("walk"), Some("masculine"))
+    );
+    assert!(segment[4].as_f64().unwrap() > 0.5);
+    let live = &of(&events, "segment", "alice")[0];
+    assert_eq!(segment[5], live["start_frame"]);
+    assert_eq!(segment[6], live["end_frame"]);
+    assert!(got.iter().any(|m| m[0] == "/motif/onset"));
 }

@@ -140,6 +140,9 @@ pub struct OutputConfig {
     /// Also emit a `likelihoods` event every this many model frames (0: never).
     #[serde(default)]
     pub likelihoods_every: u64,
+    /// OSC targets (`host:port`) that get `segment`, `onset` and `likelihoods` as OSC messages.
+    #[serde(default)]
+    pub osc: Vec<String>,
 }
 
 fn stdout() -> String {
@@ -151,6 +154,7 @@ impl Default for OutputConfig {
         OutputConfig {
             jsonl: stdout(),
             likelihoods_every: 0,
+            osc: Vec::new(),
         }
     }
 }
@@ -279,6 +283,9 @@ impl EngineConfig {
             }
         };
         address("osc.bind", &self.osc.bind, &mut problems);
+        for (i, target) in self.output.osc.iter().enumerate() {
+            address(&format!("output.osc[{i}]"), target, &mut problems);
+        }
         if let Some(v) = &self.vicon {
             address("vicon.bind", &v.bind, &mut problems);
             if v.performer.trim().is_empty() {

@@ -22,6 +22,7 @@ pub mod config;
 pub mod events;
 pub mod markers;
 pub mod osc;
+pub mod osc_out;
 pub mod performer;
 pub mod record;
 pub mod vicon;
@@ -63,6 +64,9 @@ pub enum EngineError {
         /// What went wrong.
         message: String,
     },
+    /// A sink cannot be started.
+    #[error("{0}")]
+    Sink(String),
     /// A performer's recording cannot be started.
     #[error("recording performer {performer}: {message}")]
     Record {
@@ -159,13 +163,24 @@ impl Engine {
             }
         }
         let (tx, rx) = bounded::<Value>(4096);
+        let targets: Vec<std::net::SocketAddr> = config
+            .output
+            .osc
+            .iter()
+            .filter_map(|t| t.parse().ok())
+            .collect();
+        let osc_out = if targets.is_empty() {
+            None
+        } else {
+            Some(
+                osc_out::OscOut::new(targets)
+                    .map_err(|e| EngineError::Sink(format!("output.osc: {e}")))?,
+            )
+        };
         let sink = std::thread::Builder::new()
             .name("motif-sink".into())
-            .spawn(move || write_lines(rx, out))
-            .map_err(|e| EngineError::Pipeline {
-                performer: "(sink)".into(),
-                message: format!("cannot start the sink thread: {e}"),
-            })?;
+            .spawn(move || write_lines(rx, out, osc_out))
+            .map_err(|e| EngineError::Sink(format!("cannot start the sink thread: {e}")))?;
         let segmenter = SegmenterConfig {
             likelihood_every: config.output.likelihoods_every,
             ..SegmenterConfig::default()
@@ -459,13 +474,24 @@ impl Engine {
     }
 }
 
-/// Writes each event as one line, flushing after each so subscribers see it at once.
-fn write_lines(rx: Receiver<Value>, mut out: Box<dyn Write + Send>) -> std::io::Result<u64> {
+/// Writes each event as one line, flushing after each so subscribers see it at once, and sends
+/// it to the OSC targets (non-blocking: a dead target costs nothing).
+fn write_lines(
+    rx: Receiver<Value>,
+    mut out: Box<dyn Write + Send>,
+    mut osc: Option<osc_out::OscOut>,
+) -> std::io::Result<u64> {
     let mut n = 0;
     for v in rx.iter() {
         writeln!(out, "{v}")?;
         out.flush()?;
+        if let Some(o) = &mut osc {
+            o.send(&v);
+        }
         n += 1;
+    }
+    if let Some(o) = &osc {
+        tracing::info!(sent = o.sent, failed = o.failed, "OSC out");
     }
     Ok(n)
 }
