@@ -19,6 +19,8 @@ struct Running {
     port: u16,
     /// The Vicon port, when the config has a `[vicon]` source.
     vicon: Option<u16>,
+    /// The WebSocket port, when the config has a `[websocket]` sink.
+    websocket: Option<u16>,
     events: PathBuf,
     _dir: tempfile::TempDir,
 }
@@ -63,14 +65,15 @@ fn start_with(output: &str, extra: &str) -> Running {
     };
     let mut lines = text.lines();
     let port = lines.next().unwrap().parse().unwrap();
-    let vicon = lines
-        .next()
-        .and_then(|l| l.strip_prefix("vicon "))
-        .map(|p| p.parse().unwrap());
+    let others: std::collections::HashMap<&str, u16> = lines
+        .filter_map(|l| l.split_once(' '))
+        .map(|(k, v)| (k, v.parse().unwrap()))
+        .collect();
     Running {
         child,
         port,
-        vicon,
+        vicon: others.get("vicon").copied(),
+        websocket: others.get("websocket").copied(),
         events,
         _dir: dir,
     }
@@ -644,4 +647,106 @@ print(json.dumps(got), flush=True)
     assert_eq!(segment[5], live["start_frame"]);
     assert_eq!(segment[6], live["end_frame"]);
     assert!(got.iter().any(|m| m[0] == "/motif/onset"));
+}
+
+/// The WebSocket sink: a Python `websockets` client subscribed to one performer's segments gets
+/// `hello`, then exactly that performer's walk segment (decided at shutdown, and still sent); a
+/// second, unfiltered one gets both performers' events; `/health` and `/metrics` answer on the
+/// same port.
+#[test]
+fn python_websockets_subscribers_get_hello_and_the_segment() {
+    let Some(python) = common::reference_python() else {
+        return;
+    };
+    let engine = start("[websocket]\nbind = \"127.0.0.1:0\"\n");
+    let port = engine
+        .websocket
+        .expect("the engine reports its WebSocket port");
+    let script = r#"
+import json, sys
+from websockets.sync.client import connect
+url = sys.argv[1]
+out = []
+with connect(url) as ws:
+    print("connected", flush=True)
+    while True:
+        m = json.loads(ws.recv(timeout=60))
+        out.append(m)
+        if m["event"] == sys.argv[2]:
+            break
+print(json.dumps(out), flush=True)
+"#;
+    let client = |query: &str, until: &str| {
+        let mut child = Command::new(&python)
+            .args([
+                "-c",
+                script,
+                &format!("ws://127.0.0.1:{port}/events{query}"),
+                until,
+            ])
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut out = std::io::BufReader::new(child.stdout.take().unwrap());
+        let mut line = String::new();
+        std::io::BufRead::read_line(&mut out, &mut line).unwrap();
+        assert_eq!(line.trim(), "connected");
+        (child, out)
+    };
+    let (mut filtered, mut filtered_out) = client("?performers=alice&types=segment", "segment");
+    let (mut everything, mut everything_out) = client("", "segment");
+    let get = |path: &str| {
+        let mut stream = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
+        std::io::Write::write_all(
+            &mut stream,
+            format!("GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").as_bytes(),
+        )
+        .unwrap();
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut stream, &mut text).unwrap();
+        text
+    };
+    let walk = common::repo().join(WALK);
+    // Another performer first: the filtered subscriber must not see it.
+    replay(engine.port, &walk, &["--speed", "8", "--performer", "bob"]);
+    replay(
+        engine.port,
+        &walk,
+        &["--speed", "8", "--performer", "alice"],
+    );
+    let health = get("/health");
+    assert!(health.starts_with("HTTP/1.1 200"), "{health}");
+    let metrics = get("/metrics");
+    assert!(metrics.contains("motif_frames_total 1714"), "{metrics}");
+    assert!(metrics.contains("motif_subscribers 2"), "{metrics}");
+    let read = |child: &mut Child, out: &mut std::io::BufReader<std::process::ChildStdout>| {
+        let mut text = String::new();
+        std::io::Read::read_to_string(out, &mut text).unwrap();
+        assert!(child.wait().unwrap().success());
+        serde_json::from_str::<Vec<Value>>(text.trim()).unwrap()
+    };
+    // Each walk's segment is decided when the stream ends: at shutdown, which still sends it.
+    let events = engine.stop();
+    let got = read(&mut filtered, &mut filtered_out);
+    assert_eq!(got[0]["event"], "hello", "{got:?}");
+    assert_eq!(
+        got[0]["classes"]["actions"]["walk"]
+            .as_array()
+            .unwrap()
+            .len(),
+        7
+    );
+    assert_eq!(got.len(), 2, "hello, then only alice's segment: {got:?}");
+    assert_eq!(got[1], *of(&events, "segment", "alice")[0]);
+    let all = read(&mut everything, &mut everything_out);
+    assert!(
+        all.iter()
+            .any(|e| e["event"] == "onset" && e["performer"] == "bob"),
+        "{all:?}"
+    );
+    assert!(
+        all.iter()
+            .any(|e| e["event"] == "onset" && e["performer"] == "alice"),
+        "{all:?}"
+    );
 }

@@ -157,7 +157,8 @@ fn serve(config: &EngineConfig, port_file: Option<&Path>) -> anyhow::Result<()> 
         .enable_all()
         .build()?;
     let max = config.limits.max_datagram;
-    let result: anyhow::Result<()> = runtime.block_on(async {
+    let hub = engine.hub();
+    let result: anyhow::Result<Report> = runtime.block_on(async move {
         let socket = udp_socket(&config.osc.bind)
             .map_err(|e| Reported(format!("osc.bind {}: {e}", config.osc.bind)))?;
         let local = socket.local_addr()?;
@@ -171,10 +172,31 @@ fn serve(config: &EngineConfig, port_file: Option<&Path>) -> anyhow::Result<()> 
             }
             None => None,
         };
+        let web = match (&config.websocket, engine.hub()) {
+            (Some(w), Some(hub)) => {
+                let listener = tokio::net::TcpListener::bind(&w.bind)
+                    .await
+                    .map_err(|e| Reported(format!("websocket.bind {}: {e}", w.bind)))?;
+                let address = listener.local_addr()?;
+                eprintln!(
+                    "motif: WebSocket events on ws://{address}/events (and /health, /metrics)"
+                );
+                tokio::spawn(async move {
+                    if let Err(e) = axum::serve(listener, motif::engine::ws::router(hub)).await {
+                        tracing::error!("WebSocket server: {e}");
+                    }
+                });
+                Some(address)
+            }
+            _ => None,
+        };
         if let Some(path) = port_file {
             let mut text = format!("{}\n", local.port());
             if let Some(v) = &vicon {
                 text += &format!("vicon {}\n", v.local_addr()?.port());
+            }
+            if let Some(w) = web {
+                text += &format!("websocket {}\n", w.port());
             }
             std::fs::write(path, text)?;
         }
@@ -207,11 +229,20 @@ fn serve(config: &EngineConfig, port_file: Option<&Path>) -> anyhow::Result<()> 
                 _ = &mut shutdown => break,
             }
         }
-        Ok(())
+        // Finish off the runtime's thread so the WebSocket tasks keep sending meanwhile: the
+        // events of the last frames (open segments, counters) still reach subscribers.
+        let report = tokio::task::spawn_blocking(move || engine.finish()).await??;
+        if let Some(hub) = hub {
+            let deadline = tokio::time::Instant::now() + std::time::Duration::from_secs(2);
+            while hub.pending() > 0 && tokio::time::Instant::now() < deadline {
+                tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+            }
+        }
+        Ok(report)
     });
-    let report = engine.finish()?;
+    let report = result?;
     summary(&report);
-    result
+    Ok(())
 }
 
 /// Arguments of `motif replay`.

@@ -89,6 +89,29 @@ fn per_mm() -> f64 {
     0.1
 }
 
+/// The WebSocket sink and HTTP endpoints (`/events`, `/health`, `/metrics`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WebSocketConfig {
+    /// Address to listen on (port 0 picks a free port).
+    pub bind: String,
+    /// Events queued per subscriber before its oldest `likelihoods` are dropped (and, with none
+    /// left to drop, it is disconnected).
+    #[serde(default = "ws_queue")]
+    pub queue: usize,
+    /// Most subscribers at once; more are refused (HTTP 503).
+    #[serde(default = "ws_max")]
+    pub max_subscribers: usize,
+}
+
+fn ws_queue() -> usize {
+    1024
+}
+
+fn ws_max() -> usize {
+    128
+}
+
 /// What every performer gets unless its own entry says otherwise.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -218,6 +241,9 @@ pub struct EngineConfig {
     /// The Vicon Tracker source (omit: none).
     #[serde(default)]
     pub vicon: Option<ViconConfig>,
+    /// The WebSocket sink (omit: none).
+    #[serde(default)]
+    pub websocket: Option<WebSocketConfig>,
     /// Defaults for every performer.
     pub defaults: Defaults,
     /// Declared performers.
@@ -283,6 +309,15 @@ impl EngineConfig {
             }
         };
         address("osc.bind", &self.osc.bind, &mut problems);
+        if let Some(w) = &self.websocket {
+            address("websocket.bind", &w.bind, &mut problems);
+            if !(1..=1_000_000).contains(&w.queue) {
+                problems.push("websocket.queue must be in [1, 1000000]".into());
+            }
+            if !(1..=100_000).contains(&w.max_subscribers) {
+                problems.push("websocket.max_subscribers must be in [1, 100000]".into());
+            }
+        }
         for (i, target) in self.output.osc.iter().enumerate() {
             address(&format!("output.osc[{i}]"), target, &mut problems);
         }

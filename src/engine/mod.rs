@@ -26,6 +26,7 @@ pub mod osc_out;
 pub mod performer;
 pub mod record;
 pub mod vicon;
+pub mod ws;
 
 use std::collections::{BTreeMap, HashMap};
 use std::io::Write;
@@ -118,6 +119,10 @@ pub struct Engine {
     sink: Option<JoinHandle<std::io::Result<u64>>>,
     clock: Instant,
     report: Report,
+    /// Counters shared with the HTTP endpoints.
+    metrics: Arc<ws::Metrics>,
+    /// The WebSocket subscribers, when configured.
+    hub: Option<Arc<ws::Hub>>,
     /// The Vicon source's mapper, scratch frame and whether its performer takes markers.
     vicon: Option<(vicon::ViconMapper, Vec<f64>, bool)>,
 }
@@ -177,9 +182,33 @@ impl Engine {
                     .map_err(|e| EngineError::Sink(format!("output.osc: {e}")))?,
             )
         };
+        let metrics = Arc::new(ws::Metrics::default());
+        let hub = config.websocket.as_ref().map(|w| {
+            let model = &models[&config.defaults.model];
+            let classes: serde_json::Map<String, Value> = model
+                .actions
+                .iter()
+                .map(|a| {
+                    let styles: Vec<&str> = model
+                        .styles
+                        .get(&a.name)
+                        .map(|l| l.iter().map(|m| m.name.as_str()).collect())
+                        .unwrap_or_default();
+                    (a.name.clone(), styles.into())
+                })
+                .collect();
+            Arc::new(ws::Hub::new(
+                w.queue,
+                w.max_subscribers,
+                serde_json::json!({ "actions": classes }),
+                metrics.clone(),
+            ))
+        });
+        let sink_hub = hub.clone();
+        let sink_metrics = metrics.clone();
         let sink = std::thread::Builder::new()
             .name("motif-sink".into())
-            .spawn(move || write_lines(rx, out, osc_out))
+            .spawn(move || write_lines(rx, out, osc_out, sink_hub, sink_metrics))
             .map_err(|e| EngineError::Sink(format!("cannot start the sink thread: {e}")))?;
         let segmenter = SegmenterConfig {
             likelihood_every: config.output.likelihoods_every,
@@ -195,6 +224,8 @@ impl Engine {
             sink: Some(sink),
             clock: Instant::now(),
             report: Report::default(),
+            metrics,
+            hub,
             vicon: None,
         };
         if let Some(v) = engine.config.vicon.clone() {
@@ -300,6 +331,7 @@ impl Engine {
         };
         let model_fps = self.models[&model_path].preprocess.fps;
         let clock = self.clock;
+        let metrics = self.metrics.clone();
         let thread = std::thread::Builder::new()
             .name(format!("motif-{name}"))
             .spawn(move || {
@@ -318,6 +350,14 @@ impl Engine {
                     let arrival = input.arrival;
                     pipeline.push(input, &mut emit);
                     pipeline.note_latency(clock.elapsed().as_secs_f64() - arrival);
+                    // The live counters for /metrics, about once a second at 120 fps.
+                    if pipeline.counts().received % 128 == 1
+                        && let Ok(mut map) = metrics.performers.lock()
+                    {
+                        let mut c = pipeline.counts();
+                        c.dropped = counter.load(std::sync::atomic::Ordering::Relaxed);
+                        map.insert(performer.clone(), c);
+                    }
                     if every > 0.0 && last_report.elapsed().as_secs_f64() >= every {
                         last_report = Instant::now();
                         let c = pipeline.counts();
@@ -349,7 +389,19 @@ impl Engine {
     }
 
     fn reject(&mut self, r: Rejection) {
-        *self.report.rejected.entry(r.name()).or_default() += 1;
+        self.count_rejection(r.name());
+    }
+
+    fn count_rejection(&mut self, reason: &'static str) {
+        *self.report.rejected.entry(reason).or_default() += 1;
+        if let Ok(mut m) = self.metrics.rejected.lock() {
+            *m.entry(reason).or_default() += 1;
+        }
+    }
+
+    /// The WebSocket hub, when the config has a `[websocket]` sink.
+    pub fn hub(&self) -> Option<Arc<ws::Hub>> {
+        self.hub.clone()
     }
 
     /// Takes one frame message: routes it to its performer (created on its first frame).
@@ -365,7 +417,7 @@ impl Engine {
             }
             if let Err(e) = self.add_performer(&frame.performer) {
                 tracing::error!("{e}");
-                *self.report.rejected.entry("performer_failed").or_default() += 1;
+                self.count_rejection("performer_failed");
                 return;
             }
         }
@@ -381,7 +433,12 @@ impl Engine {
             return;
         }
         match handle.tx.try_send(input) {
-            Ok(()) => self.report.frames += 1,
+            Ok(()) => {
+                self.report.frames += 1;
+                self.metrics
+                    .frames
+                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            }
             Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => {
                 handle
                     .dropped
@@ -393,6 +450,9 @@ impl Engine {
     /// Takes one datagram from the OSC socket.
     pub fn datagram(&mut self, bytes: &[u8]) {
         self.report.datagrams += 1;
+        self.metrics
+            .datagrams
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let (frames, rejected) = osc::decode(bytes, self.config.limits.max_datagram);
         for r in rejected {
             self.reject(r);
@@ -405,6 +465,9 @@ impl Engine {
     /// Takes one datagram from the Vicon socket: a frame for the Vicon performer.
     pub fn vicon_datagram(&mut self, bytes: &[u8]) {
         self.report.datagrams += 1;
+        self.metrics
+            .datagrams
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let Some((mapper, mut frame, is_markers)) = self.vicon.take() else {
             return;
         };
@@ -416,7 +479,7 @@ impl Engine {
                     vicon::ViconError::Trailing(_) => "vicon_trailing_bytes",
                     vicon::ViconError::NonFinite => "vicon_non_finite",
                 };
-                *self.report.rejected.entry(reason).or_default() += 1;
+                self.count_rejection(reason);
             }
             Ok(packet) => {
                 if mapper.frame(&packet, &mut frame) == 0 {
@@ -474,12 +537,15 @@ impl Engine {
     }
 }
 
-/// Writes each event as one line, flushing after each so subscribers see it at once, and sends
-/// it to the OSC targets (non-blocking: a dead target costs nothing).
+/// Writes each event as one line, flushing after each so subscribers see it at once, sends it
+/// to the OSC targets (non-blocking: a dead target costs nothing) and queues it for the
+/// WebSocket subscribers (never waiting; see [`ws`]).
 fn write_lines(
     rx: Receiver<Value>,
     mut out: Box<dyn Write + Send>,
     mut osc: Option<osc_out::OscOut>,
+    hub: Option<Arc<ws::Hub>>,
+    metrics: Arc<ws::Metrics>,
 ) -> std::io::Result<u64> {
     let mut n = 0;
     for v in rx.iter() {
@@ -488,6 +554,21 @@ fn write_lines(
         if let Some(o) = &mut osc {
             o.send(&v);
         }
+        if let Some(h) = &hub {
+            h.publish(&v);
+        }
+        if v["event"] == "counters"
+            && let (Some(p), Ok(c)) = (
+                v["performer"].as_str(),
+                serde_json::from_value::<performer::PerformerCounts>(v.clone()),
+            )
+            && let Ok(mut map) = metrics.performers.lock()
+        {
+            map.insert(p.to_string(), c);
+        }
+        metrics
+            .events
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         n += 1;
     }
     if let Some(o) = &osc {

@@ -32,7 +32,7 @@ pub struct Input {
 }
 
 /// What happened to a performer's frames.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub struct PerformerCounts {
     /// Frames that reached the pipeline.
     pub received: u64,

@@ -1,0 +1,346 @@
+//! The WebSocket sink and the engine's HTTP endpoints (axum), on one port:
+//!
+//! - `ws://HOST:PORT/events[?performers=a,b&types=segment,onset]`: one JSON text message per
+//!   event, after a `hello` (engine version, performers seen so far, model classes). Without a
+//!   query, every performer and every event type.
+//! - `GET /health`: 200 and `{"status":"ok",…}` while the engine runs.
+//! - `GET /metrics`: the counters in Prometheus text format.
+//!
+//! Each subscriber has its own bounded queue (`websocket.queue` events), filled by the sink
+//! thread without ever waiting: when it is full, the oldest queued `likelihoods` event is
+//! dropped (and counted) to make room; when there is none to drop, the subscriber is sent a
+//! final `{"event":"disconnect",…}` notice and closed. `segment` and `onset` events are never
+//! dropped while the connection lives. A subscriber that stops reading therefore never stalls
+//! the engine or another subscriber.
+
+use std::collections::{BTreeMap, BTreeSet, HashMap, VecDeque};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+
+use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
+use axum::extract::{Query, State};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use serde_json::Value;
+
+/// Counters the HTTP endpoints report, shared with the engine.
+#[derive(Debug, Default)]
+pub struct Metrics {
+    /// Datagrams received.
+    pub datagrams: AtomicU64,
+    /// Frames routed to performers.
+    pub frames: AtomicU64,
+    /// Events written.
+    pub events: AtomicU64,
+    /// Rejections by reason.
+    pub rejected: Mutex<BTreeMap<&'static str, u64>>,
+    /// The latest counters of each performer.
+    pub performers: Mutex<BTreeMap<String, super::performer::PerformerCounts>>,
+    /// Likelihoods events dropped for slow subscribers.
+    pub dropped_for_subscribers: AtomicU64,
+    /// Subscribers closed for not reading.
+    pub disconnected_slow: AtomicU64,
+}
+
+impl Metrics {
+    /// The counters in Prometheus text exposition format.
+    pub fn prometheus(&self, subscribers: usize) -> String {
+        let mut out = String::new();
+        let mut counter = |name: &str, help: &str, value: u64| {
+            out += &format!("# HELP {name} {help}\n# TYPE {name} counter\n{name} {value}\n");
+        };
+        counter(
+            "motif_datagrams_total",
+            "Datagrams received.",
+            self.datagrams.load(Ordering::Relaxed),
+        );
+        counter(
+            "motif_frames_total",
+            "Frames routed to performers.",
+            self.frames.load(Ordering::Relaxed),
+        );
+        counter(
+            "motif_events_total",
+            "Events written.",
+            self.events.load(Ordering::Relaxed),
+        );
+        counter(
+            "motif_subscriber_dropped_likelihoods_total",
+            "Likelihoods events dropped for slow subscribers.",
+            self.dropped_for_subscribers.load(Ordering::Relaxed),
+        );
+        counter(
+            "motif_subscriber_disconnected_total",
+            "Subscribers closed because they did not read.",
+            self.disconnected_slow.load(Ordering::Relaxed),
+        );
+        out += "# HELP motif_rejected_total Datagrams or messages rejected, by reason.\n";
+        out += "# TYPE motif_rejected_total counter\n";
+        if let Ok(r) = self.rejected.lock() {
+            for (reason, n) in r.iter() {
+                out += &format!("motif_rejected_total{{reason=\"{reason}\"}} {n}\n");
+            }
+        }
+        out +=
+            "# HELP motif_performer_frames_total Frames per performer, by what happened to them.\n";
+        out += "# TYPE motif_performer_frames_total counter\n";
+        if let Ok(p) = self.performers.lock() {
+            for (name, c) in p.iter() {
+                let name = name.replace('\\', "\\\\").replace('"', "\\\"");
+                for (what, n) in [
+                    ("received", c.received),
+                    ("dropped", c.dropped),
+                    ("wrong_channels", c.wrong_channels),
+                    ("out_of_order", c.out_of_order),
+                    ("duplicated", c.duplicated),
+                    ("bridged", c.bridged),
+                ] {
+                    out += &format!(
+                        "motif_performer_frames_total{{performer=\"{name}\",what=\"{what}\"}} {n}\n"
+                    );
+                }
+            }
+        }
+        out += "# HELP motif_subscribers WebSocket subscribers connected.\n# TYPE motif_subscribers gauge\n";
+        out += &format!("motif_subscribers {subscribers}\n");
+        out
+    }
+}
+
+/// What a subscriber asked for.
+#[derive(Debug, Clone, Default)]
+pub struct Filter {
+    performers: Option<BTreeSet<String>>,
+    types: Option<BTreeSet<String>>,
+}
+
+impl Filter {
+    /// From `performers=a,b&types=segment,onset` (either may be absent).
+    pub fn from_query(query: &HashMap<String, String>) -> Filter {
+        let set = |key: &str| {
+            query.get(key).map(|v| {
+                v.split(',')
+                    .map(str::trim)
+                    .filter(|s| !s.is_empty())
+                    .map(String::from)
+                    .collect()
+            })
+        };
+        Filter {
+            performers: set("performers"),
+            types: set("types"),
+        }
+    }
+
+    fn wants(&self, event: &Value) -> bool {
+        let kind = event["event"].as_str().unwrap_or("");
+        let performer = event["performer"].as_str();
+        self.types.as_ref().is_none_or(|t| t.contains(kind))
+            && self
+                .performers
+                .as_ref()
+                .is_none_or(|p| performer.is_none_or(|name| p.contains(name)))
+    }
+}
+
+/// One connected subscriber.
+struct Subscriber {
+    filter: Filter,
+    queue: Mutex<VecDeque<(bool, Arc<str>)>>,
+    notify: tokio::sync::Notify,
+    overflowed: AtomicBool,
+}
+
+/// Every subscriber, and what `hello` says.
+pub struct Hub {
+    subscribers: Mutex<Vec<Arc<Subscriber>>>,
+    limit: usize,
+    max_subscribers: usize,
+    classes: Value,
+    performers: Mutex<BTreeSet<String>>,
+    /// The shared counters.
+    pub metrics: Arc<Metrics>,
+}
+
+impl Hub {
+    /// A hub with per-subscriber queues of `limit` events; `classes` goes into `hello`.
+    pub fn new(limit: usize, max_subscribers: usize, classes: Value, metrics: Arc<Metrics>) -> Hub {
+        Hub {
+            subscribers: Mutex::new(Vec::new()),
+            limit: limit.max(1),
+            max_subscribers,
+            classes,
+            performers: Mutex::new(BTreeSet::new()),
+            metrics,
+        }
+    }
+
+    /// Subscribers connected now.
+    pub fn len(&self) -> usize {
+        self.subscribers.lock().map_or(0, |s| s.len())
+    }
+
+    /// Events queued for subscribers and not sent yet.
+    pub fn pending(&self) -> usize {
+        self.subscribers.lock().map_or(0, |list| {
+            list.iter()
+                .filter(|s| !s.overflowed.load(Ordering::Relaxed))
+                .map(|s| s.queue.lock().map_or(0, |q| q.len()))
+                .sum()
+        })
+    }
+
+    /// Whether nobody is connected.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Queues `event` for every subscriber that wants it; never waits.
+    pub fn publish(&self, event: &Value) {
+        if let Some(p) = event["performer"].as_str()
+            && let Ok(mut set) = self.performers.lock()
+            && !set.contains(p)
+        {
+            set.insert(p.to_string());
+        }
+        let Ok(list) = self.subscribers.lock() else {
+            return;
+        };
+        if list.is_empty() {
+            return;
+        }
+        let droppable = event["event"] == "likelihoods";
+        let text: Arc<str> = event.to_string().into();
+        for s in list.iter().filter(|s| s.filter.wants(event)) {
+            if s.overflowed.load(Ordering::Relaxed) {
+                continue;
+            }
+            let Ok(mut q) = s.queue.lock() else { continue };
+            if q.len() >= self.limit {
+                if let Some(i) = q.iter().position(|(d, _)| *d) {
+                    q.remove(i);
+                    self.metrics
+                        .dropped_for_subscribers
+                        .fetch_add(1, Ordering::Relaxed);
+                } else if droppable {
+                    self.metrics
+                        .dropped_for_subscribers
+                        .fetch_add(1, Ordering::Relaxed);
+                    continue;
+                } else {
+                    s.overflowed.store(true, Ordering::Relaxed);
+                    self.metrics
+                        .disconnected_slow
+                        .fetch_add(1, Ordering::Relaxed);
+                    s.notify.notify_one();
+                    continue;
+                }
+            }
+            q.push_back((droppable, text.clone()));
+            drop(q);
+            s.notify.notify_one();
+        }
+    }
+
+    fn hello(&self) -> String {
+        let performers: Vec<String> = self
+            .performers
+            .lock()
+            .map(|p| p.iter().cloned().collect())
+            .unwrap_or_default();
+        serde_json::json!({
+            "event": "hello", "engine": "motif", "version": env!("CARGO_PKG_VERSION"),
+            "performers": performers, "classes": self.classes,
+        })
+        .to_string()
+    }
+}
+
+/// The axum app: `/events`, `/health`, `/metrics`.
+pub fn router(hub: Arc<Hub>) -> axum::Router {
+    axum::Router::new()
+        .route("/events", get(events))
+        .route("/health", get(health))
+        .route("/metrics", get(metrics))
+        .with_state(hub)
+}
+
+async fn health(State(hub): State<Arc<Hub>>) -> Response {
+    let body = serde_json::json!({"status": "ok", "subscribers": hub.len(),
+        "datagrams": hub.metrics.datagrams.load(Ordering::Relaxed)});
+    ([("content-type", "application/json")], body.to_string()).into_response()
+}
+
+async fn metrics(State(hub): State<Arc<Hub>>) -> Response {
+    (
+        [("content-type", "text/plain; version=0.0.4")],
+        hub.metrics.prometheus(hub.len()),
+    )
+        .into_response()
+}
+
+async fn events(
+    State(hub): State<Arc<Hub>>,
+    Query(query): Query<HashMap<String, String>>,
+    upgrade: WebSocketUpgrade,
+) -> Response {
+    if hub.len() >= hub.max_subscribers {
+        return (
+            axum::http::StatusCode::SERVICE_UNAVAILABLE,
+            "too many subscribers",
+        )
+            .into_response();
+    }
+    let filter = Filter::from_query(&query);
+    upgrade.on_upgrade(move |socket| serve(hub, filter, socket))
+}
+
+async fn serve(hub: Arc<Hub>, filter: Filter, mut socket: WebSocket) {
+    let me = Arc::new(Subscriber {
+        filter,
+        queue: Mutex::new(VecDeque::new()),
+        notify: tokio::sync::Notify::new(),
+        overflowed: AtomicBool::new(false),
+    });
+    if socket
+        .send(Message::Text(hub.hello().into()))
+        .await
+        .is_err()
+    {
+        return;
+    }
+    if let Ok(mut list) = hub.subscribers.lock() {
+        list.push(me.clone());
+    }
+    'connection: loop {
+        tokio::select! {
+            _ = me.notify.notified() => {}
+            incoming = socket.recv() => match incoming {
+                Some(Ok(Message::Close(_))) | None | Some(Err(_)) => break 'connection,
+                Some(Ok(_)) => continue,
+            },
+        }
+        if me.overflowed.load(Ordering::Relaxed) {
+            let pending = me.queue.lock().map_or(0, |q| q.len());
+            let notice = serde_json::json!({"event": "disconnect",
+                "reason": format!("queue full: {pending} events not read")});
+            let _ = socket.send(Message::Text(notice.to_string().into())).await;
+            let _ = socket.send(Message::Close(None)).await;
+            break;
+        }
+        loop {
+            let next = me.queue.lock().ok().and_then(|mut q| q.pop_front());
+            let Some((_, text)) = next else { break };
+            if socket
+                .send(Message::Text(text.as_ref().into()))
+                .await
+                .is_err()
+            {
+                break 'connection;
+            }
+        }
+    }
+    if let Ok(mut list) = hub.subscribers.lock() {
+        list.retain(|s| !Arc::ptr_eq(s, &me));
+    }
+}
