@@ -587,33 +587,16 @@ fn a_marker_set_the_model_cannot_use_is_refused_at_start() {
     );
 }
 
-/// OSC out: a python-osc server, as a game engine's OSC plugin would, receives the walk's
-/// `/motif/segment` with the documented arguments.
+/// OSC out: the python-osc receiver of `examples/python/`, as a game engine's OSC plugin would,
+/// receives the walk's `/motif/segment` with the documented arguments.
 #[test]
 fn python_osc_receives_the_segment_over_osc_out() {
     let Some(python) = common::reference_python() else {
         return;
     };
-    let script = r#"
-import json, sys, threading
-from pythonosc.dispatcher import Dispatcher
-from pythonosc.osc_server import ThreadingOSCUDPServer
-got = []
-done = threading.Event()
-def handler(address, *args):
-    got.append([address] + list(args))
-    if address == "/motif/segment":
-        done.set()
-d = Dispatcher()
-d.set_default_handler(handler)
-server = ThreadingOSCUDPServer(("127.0.0.1", 0), d)
-print(server.server_address[1], flush=True)
-threading.Thread(target=server.serve_forever, daemon=True).start()
-done.wait(60)
-print(json.dumps(got), flush=True)
-"#;
     let mut receiver = Command::new(python)
-        .args(["-c", script])
+        .arg(common::repo().join("examples/python/osc_receiver.py"))
+        .args(["--port", "0", "--until", "/motif/segment"])
         .stdout(Stdio::piped())
         .spawn()
         .unwrap();
@@ -649,7 +632,7 @@ print(json.dumps(got), flush=True)
     assert!(got.iter().any(|m| m[0] == "/motif/onset"));
 }
 
-/// The WebSocket sink: a Python `websockets` client subscribed to one performer's segments gets
+/// The WebSocket sink: the Python `websockets` subscriber of `examples/python/`, subscribed to one performer's segments gets
 /// `hello`, then exactly that performer's walk segment (decided at shutdown, and still sent); a
 /// second, unfiltered one gets both performers' events; `/health` and `/metrics` answer on the
 /// same port.
@@ -662,28 +645,11 @@ fn python_websockets_subscribers_get_hello_and_the_segment() {
     let port = engine
         .websocket
         .expect("the engine reports its WebSocket port");
-    let script = r#"
-import json, sys
-from websockets.sync.client import connect
-url = sys.argv[1]
-out = []
-with connect(url) as ws:
-    print("connected", flush=True)
-    while True:
-        m = json.loads(ws.recv(timeout=60))
-        out.append(m)
-        if m["event"] == sys.argv[2]:
-            break
-print(json.dumps(out), flush=True)
-"#;
     let client = |query: &str, until: &str| {
         let mut child = Command::new(&python)
-            .args([
-                "-c",
-                script,
-                &format!("ws://127.0.0.1:{port}/events{query}"),
-                until,
-            ])
+            .arg(common::repo().join("examples/python/ws_subscriber.py"))
+            .arg(format!("ws://127.0.0.1:{port}/events{query}"))
+            .args(["--until", until])
             .stdout(Stdio::piped())
             .spawn()
             .unwrap();
