@@ -276,33 +276,6 @@ fn fit_model(
     (hmm, report.log_likelihoods.len(), ll / frames.max(1) as f64)
 }
 
-/// `hmm` with an outlier state around the mean of `sequences`, `outlier.spread` times their
-/// standard deviation per dimension (Gaussian emissions; discrete ones get a uniform state).
-fn with_outlier(
-    hmm: &Hmm,
-    sequences: &[Vec<f64>],
-    dim: usize,
-    outlier: config::OutlierConfig,
-) -> Result<Hmm, TrainError> {
-    let (mut means, mut variances) = (vec![0.0; dim], vec![0.0; dim]);
-    if matches!(hmm.emission, Emission::Gaussian { .. }) {
-        let mut n = 0.0;
-        for row in sequences.iter().flat_map(|s| s.chunks_exact(dim.max(1))) {
-            n += 1.0;
-            for (d, x) in row.iter().enumerate() {
-                let delta = x - means[d];
-                means[d] += delta / n;
-                variances[d] += delta * (x - means[d]);
-            }
-        }
-        let scale = outlier.spread * outlier.spread / f64::max(n, 1.0);
-        variances
-            .iter_mut()
-            .for_each(|v| *v = (*v * scale).max(outlier.spread * outlier.spread * 1e-6));
-    }
-    Ok(hmm.with_outlier_state(&means, &variances, outlier.enter)?)
-}
-
 /// Trains the recogniser. `progress` is called after each model with (done, total).
 pub fn train(
     config: &TrainConfig,
@@ -520,7 +493,7 @@ pub fn train(
         let _span = tracing::debug_span!("train", model = "background").entered();
         let (mut hmm, iterations, ll) = fit_model(&config.model, &data, dim, symbols);
         if let Some(outlier) = config.model.outlier {
-            hmm = with_outlier(&hmm, &data, dim, outlier)?;
+            hmm = hmm.with_outlier_from(&data, dim, outlier.spread, outlier.enter)?;
         }
         summaries.push(ModelSummary {
             name: "background".into(),

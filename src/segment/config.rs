@@ -1,0 +1,68 @@
+//! The segmenter's settings and its counters of odd input.
+
+use serde::{Deserialize, Serialize};
+
+/// Segmentation settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmenterConfig {
+    /// `ln` probability per frame of entering an action from the background.
+    pub enter_log_prob: f64,
+    /// `ln` probability per frame of leaving an action for the background.
+    pub exit_log_prob: f64,
+    /// The shortest segment, as a fraction of the action's shortest training sample.
+    pub min_fraction: f64,
+    /// Seconds back in the background before a segment is decided.
+    pub decision_delay_s: f64,
+    /// Seconds inside an action before `onset`.
+    pub onset_s: f64,
+    /// The longest stretch scored for a segment's style, in seconds (the ring buffer).
+    pub max_segment_s: f64,
+    /// Emit a `likelihoods` event every this many frames (0: never).
+    #[serde(default)]
+    pub likelihood_every: u64,
+    /// Gaps in frame numbers up to this long (seconds) are bridged with interpolated frames;
+    /// longer ones end the open segment and restart the stage.
+    #[serde(default = "bridge_default")]
+    pub bridge_gap_s: f64,
+}
+
+fn bridge_default() -> f64 {
+    0.25
+}
+
+impl Default for SegmenterConfig {
+    /// Entering costs e^-40 and leaving e^-150 (leaving dearer, so a slow walk is not cut into
+    /// pieces at its pauses), chosen on the tuning streams of `tests/segment_stream.rs`;
+    /// half the shortest training sample; decisions after 0.3 s; onsets after 0.3 s; gaps up to
+    /// 0.25 s bridged.
+    fn default() -> Self {
+        SegmenterConfig {
+            enter_log_prob: -40.0,
+            exit_log_prob: -150.0,
+            min_fraction: 0.5,
+            decision_delay_s: 0.3,
+            onset_s: 0.3,
+            max_segment_s: 60.0,
+            likelihood_every: 0,
+            bridge_gap_s: bridge_default(),
+        }
+    }
+}
+
+/// What the stage did with odd input frames.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct InputCounts {
+    /// Frames with a NaN or infinite value: dropped (a gap, bridged like a missing frame).
+    pub non_finite: u64,
+    /// Frames identical to the one before (a frozen source): kept (their velocity is 0).
+    pub repeated: u64,
+    /// Frames of the wrong length: dropped.
+    pub wrong_length: u64,
+    /// Frames whose number is not after the last one seen (late or duplicated): dropped.
+    pub out_of_order: u64,
+    /// Frames put in by interpolation where frame numbers (or dropped frames) left a short gap.
+    pub bridged: u64,
+    /// Gaps too long to bridge: each ended the open segment and restarted the stage.
+    pub gaps: u64,
+}
