@@ -340,7 +340,9 @@ impl Engine {
                     let _ = events.send(v);
                 };
                 let mut last_report = Instant::now();
+                let mut taken = 0u64;
                 for input in rx.iter() {
+                    taken += 1;
                     if let Some(r) = &mut recorder
                         && let Err(e) = r.push(&input)
                     {
@@ -351,7 +353,7 @@ impl Engine {
                     pipeline.push(input, &mut emit);
                     pipeline.note_latency(clock.elapsed().as_secs_f64() - arrival);
                     // The live counters for /metrics, about once a second at 120 fps.
-                    if pipeline.counts().received % 128 == 1
+                    if taken % 128 == 1
                         && let Ok(mut map) = metrics.performers.lock()
                     {
                         let mut c = pipeline.counts();
