@@ -174,8 +174,8 @@ fn serve(config: &EngineConfig, port_file: Option<&Path>) -> anyhow::Result<()> 
         };
         let web = match (&config.websocket, engine.hub()) {
             (Some(w), Some(hub)) => {
-                let listener = tokio::net::TcpListener::bind(&w.bind)
-                    .await
+                let listener = motif::engine::ws::listen(&w.bind, w.send_buffer)
+                    .and_then(tokio::net::TcpListener::from_std)
                     .map_err(|e| Reported(format!("websocket.bind {}: {e}", w.bind)))?;
                 let address = listener.local_addr()?;
                 eprintln!(
@@ -519,9 +519,11 @@ pub struct CheckConfigArgs {
 /// `motif check-config`: load and check the config and every model and skeleton it names.
 pub fn check_config(args: &CheckConfigArgs) -> anyhow::Result<()> {
     let config = load_config(&args.config)?;
-    // Build everything but the recordings (checking must not create files).
+    // Build everything but the recordings (checking must not create files) and the MQTT
+    // connection (nor publish to a broker).
     let dry = EngineConfig {
         record: None,
+        mqtt: None,
         ..config.clone()
     };
     let engine = Engine::new(dry, Box::new(std::io::sink()))

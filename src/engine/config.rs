@@ -102,6 +102,20 @@ pub struct WebSocketConfig {
     /// Most subscribers at once; more are refused (HTTP 503).
     #[serde(default = "ws_max")]
     pub max_subscribers: usize,
+    /// Seconds a subscriber's socket may take nothing before it is closed.
+    #[serde(default = "ws_send_timeout")]
+    pub send_timeout_s: f64,
+    /// Each connection's kernel send buffer, in bytes (Linux doubles it).
+    #[serde(default = "ws_send_buffer")]
+    pub send_buffer: usize,
+}
+
+fn ws_send_buffer() -> usize {
+    256 * 1024
+}
+
+fn ws_send_timeout() -> f64 {
+    5.0
 }
 
 fn ws_queue() -> usize {
@@ -110,6 +124,69 @@ fn ws_queue() -> usize {
 
 fn ws_max() -> usize {
     128
+}
+
+/// The MQTT sink: events published to a broker under `{topic_prefix}/{performer}/{event}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MqttConfig {
+    /// The broker, `host:port` (a name or an address).
+    pub broker: String,
+    /// The client id the engine connects with.
+    #[serde(default = "mqtt_client_id")]
+    pub client_id: String,
+    /// The first topic level.
+    #[serde(default = "mqtt_prefix")]
+    pub topic_prefix: String,
+    /// Quality of service for `segment` and `onset` (0, 1 or 2); the other events go at 0.
+    #[serde(default = "mqtt_qos")]
+    pub qos: u8,
+    /// Event types published (`segment`, `onset`, `likelihoods`, `counters`, `source`).
+    #[serde(default = "mqtt_types")]
+    pub types: Vec<String>,
+    /// Events waiting for the broker before new ones are dropped (and counted).
+    #[serde(default = "mqtt_queue")]
+    pub queue: usize,
+    /// Seconds between keep-alive pings.
+    #[serde(default = "mqtt_keep_alive")]
+    pub keep_alive_s: u64,
+}
+
+fn mqtt_client_id() -> String {
+    "motif".into()
+}
+
+fn mqtt_prefix() -> String {
+    "motif".into()
+}
+
+fn mqtt_qos() -> u8 {
+    1
+}
+
+fn mqtt_types() -> Vec<String> {
+    ["segment", "onset", "counters", "source"]
+        .map(String::from)
+        .to_vec()
+}
+
+fn mqtt_queue() -> usize {
+    4096
+}
+
+fn mqtt_keep_alive() -> u64 {
+    10
+}
+
+/// The event types the engine emits (and sinks may select).
+pub const EVENT_TYPES: [&str; 5] = ["segment", "onset", "likelihoods", "counters", "source"];
+
+/// `host:port` split, if it is one.
+pub fn host_port(text: &str) -> Option<(&str, u16)> {
+    let (host, port) = text.rsplit_once(':')?;
+    let host = host.trim_start_matches('[').trim_end_matches(']');
+    let port = port.parse().ok()?;
+    (!host.is_empty() && !host.contains(char::is_whitespace)).then_some((host, port))
 }
 
 /// What every performer gets unless its own entry says otherwise.
@@ -244,6 +321,9 @@ pub struct EngineConfig {
     /// The WebSocket sink (omit: none).
     #[serde(default)]
     pub websocket: Option<WebSocketConfig>,
+    /// The MQTT sink (omit: none).
+    #[serde(default)]
+    pub mqtt: Option<MqttConfig>,
     /// Defaults for every performer.
     pub defaults: Defaults,
     /// Declared performers.
@@ -316,6 +396,43 @@ impl EngineConfig {
             }
             if !(1..=100_000).contains(&w.max_subscribers) {
                 problems.push("websocket.max_subscribers must be in [1, 100000]".into());
+            }
+            if !(4096..=64 << 20).contains(&w.send_buffer) {
+                problems.push("websocket.send_buffer must be in [4096, 67108864]".into());
+            }
+            if !(0.01..=3600.0).contains(&w.send_timeout_s) {
+                problems.push("websocket.send_timeout_s must be in [0.01, 3600]".into());
+            }
+        }
+        if let Some(m) = &self.mqtt {
+            if host_port(&m.broker).is_none() {
+                problems.push(format!(
+                    "mqtt.broker = {:?} is not host:port like 127.0.0.1:1883",
+                    m.broker
+                ));
+            }
+            if m.client_id.is_empty() || m.client_id.len() > 23 {
+                problems.push("mqtt.client_id must be 1 to 23 characters".into());
+            }
+            if m.topic_prefix.is_empty() || m.topic_prefix.contains(['+', '#']) {
+                problems.push("mqtt.topic_prefix must be non-empty, without + or #".into());
+            }
+            if m.qos > 2 {
+                problems.push("mqtt.qos must be 0, 1 or 2".into());
+            }
+            for t in &m.types {
+                if !EVENT_TYPES.contains(&t.as_str()) {
+                    problems.push(format!(
+                        "mqtt.types: {t:?} is not one of {}",
+                        EVENT_TYPES.join(", ")
+                    ));
+                }
+            }
+            if !(1..=1_000_000).contains(&m.queue) {
+                problems.push("mqtt.queue must be in [1, 1000000]".into());
+            }
+            if !(1..=3600).contains(&m.keep_alive_s) {
+                problems.push("mqtt.keep_alive_s must be in [1, 3600]".into());
             }
         }
         for (i, target) in self.output.osc.iter().enumerate() {

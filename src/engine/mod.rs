@@ -21,6 +21,7 @@
 pub mod config;
 pub mod events;
 pub mod markers;
+pub mod mqtt;
 pub mod osc;
 pub mod osc_out;
 pub mod performer;
@@ -33,7 +34,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::thread::JoinHandle;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, Sender, TrySendError, bounded};
 use serde_json::Value;
@@ -182,7 +183,20 @@ impl Engine {
                     .map_err(|e| EngineError::Sink(format!("output.osc: {e}")))?,
             )
         };
-        let metrics = Arc::new(ws::Metrics::default());
+        let mqtt_stats = config
+            .mqtt
+            .as_ref()
+            .map(|_| Arc::new(mqtt::MqttStats::default()));
+        let mqtt_out = match (&config.mqtt, &mqtt_stats) {
+            (Some(m), Some(stats)) => {
+                Some(mqtt::MqttOut::start(m, stats.clone()).map_err(EngineError::Sink)?)
+            }
+            _ => None,
+        };
+        let metrics = Arc::new(ws::Metrics {
+            mqtt: mqtt_stats,
+            ..ws::Metrics::default()
+        });
         let hub = config.websocket.as_ref().map(|w| {
             let model = &models[&config.defaults.model];
             let classes: serde_json::Map<String, Value> = model
@@ -197,18 +211,21 @@ impl Engine {
                     (a.name.clone(), styles.into())
                 })
                 .collect();
-            Arc::new(ws::Hub::new(
-                w.queue,
-                w.max_subscribers,
-                serde_json::json!({ "actions": classes }),
-                metrics.clone(),
-            ))
+            Arc::new(
+                ws::Hub::new(
+                    w.queue,
+                    w.max_subscribers,
+                    serde_json::json!({ "actions": classes }),
+                    metrics.clone(),
+                )
+                .with_send_timeout(Duration::from_secs_f64(w.send_timeout_s)),
+            )
         });
         let sink_hub = hub.clone();
         let sink_metrics = metrics.clone();
         let sink = std::thread::Builder::new()
             .name("motif-sink".into())
-            .spawn(move || write_lines(rx, out, osc_out, sink_hub, sink_metrics))
+            .spawn(move || write_lines(rx, out, osc_out, mqtt_out, sink_hub, sink_metrics))
             .map_err(|e| EngineError::Sink(format!("cannot start the sink thread: {e}")))?;
         let segmenter = SegmenterConfig {
             likelihood_every: config.output.likelihoods_every,
@@ -341,7 +358,27 @@ impl Engine {
                 };
                 let mut last_report = Instant::now();
                 let mut taken = 0u64;
-                for input in rx.iter() {
+                let mut stale = false;
+                let refresh = |pipeline: &performer::Pipeline| {
+                    if let Ok(mut map) = metrics.performers.lock() {
+                        let mut c = pipeline.counts();
+                        c.dropped = counter.load(std::sync::atomic::Ordering::Relaxed);
+                        map.insert(performer.clone(), c);
+                    }
+                };
+                loop {
+                    let input = match rx.recv_timeout(Duration::from_millis(250)) {
+                        Ok(input) => input,
+                        Err(crossbeam_channel::RecvTimeoutError::Timeout) => {
+                            // Idle: bring /metrics up to date with the last frames.
+                            if stale {
+                                refresh(&pipeline);
+                                stale = false;
+                            }
+                            continue;
+                        }
+                        Err(crossbeam_channel::RecvTimeoutError::Disconnected) => break,
+                    };
                     taken += 1;
                     if let Some(r) = &mut recorder
                         && let Err(e) = r.push(&input)
@@ -352,13 +389,12 @@ impl Engine {
                     let arrival = input.arrival;
                     pipeline.push(input, &mut emit);
                     pipeline.note_latency(clock.elapsed().as_secs_f64() - arrival);
-                    // The live counters for /metrics, about once a second at 120 fps.
-                    if taken % 128 == 1
-                        && let Ok(mut map) = metrics.performers.lock()
-                    {
-                        let mut c = pipeline.counts();
-                        c.dropped = counter.load(std::sync::atomic::Ordering::Relaxed);
-                        map.insert(performer.clone(), c);
+                    // The live counters for /metrics, about once a second at 120 fps, and
+                    // when the stream goes quiet.
+                    stale = true;
+                    if taken % 128 == 1 {
+                        refresh(&pipeline);
+                        stale = false;
                     }
                     if every > 0.0 && last_report.elapsed().as_secs_f64() >= every {
                         last_report = Instant::now();
@@ -540,21 +576,26 @@ impl Engine {
 }
 
 /// Writes each event as one line, flushing after each so subscribers see it at once, sends it
-/// to the OSC targets (non-blocking: a dead target costs nothing) and queues it for the
-/// WebSocket subscribers (never waiting; see [`ws`]).
+/// to the OSC targets (non-blocking: a dead target costs nothing), hands it to the MQTT client
+/// and queues it for the WebSocket subscribers (neither ever waits; see [`mqtt`], [`ws`]).
 fn write_lines(
     rx: Receiver<Value>,
     mut out: Box<dyn Write + Send>,
     mut osc: Option<osc_out::OscOut>,
+    mut mqtt: Option<mqtt::MqttOut>,
     hub: Option<Arc<ws::Hub>>,
     metrics: Arc<ws::Metrics>,
 ) -> std::io::Result<u64> {
     let mut n = 0;
     for v in rx.iter() {
-        writeln!(out, "{v}")?;
+        let text = v.to_string();
+        writeln!(out, "{text}")?;
         out.flush()?;
         if let Some(o) = &mut osc {
             o.send(&v);
+        }
+        if let Some(m) = &mut mqtt {
+            m.send(&v, &text);
         }
         if let Some(h) = &hub {
             h.publish(&v);
@@ -575,6 +616,9 @@ fn write_lines(
     }
     if let Some(o) = &osc {
         tracing::info!(sent = o.sent, failed = o.failed, "OSC out");
+    }
+    if let Some(m) = mqtt {
+        m.finish(std::time::Duration::from_secs(2));
     }
     Ok(n)
 }

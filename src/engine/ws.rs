@@ -10,8 +10,11 @@
 //! thread without ever waiting: when it is full, the oldest queued `likelihoods` event is
 //! dropped (and counted) to make room; when there is none to drop, the subscriber is sent a
 //! final `{"event":"disconnect",…}` notice and closed. `segment` and `onset` events are never
-//! dropped while the connection lives. A subscriber that stops reading therefore never stalls
-//! the engine or another subscriber.
+//! dropped while the connection lives. A subscriber whose socket takes nothing for
+//! `websocket.send_timeout_s` (it stopped reading and its TCP buffers are full) is closed
+//! without a notice, which it would not read (counted as `motif_subscriber_stalled_total`). A
+//! subscriber that stops reading therefore never stalls the engine or another subscriber, and
+//! holds at most its queue's events in memory.
 
 use std::collections::{BTreeMap, BTreeSet, HashMap, VecDeque};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -40,6 +43,10 @@ pub struct Metrics {
     pub dropped_for_subscribers: AtomicU64,
     /// Subscribers closed for not reading.
     pub disconnected_slow: AtomicU64,
+    /// Subscribers closed because their socket took nothing for the send timeout.
+    pub stalled: AtomicU64,
+    /// The MQTT sink's counters, when it is configured.
+    pub mqtt: Option<Arc<super::mqtt::MqttStats>>,
 }
 
 impl Metrics {
@@ -74,6 +81,38 @@ impl Metrics {
             "Subscribers closed because they did not read.",
             self.disconnected_slow.load(Ordering::Relaxed),
         );
+        counter(
+            "motif_subscriber_stalled_total",
+            "Subscribers closed because their socket took nothing for the send timeout.",
+            self.stalled.load(Ordering::Relaxed),
+        );
+        if let Some(m) = &self.mqtt {
+            for (name, help, value) in [
+                (
+                    "published",
+                    "Events handed to the MQTT client.",
+                    &m.published,
+                ),
+                ("sent", "Publish packets written to the broker.", &m.sent),
+                ("acked", "Publishes the broker acknowledged.", &m.acked),
+                (
+                    "dropped",
+                    "Events dropped: the MQTT queue was full.",
+                    &m.dropped,
+                ),
+                (
+                    "connection_errors",
+                    "MQTT connections that failed or were lost.",
+                    &m.connection_errors,
+                ),
+            ] {
+                counter(
+                    &format!("motif_mqtt_{name}_total"),
+                    help,
+                    value.load(Ordering::Relaxed),
+                );
+            }
+        }
         out += "# HELP motif_rejected_total Datagrams or messages rejected, by reason.\n";
         out += "# TYPE motif_rejected_total counter\n";
         if let Ok(r) = self.rejected.lock() {
@@ -156,6 +195,7 @@ pub struct Hub {
     subscribers: Mutex<Vec<Arc<Subscriber>>>,
     limit: usize,
     max_subscribers: usize,
+    send_timeout: std::time::Duration,
     classes: Value,
     performers: Mutex<BTreeSet<String>>,
     /// The shared counters.
@@ -169,10 +209,17 @@ impl Hub {
             subscribers: Mutex::new(Vec::new()),
             limit: limit.max(1),
             max_subscribers,
+            send_timeout: std::time::Duration::from_secs(5),
             classes,
             performers: Mutex::new(BTreeSet::new()),
             metrics,
         }
+    }
+
+    /// Closes a subscriber whose socket takes nothing for `timeout`.
+    pub fn with_send_timeout(mut self, timeout: std::time::Duration) -> Hub {
+        self.send_timeout = timeout;
+        self
     }
 
     /// Subscribers connected now.
@@ -256,6 +303,33 @@ impl Hub {
     }
 }
 
+/// The listening socket for `bind`, with each connection's kernel send buffer fixed at
+/// `send_buffer` bytes (inherited from the listener), so that a subscriber that stops reading
+/// fills it, and is found stalled, after that many bytes rather than after the kernel's
+/// autotuned megabytes.
+pub fn listen(bind: &str, send_buffer: usize) -> std::io::Result<std::net::TcpListener> {
+    let address: std::net::SocketAddr = bind
+        .parse()
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))?;
+    let socket = socket2::Socket::new(
+        socket2::Domain::for_address(address),
+        socket2::Type::STREAM,
+        None,
+    )?;
+    socket.set_reuse_address(true)?;
+    socket.set_send_buffer_size(send_buffer)?;
+    socket.bind(&address.into())?;
+    socket.listen(1024)?;
+    socket.set_nonblocking(true)?;
+    Ok(socket.into())
+}
+
+/// The last message a subscriber gets when its queue is full of events it may not lose.
+pub fn disconnect_notice(pending: usize) -> Value {
+    serde_json::json!({"event": "disconnect",
+        "reason": format!("queue full: {pending} events not read")})
+}
+
 /// The axum app: `/events`, `/health`, `/metrics`.
 pub fn router(hub: Arc<Hub>) -> axum::Router {
     axum::Router::new()
@@ -321,22 +395,33 @@ async fn serve(hub: Arc<Hub>, filter: Filter, mut socket: WebSocket) {
             },
         }
         if me.overflowed.load(Ordering::Relaxed) {
-            let pending = me.queue.lock().map_or(0, |q| q.len());
-            let notice = serde_json::json!({"event": "disconnect",
-                "reason": format!("queue full: {pending} events not read")});
-            let _ = socket.send(Message::Text(notice.to_string().into())).await;
-            let _ = socket.send(Message::Close(None)).await;
+            let notice = disconnect_notice(me.queue.lock().map_or(0, |q| q.len()));
+            let limit = hub.send_timeout;
+            let _ = tokio::time::timeout(limit, async {
+                socket
+                    .send(Message::Text(notice.to_string().into()))
+                    .await?;
+                socket.send(Message::Close(None)).await
+            })
+            .await;
             break;
         }
         loop {
             let next = me.queue.lock().ok().and_then(|mut q| q.pop_front());
             let Some((_, text)) = next else { break };
-            if socket
-                .send(Message::Text(text.as_ref().into()))
-                .await
-                .is_err()
+            match tokio::time::timeout(
+                hub.send_timeout,
+                socket.send(Message::Text(text.as_ref().into())),
+            )
+            .await
             {
-                break 'connection;
+                Ok(Ok(())) => {}
+                Ok(Err(_)) => break 'connection,
+                Err(_) => {
+                    hub.metrics.stalled.fetch_add(1, Ordering::Relaxed);
+                    tracing::warn!("closed a WebSocket subscriber that stopped reading");
+                    break 'connection;
+                }
             }
         }
     }

@@ -7,6 +7,9 @@
 
 #![allow(dead_code)]
 
+pub mod broker;
+pub mod engine;
+
 use std::path::{Path, PathBuf};
 
 /// The repository root.

@@ -1,0 +1,141 @@
+//! Running `motif run` from the integration tests: a config in a temporary folder, the ports
+//! it reports, `motif replay` into it, and the events of its JSON-lines file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+use super::repo;
+
+pub const WALK: &str = "replay/bandai/dataset-2_walk_masculine_002.bvh.gz";
+
+/// A running `motif run` with its config in a temporary folder.
+pub struct Running {
+    pub child: Child,
+    pub port: u16,
+    /// The Vicon port, when the config has a `[vicon]` source.
+    pub vicon: Option<u16>,
+    /// The WebSocket port, when the config has a `[websocket]` sink.
+    pub websocket: Option<u16>,
+    pub events: PathBuf,
+    _dir: tempfile::TempDir,
+}
+
+/// Starts `motif run` with `extra` TOML after the shared settings; waits for its port.
+pub fn start(extra: &str) -> Running {
+    start_with("", extra)
+}
+
+/// [`start`] with `output` lines added to the `[output]` table.
+pub fn start_with(output: &str, extra: &str) -> Running {
+    let dir = tempfile::tempdir().unwrap();
+    let root = repo();
+    let events = dir.path().join("events.jsonl");
+    let config = format!(
+        "[osc]\nbind = \"127.0.0.1:0\"\n\n[defaults]\nmodel = {:?}\nskeleton = {:?}\nfps = \"auto\"\n\n\
+         [output]\njsonl = {:?}\n{output}\n{extra}",
+        root.join("models/default.motif"),
+        root.join(WALK),
+        events,
+    );
+    let path = dir.path().join("engine.toml");
+    std::fs::write(&path, config).unwrap();
+    let port_file = dir.path().join("port");
+    let child = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args(["run", "--config"])
+        .arg(&path)
+        .arg("--port-file")
+        .arg(&port_file)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let text = loop {
+        if let Ok(t) = std::fs::read_to_string(&port_file)
+            && t.ends_with('\n')
+        {
+            break t;
+        }
+        assert!(Instant::now() < deadline, "motif run did not start");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let mut lines = text.lines();
+    let port = lines.next().unwrap().parse().unwrap();
+    let others: std::collections::HashMap<&str, u16> = lines
+        .filter_map(|l| l.split_once(' '))
+        .map(|(k, v)| (k, v.parse().unwrap()))
+        .collect();
+    Running {
+        child,
+        port,
+        vicon: others.get("vicon").copied(),
+        websocket: others.get("websocket").copied(),
+        events,
+        _dir: dir,
+    }
+}
+
+impl Running {
+    /// SIGTERM, wait, and the events written.
+    pub fn stop(self) -> Vec<Value> {
+        let status = Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let out = self.child.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "motif run: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::read_to_string(&self.events)
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect()
+    }
+}
+
+pub fn of<'a>(events: &'a [Value], kind: &str, performer: &str) -> Vec<&'a Value> {
+    events
+        .iter()
+        .filter(|e| e["event"] == kind && e["performer"] == performer)
+        .collect()
+}
+
+/// Checks that `performer` gave exactly one segment, a masculine walk, and received `frames`
+/// frames; returns the segment.
+pub fn one_masculine_walk<'a>(events: &'a [Value], performer: &str, frames: usize) -> &'a Value {
+    let segments = of(events, "segment", performer);
+    assert_eq!(segments.len(), 1, "{events:?}");
+    assert_eq!(segments[0]["action"], "walk");
+    assert_eq!(segments[0]["style"], "masculine");
+    let c = of(events, "counters", performer)[0];
+    assert_eq!(c["received"].as_u64(), Some(frames as u64), "{c}");
+    segments[0]
+}
+
+/// The `source` event's count of rejections for `reason` (0 when none).
+pub fn rejected(events: &[Value], reason: &str) -> u64 {
+    let source = events.iter().find(|e| e["event"] == "source").unwrap();
+    source["rejected"][reason].as_u64().unwrap_or(0)
+}
+
+pub fn replay(port: u16, file: &Path, extra: &[&str]) {
+    let out = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .arg("replay")
+        .arg(file)
+        .args(extra)
+        .args(["--to", &format!("127.0.0.1:{port}")])
+        .current_dir(repo())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
