@@ -173,7 +173,8 @@ const PERFORMERS: usize = 8;
 /// the walk-run-dash-walk session at 120 fps in real time with likelihoods on every frame: the
 /// normal subscriber gets every segment the engine wrote, each within a second of the frame
 /// that decided it; the stalled one has its oldest likelihoods dropped and is then closed (as
-/// `docs/PROTOCOL.md` says); the engine's memory stays bounded.
+/// `docs/PROTOCOL.md` says), and when it reconnects it gets the segments from then on; the
+/// engine's memory stays bounded.
 #[test]
 fn a_subscriber_that_never_reads_costs_the_others_nothing() {
     let engine = common::engine::start_with(
@@ -202,8 +203,15 @@ fn a_subscriber_that_never_reads_costs_the_others_nothing() {
     }
     let begin = Instant::now();
     let mut rss = Vec::new();
+    let mut again = None;
     while begin.elapsed() < Duration::from_secs(10) {
         rss.push((begin.elapsed().as_secs_f64(), rss_kib(pid)));
+        if again.is_none() && begin.elapsed() > Duration::from_secs(5) {
+            // The stalled subscriber has been closed by now; it comes back as a new one.
+            let mut client = subscribe(port, "?types=segment", None);
+            let since = std::time::SystemTime::now();
+            again = Some((since, std::thread::spawn(move || read_all(&mut client))));
+        }
         std::thread::sleep(Duration::from_millis(250));
     }
     for mut r in replays {
@@ -214,6 +222,8 @@ fn a_subscriber_that_never_reads_costs_the_others_nothing() {
     let metrics = http_get(port, "/metrics");
     let events = engine.stop();
     let got = reader.join().unwrap();
+    let (since, again) = again.unwrap();
+    let again = again.join().unwrap();
 
     // The normal subscriber: every segment and onset, in order, on time.
     let wanted: Vec<&Value> = events
@@ -269,6 +279,17 @@ fn a_subscriber_that_never_reads_costs_the_others_nothing() {
     for e in &kept {
         assert!(next.any(|w| w == *e), "{e} out of order or not written");
     }
+
+    // Reconnected: hello, then every segment the normal subscriber got from then on.
+    assert_eq!(again[0].1["event"], "hello");
+    let expected: Vec<&Value> = got
+        .iter()
+        .filter(|(at, e)| e["event"] == "segment" && *at > since + Duration::from_millis(100))
+        .map(|(_, e)| e)
+        .collect();
+    let back: Vec<&Value> = again[1..].iter().map(|(_, e)| e).collect();
+    assert!(expected.len() >= 2, "{expected:?}");
+    assert!(back.ends_with(&expected), "{back:?} / {expected:?}");
 
     // Memory: bounded, and flat once running.
     let settled = rss.iter().find(|(t, _)| *t >= 3.0).unwrap().1;
