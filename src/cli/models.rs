@@ -10,8 +10,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::{ConfigArgs, Reported, SegmenterArgs};
 use motif::clip::Clip;
 use motif::eval;
-use motif::recognizer::Recognizer;
 use motif::recognizer::file::read_document;
+use motif::recognizer::{Method, Recognizer};
 use motif::train::{self, TrainConfig};
 
 /// Arguments of `motif train`.
@@ -94,6 +94,9 @@ pub struct ClassifyArgs {
     /// One JSON object per file.
     #[arg(long)]
     json: bool,
+    /// The classifier (the model must carry it: `motif model show` lists them).
+    #[arg(long, value_enum, default_value = "hmm")]
+    method: Method,
     #[command(flatten)]
     extra: ConfigArgs,
 }
@@ -109,7 +112,7 @@ pub fn classify(args: &ClassifyArgs) -> anyhow::Result<bool> {
             .map_err(|e| e.to_string())
             .and_then(|clip| {
                 recognizer
-                    .classify(&clip, &maps)
+                    .classify_with(args.method, &clip, &maps)
                     .map_err(|e| format!("{shown}: {e}"))
             });
         match result {
@@ -164,10 +167,42 @@ pub struct EvalSegmentArgs {
     /// settings without looking at the validation clips.
     #[arg(long)]
     training: bool,
+    /// `online` (the HMM segmenter) or the thesis's nearest-neighbour search over the whole
+    /// stream (`knn-abs`, `knn-euclid`, or `dtw`: subsequence DTW), offline.
+    #[arg(long, value_enum, default_value = "online")]
+    method: SegmentMethod,
     #[command(flatten)]
     segmenter: SegmenterArgs,
     #[command(flatten)]
     extra: ConfigArgs,
+}
+
+/// How `motif eval segment` and `motif segment` find segments.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SegmentMethod {
+    /// The online HMM segmenter.
+    Online,
+    /// The thesis's exhaustive window search with the HMMs (`motif segment` only).
+    Exhaustive,
+    /// Nearest neighbour, absolute difference.
+    KnnAbs,
+    /// Nearest neighbour, pseudo-Euclidean.
+    KnnEuclid,
+    /// Nearest neighbour by subsequence DTW.
+    Dtw,
+}
+
+impl SegmentMethod {
+    /// The nearest-neighbour metric, for those methods.
+    pub fn metric(self) -> Option<motif::model::knn::Metric> {
+        use motif::model::knn::Metric;
+        match self {
+            SegmentMethod::KnnAbs => Some(Metric::Abs),
+            SegmentMethod::KnnEuclid => Some(Metric::Euclid),
+            SegmentMethod::Dtw => Some(Metric::Dtw),
+            _ => None,
+        }
+    }
 }
 
 fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
@@ -214,6 +249,19 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
         .into());
     }
     let config = args.segmenter.config()?;
+    if args.method == SegmentMethod::Exhaustive {
+        return Err(Reported(
+            "eval segment: --method exhaustive is too slow for the whole evaluation; run it per file with motif segment".into(),
+        )
+        .into());
+    }
+    if args.method.metric().is_some() && recognizer.knn.is_none() {
+        return Err(Reported(format!(
+            "{}: the model has no nearest-neighbour references",
+            args.model.display()
+        ))
+        .into());
+    }
     let report = eval::segmentation::evaluate(
         &recognizer,
         &actions,
@@ -221,6 +269,7 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
         &maps,
         config,
         args.seed,
+        args.method.metric(),
     );
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -270,6 +319,10 @@ pub struct EvalArgs {
     /// The full report as JSON.
     #[arg(long)]
     json: bool,
+    /// The classifiers to evaluate, comma-separated (default: hmm); each gets its table, then
+    /// a comparison.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "hmm")]
+    method: Vec<Method>,
     #[command(flatten)]
     extra: ConfigArgs,
 }
@@ -303,11 +356,51 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
         ))
         .into());
     }
-    let report = eval::evaluate(&recognizer, &clips, &maps);
+    let mut reports = Vec::new();
+    for &method in &args.method {
+        if !recognizer.methods().contains(&method) {
+            return Err(Reported(format!(
+                "{}: the model has no {} classifier (it has: {})",
+                args.model.display(),
+                method.name(),
+                recognizer
+                    .methods()
+                    .iter()
+                    .map(|m| m.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+            .into());
+        }
+        let report = eval::evaluate(&recognizer, &clips, &maps, method);
+        if !args.json {
+            if args.method.len() > 1 {
+                println!("== {}", method.name());
+            }
+            print!("{}", report.to_text());
+        }
+        reports.push(report);
+    }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        print!("{}", report.to_text());
+        if reports.len() == 1 {
+            println!("{}", serde_json::to_string_pretty(&reports[0])?);
+        } else {
+            println!("{}", serde_json::to_string_pretty(&reports)?);
+        }
+    } else if reports.len() > 1 {
+        println!(
+            "\n{:<11} {:>8} {:>8} {:>12}",
+            "method", "action", "style", "ms per clip"
+        );
+        for r in &reports {
+            println!(
+                "{:<11} {:>7.2}% {:>7.2}% {:>12.2}",
+                r.method.name(),
+                100.0 * r.action_accuracy,
+                100.0 * r.style_accuracy,
+                1e3 * r.seconds_per_clip
+            );
+        }
     }
     Ok(())
 }
@@ -373,6 +466,30 @@ pub fn model(command: &ModelCommand) -> anyhow::Result<()> {
                 r.info.training_files.len(),
                 r.info.validation_files.len()
             );
+            let methods: Vec<&str> = r.methods().iter().map(|m| m.name()).collect();
+            println!("methods:    {}", methods.join(", "));
+            if let Some(k) = &r.knn {
+                println!(
+                    "knn:        {} references over {} columns",
+                    k.references.len(),
+                    k.dim()
+                );
+            }
+            if let Some(f) = &r.forest {
+                let nets: Vec<_> = f
+                    .actions
+                    .iter()
+                    .chain(f.styles.values().flatten())
+                    .collect();
+                let epochs: Vec<usize> = nets.iter().map(|n| n.epochs).collect();
+                println!(
+                    "forest:     {} networks of {} parameters, {}–{} epochs",
+                    nets.len(),
+                    nets.first().map_or(0, |n| n.mlp.parameters()),
+                    epochs.iter().min().unwrap_or(&0),
+                    epochs.iter().max().unwrap_or(&0)
+                );
+            }
             Ok(())
         }
         ModelCommand::Export { model, .. } => {

@@ -2,24 +2,16 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde_json::{Map, Value, json};
 
+use super::models::SegmentMethod as Method;
 use super::{ConfigArgs, Reported, SegmenterArgs};
 use motif::clip::Clip;
 use motif::frame::nominal_fps;
 use motif::recognizer::Recognizer;
 use motif::segment::{Event, Segmenter, SegmenterConfig};
 use motif::transforms::resample;
-
-/// How to segment.
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Method {
-    /// The online stage, frame by frame, as live.
-    Online,
-    /// The thesis's exhaustive window search over the whole file (slow; a baseline).
-    Exhaustive,
-}
 
 /// Arguments of `motif segment`.
 #[derive(Args)]
@@ -120,6 +112,24 @@ pub fn run(args: &SegmentArgs) -> anyhow::Result<()> {
     let fps = recognizer.preprocess.fps;
     if args.method == Method::Exhaustive {
         for line in exhaustive(&recognizer, &clip, &maps, fps_in).map_err(|e| bad(&e))? {
+            print_line(&line, args.json);
+        }
+        return Ok(());
+    }
+    if let Some(metric) = args.method.metric() {
+        let to_input = |f: u64| (f as f64 * fps_in / fps).round() as u64;
+        let found = motif::segment::nearest::segment(&recognizer, metric, &clip, &maps)
+            .map_err(|e| bad(&e))?;
+        for (s, distance) in found {
+            let action = &recognizer.actions[s.action - 1].name;
+            let style = s.style.map(|i| recognizer.styles[action][i].name.clone());
+            let (start, end) = (to_input(s.start_frame), to_input(s.end_frame));
+            let line = json!({
+                "event": "segment", "action": action, "style": style,
+                "start_frame": start, "end_frame": end,
+                "start_time": start as f64 / fps_in, "end_time": end as f64 / fps_in,
+                "confidence": s.confidence, "distance": distance,
+            });
             print_line(&line, args.json);
         }
         return Ok(());

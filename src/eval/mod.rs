@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::clip::Clip;
-use crate::recognizer::Recognizer;
+use crate::recognizer::{Method, Recognizer};
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::train::Selected;
 
@@ -52,6 +52,10 @@ pub struct Row {
 /// Everything an evaluation found.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Report {
+    /// The classifier.
+    pub method: Method,
+    /// Mean time to classify one clip (features included), seconds of one core.
+    pub seconds_per_clip: f64,
     /// Per (action, style) cell.
     pub rows: Vec<Row>,
     /// Overall action accuracy (correct / clips).
@@ -70,25 +74,43 @@ pub struct Report {
     pub failures: Vec<(String, String)>,
 }
 
-/// Classifies every clip and tallies the results.
-pub fn evaluate(recognizer: &Recognizer, clips: &[Selected], maps: &CanonicalMaps) -> Report {
-    let outcomes: Vec<Result<Verdict, (String, String)>> = clips
+/// Classifies every clip with `method` and tallies the results.
+pub fn evaluate(
+    recognizer: &Recognizer,
+    clips: &[Selected],
+    maps: &CanonicalMaps,
+    method: Method,
+) -> Report {
+    type Outcome = Result<Verdict, (String, String)>;
+    let timed: Vec<(Outcome, f64)> = clips
         .par_iter()
         .map(|s| {
             let file = s.path.display().to_string();
-            let clip = Clip::read(&s.path).map_err(|e| (file.clone(), e.to_string()))?;
-            let c = recognizer
-                .classify(&clip, maps)
-                .map_err(|e| (file.clone(), e.to_string()))?;
-            Ok(Verdict {
-                file,
-                action: s.action.clone(),
-                style: s.style.clone(),
-                predicted_action: c.action,
-                predicted_style: c.style,
-            })
+            let clip = match Clip::read(&s.path) {
+                Ok(c) => c,
+                Err(e) => return (Err((file, e.to_string())), 0.0),
+            };
+            let started = std::time::Instant::now();
+            let c = recognizer.classify_with(method, &clip, maps);
+            let seconds = started.elapsed().as_secs_f64();
+            let c = match c {
+                Ok(c) => c,
+                Err(e) => return (Err((file, e.to_string())), seconds),
+            };
+            (
+                Ok(Verdict {
+                    file,
+                    action: s.action.clone(),
+                    style: s.style.clone(),
+                    predicted_action: c.action,
+                    predicted_style: c.style,
+                }),
+                seconds,
+            )
         })
         .collect();
+    let seconds_per_clip = timed.iter().map(|t| t.1).sum::<f64>() / timed.len().max(1) as f64;
+    let outcomes: Vec<Outcome> = timed.into_iter().map(|t| t.0).collect();
     let mut verdicts = Vec::new();
     let mut failures = Vec::new();
     for o in outcomes {
@@ -135,6 +157,8 @@ pub fn evaluate(recognizer: &Recognizer, clips: &[Selected], maps: &CanonicalMap
         }
     };
     Report {
+        method,
+        seconds_per_clip,
         action_accuracy: ratio(rows.iter().map(|r| r.action_correct).sum()),
         style_accuracy: ratio(rows.iter().map(|r| r.style_correct).sum()),
         rows,
@@ -224,6 +248,12 @@ impl Report {
             self.clips,
             percent(a, self.clips),
             percent(s, self.clips)
+        );
+        let _ = writeln!(
+            out,
+            "method {}: {:.2} ms per clip (features included, one core)",
+            self.method.name(),
+            1e3 * self.seconds_per_clip
         );
         confusion_text(&mut out, "action confusion", &self.action_confusion);
         confusion_text(&mut out, "style confusion", &self.style_confusion);

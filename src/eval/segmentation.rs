@@ -19,8 +19,9 @@ use serde::Serialize;
 use super::streams;
 use crate::clip::Clip;
 use crate::frame::Motion;
+use crate::model::knn::Metric;
 use crate::recognizer::Recognizer;
-use crate::segment::{Event, Segment, Segmenter, SegmenterConfig};
+use crate::segment::{Event, Segment, Segmenter, SegmenterConfig, nearest};
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::train::Selected;
 
@@ -99,13 +100,19 @@ fn as_clip(template: &Clip, motion: Motion) -> Clip {
     }
 }
 
-/// Runs the segmenter over a stream; returns its segments.
+/// Runs the segmenter (or, with `metric`, the nearest-neighbour search) over a stream;
+/// returns its segments.
 fn segments_of(
     recognizer: &Recognizer,
     clip: &Clip,
     maps: &CanonicalMaps,
     config: SegmenterConfig,
+    metric: Option<Metric>,
 ) -> Option<Vec<Segment>> {
+    if let Some(metric) = metric {
+        let found = nearest::segment(recognizer, metric, clip, maps).ok()?;
+        return Some(found.into_iter().map(|f| f.0).collect());
+    }
     let mut segmenter = Segmenter::new(recognizer, &clip.skeleton, maps, config).ok()?;
     let mut found = Vec::new();
     let mut on_event = |_: &Segmenter, e: Event| {
@@ -120,8 +127,9 @@ fn segments_of(
     Some(found)
 }
 
-/// Evaluates segmentation with `config` on `actions` (held-out trained clips) and `distractors`
-/// (held-out other motion), all at the model's rate and on one skeleton.
+/// Evaluates segmentation with `config` (or the nearest-neighbour `metric`) on `actions`
+/// (held-out trained clips) and `distractors` (held-out other motion), all at the model's rate
+/// and on one skeleton.
 pub fn evaluate(
     recognizer: &Recognizer,
     actions: &[Selected],
@@ -129,6 +137,7 @@ pub fn evaluate(
     maps: &CanonicalMaps,
     config: SegmenterConfig,
     seed: u64,
+    metric: Option<Metric>,
 ) -> SegmentationReport {
     let fps = recognizer.preprocess.fps;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -162,7 +171,7 @@ pub fn evaluate(
         }
         let stream = streams::join(&[&before, &clip, &after], &map);
         let joined = as_clip(&clip, stream.motion);
-        let Some(found) = segments_of(recognizer, &joined, maps, config) else {
+        let Some(found) = segments_of(recognizer, &joined, maps, config, metric) else {
             continue;
         };
         let (first, last) = stream.pieces[1];
@@ -208,7 +217,8 @@ pub fn evaluate(
         let stream = streams::join(&clips, &map);
         minutes += stream.motion.len() as f64 / fps / 60.0;
         let joined = as_clip(clips[0], stream.motion);
-        false_segments += segments_of(recognizer, &joined, maps, config).map_or(0, |f| f.len());
+        false_segments +=
+            segments_of(recognizer, &joined, maps, config, metric).map_or(0, |f| f.len());
     }
     SegmentationReport {
         trials,

@@ -13,10 +13,15 @@ use serde::{Deserialize, Serialize};
 
 use super::params::{Encoder, EncoderParams, HmmParams};
 use super::{ClassModel, ModelInfo, PreprocessConfig, Recognizer};
+use crate::model::forest::{Forest, Net, NetParams};
+use crate::model::knn::Knn;
 
 const MAGIC: &[u8; 8] = b"MOTIFMDL";
-/// The model file format this build reads and writes.
-pub const FORMAT_VERSION: u32 = 1;
+/// The model file format this build writes. Version 2 added the optional nearest-neighbour
+/// references and neural forest; version 1 files (HMMs only) still load.
+pub const FORMAT_VERSION: u32 = 2;
+/// The oldest format this build reads.
+pub const OLDEST_VERSION: u32 = 1;
 const HEADER: usize = 8 + 4 + 8 + 4;
 
 /// A model file that cannot be used.
@@ -82,6 +87,95 @@ pub struct ModelDocument {
     /// The background model (all motion), if trained.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub background: Option<HmmParams>,
+    /// Nearest-neighbour references (see [`crate::model::knn`]), if trained.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub knn: Option<Knn>,
+    /// The neural forest (see [`crate::model::forest`]), if trained.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub forest: Option<ForestParams>,
+}
+
+/// The forest's stored form: per action and per (action, style) a network, and the
+/// standardisation of its inputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForestParams {
+    /// Feature column means.
+    pub mean: Vec<f64>,
+    /// Feature column standard deviations.
+    pub std: Vec<f64>,
+    /// Action networks by class name.
+    pub actions: BTreeMap<String, NetParams>,
+    /// Style networks: action → style → network.
+    pub styles: BTreeMap<String, BTreeMap<String, NetParams>>,
+}
+
+impl ForestParams {
+    fn from_forest(f: &Forest) -> ForestParams {
+        ForestParams {
+            mean: f.mean.clone(),
+            std: f.std.clone(),
+            actions: f
+                .actions
+                .iter()
+                .map(|n| (n.name.clone(), NetParams::from_net(n)))
+                .collect(),
+            styles: f
+                .styles
+                .iter()
+                .map(|(a, nets)| {
+                    (
+                        a.clone(),
+                        nets.iter()
+                            .map(|n| (n.name.clone(), NetParams::from_net(n)))
+                            .collect(),
+                    )
+                })
+                .collect(),
+        }
+    }
+
+    fn to_forest(&self, columns: usize) -> Result<Forest, String> {
+        if self.mean.len() != columns
+            || self.std.len() != columns
+            || self.std.iter().any(|s| !(*s > 0.0 && s.is_finite()))
+            || self.mean.iter().any(|m| !m.is_finite())
+        {
+            return Err("forest: the standardisation does not fit the features".into());
+        }
+        let check = |n: Net| {
+            if n.mlp.inputs() == columns && n.mlp.outputs() == columns {
+                Ok(n)
+            } else {
+                Err(format!(
+                    "forest: network {} does not take {columns} features",
+                    n.name
+                ))
+            }
+        };
+        let actions = self
+            .actions
+            .iter()
+            .map(|(name, p)| p.to_net(name).and_then(check))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut styles = BTreeMap::new();
+        for (a, nets) in &self.styles {
+            let list = nets
+                .iter()
+                .map(|(name, p)| p.to_net(name).and_then(check))
+                .collect::<Result<Vec<_>, _>>()?;
+            styles.insert(a.clone(), list);
+        }
+        if actions.is_empty() {
+            return Err("forest: no action networks".into());
+        }
+        Ok(Forest {
+            actions,
+            styles,
+            mean: self.mean.clone(),
+            std: self.std.clone(),
+        })
+    }
 }
 
 impl Recognizer {
@@ -115,6 +209,8 @@ impl Recognizer {
                 .background
                 .as_ref()
                 .map(|m| HmmParams::from_hmm(&m.hmm)),
+            knn: self.knn.clone(),
+            forest: self.forest.as_ref().map(ForestParams::from_forest),
         }
     }
 
@@ -173,7 +269,18 @@ impl Recognizer {
                 )));
             }
         }
+        if let Some(k) = &doc.knn {
+            k.validate(doc.columns.len()).map_err(invalid)?;
+        }
+        let forest = doc
+            .forest
+            .as_ref()
+            .map(|f| f.to_forest(doc.columns.len()))
+            .transpose()
+            .map_err(invalid)?;
         Ok(Recognizer {
+            knn: doc.knn,
+            forest,
             info: doc.info,
             preprocess: doc.preprocess,
             columns: doc.columns,
@@ -224,7 +331,7 @@ pub fn read_document(bytes: &[u8]) -> Result<ModelDocument, ModelFileError> {
     let word =
         |at: usize| u32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]]);
     let version = word(8);
-    if version != FORMAT_VERSION {
+    if !(OLDEST_VERSION..=FORMAT_VERSION).contains(&version) {
         return Err(ModelFileError::Version {
             found: version,
             supported: FORMAT_VERSION,
@@ -259,6 +366,7 @@ pub fn read_document(bytes: &[u8]) -> Result<ModelDocument, ModelFileError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::forest::mlp::{Activation, Mlp};
     use crate::model::hmm::{Emission, Hmm};
     use crate::recognizer::params::Encoder;
 
@@ -309,6 +417,38 @@ mod tests {
             background: Some(ClassModel {
                 name: "background".into(),
                 hmm: hmm(0.0),
+            }),
+            knn: Some(Knn {
+                columns: vec![0, 1],
+                scale: vec![1.0, 0.5],
+                joints: vec![vec![0, 1]],
+                band: 0.2,
+                thresholds: vec![(crate::model::knn::Metric::Abs, 1.5)],
+                references: vec![crate::model::knn::Reference {
+                    action: "walk".into(),
+                    style: "tired".into(),
+                    file: "w.bvh".into(),
+                    rows: vec![0.5, 0.25, 1.0, -0.5],
+                }],
+            }),
+            forest: Some(Forest {
+                actions: ["walk", "run"]
+                    .iter()
+                    .enumerate()
+                    .map(|(i, name)| Net {
+                        name: name.to_string(),
+                        mlp: Mlp::new(
+                            &[2, 3, 2],
+                            &[Activation::Tanh, Activation::Linear],
+                            i as u64,
+                        ),
+                        epochs: 4,
+                        validation_error: 0.5,
+                    })
+                    .collect(),
+                styles: BTreeMap::new(),
+                mean: vec![0.0, 1.0],
+                std: vec![1.0, 2.0],
             }),
         }
     }
@@ -373,7 +513,7 @@ mod tests {
             err,
             ModelFileError::Version {
                 found: 7,
-                supported: 1
+                supported: 2
             }
         ));
         assert!(err.to_string().contains("version 7"));
@@ -389,6 +529,18 @@ mod tests {
             Recognizer::read_from(&framed(b"{not json")),
             Err(ModelFileError::Invalid(_))
         ));
+        for (path, value) in [
+            ("/knn/references/0/rows", serde_json::json!([1.0, 2.0, 3.0])),
+            ("/knn/columns", serde_json::json!([0, 9])),
+            ("/forest/actions/walk/sizes", serde_json::json!([3, 3, 2])),
+            ("/forest/std", serde_json::json!([1.0, 0.0])),
+        ] {
+            let mut doc = serde_json::to_value(recognizer().document()).unwrap();
+            *doc.pointer_mut(path).unwrap() = value;
+            let err =
+                Recognizer::read_from(&framed(&serde_json::to_vec(&doc).unwrap())).unwrap_err();
+            assert!(matches!(err, ModelFileError::Invalid(_)), "{path}: {err}");
+        }
         let mut doc = serde_json::to_value(recognizer().document()).unwrap();
         doc["columns"] = serde_json::json!(["a"]);
         assert!(matches!(

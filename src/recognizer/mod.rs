@@ -19,7 +19,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::clip::Clip;
 use crate::frame::nominal_fps;
+use crate::model::forest::Forest;
 use crate::model::hmm::Hmm;
+use crate::model::knn::{Knn, Metric};
 use crate::model::logmath::log_sum_exp;
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::transforms::features::{FeatureConfig, FeatureExtractor};
@@ -180,6 +182,72 @@ pub struct Recognizer {
     pub styles: BTreeMap<String, Vec<ClassModel>>,
     /// A model of all motion (trained classes and distractors), for segmentation.
     pub background: Option<ClassModel>,
+    /// Nearest-neighbour references, when trained.
+    pub knn: Option<Knn>,
+    /// The neural forest, when trained.
+    pub forest: Option<Forest>,
+}
+
+/// Which classifier decides.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// The HMM hierarchy (per-frame log-likelihood).
+    Hmm,
+    /// Nearest neighbour, absolute difference (thesis eq. 4.1).
+    KnnAbs,
+    /// Nearest neighbour, pseudo-Euclidean per joint (thesis eq. 4.2).
+    KnnEuclid,
+    /// Nearest neighbour by DTW in a Sakoe-Chiba band.
+    Dtw,
+    /// The neural forest (least next-frame error).
+    Forest,
+}
+
+impl Method {
+    /// Every method.
+    pub const ALL: [Method; 5] = [
+        Method::Hmm,
+        Method::KnnAbs,
+        Method::KnnEuclid,
+        Method::Dtw,
+        Method::Forest,
+    ];
+
+    /// The nearest-neighbour metric, for the NN methods.
+    pub fn metric(self) -> Option<Metric> {
+        match self {
+            Method::KnnAbs => Some(Metric::Abs),
+            Method::KnnEuclid => Some(Metric::Euclid),
+            Method::Dtw => Some(Metric::Dtw),
+            _ => None,
+        }
+    }
+
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Hmm => "hmm",
+            Method::KnnAbs => "knn-abs",
+            Method::KnnEuclid => "knn-euclid",
+            Method::Dtw => "dtw",
+            Method::Forest => "forest",
+        }
+    }
+}
+
+/// Why a clip could not be classified.
+#[derive(Debug, thiserror::Error)]
+pub enum ClassifyError {
+    /// The features could not be computed.
+    #[error(transparent)]
+    Preprocess(#[from] PreprocessError),
+    /// The model file has no part for the method.
+    #[error("this model has no {0} classifier (train it with a [knn] or [forest] section)")]
+    Missing(&'static str),
+    /// The clip is too short for the method.
+    #[error("the clip is too short for {0}")]
+    TooShort(&'static str),
 }
 
 /// A clip's classification.
@@ -272,6 +340,16 @@ impl Recognizer {
         clip: &Clip,
         maps: &CanonicalMaps,
     ) -> Result<Classification, PreprocessError> {
+        let rows = self.feature_rows(clip, maps)?;
+        Ok(self.classify_observations(&self.encode(&rows)))
+    }
+
+    /// The clip's feature rows, checked against the model's columns.
+    pub fn feature_rows(
+        &self,
+        clip: &Clip,
+        maps: &CanonicalMaps,
+    ) -> Result<Vec<f64>, PreprocessError> {
         let (rows, found) = self.preprocess.feature_rows(clip, maps)?;
         if found != self.columns.len() {
             return Err(PreprocessError::Columns {
@@ -279,6 +357,82 @@ impl Recognizer {
                 found,
             });
         }
-        Ok(self.classify_observations(&self.encode(&rows)))
+        Ok(rows)
+    }
+
+    /// The methods this model can classify with.
+    pub fn methods(&self) -> Vec<Method> {
+        Method::ALL
+            .into_iter()
+            .filter(|m| match m {
+                Method::Hmm => true,
+                Method::Forest => self.forest.is_some(),
+                _ => self.knn.is_some(),
+            })
+            .collect()
+    }
+
+    /// Classifies feature rows with `method`. Scores are higher-is-better for every method:
+    /// per-frame log-likelihoods (HMM), negated distances (nearest neighbour), negated
+    /// next-frame errors (forest).
+    pub fn classify_rows(
+        &self,
+        method: Method,
+        rows: &[f64],
+    ) -> Result<Classification, ClassifyError> {
+        let columns = self.columns.len().max(1);
+        let frames = rows.len() / columns;
+        let negate = |t: Vec<(String, f64)>| t.into_iter().map(|(k, v)| (k, -v)).collect();
+        match method {
+            Method::Hmm => Ok(self.classify_observations(&self.encode(rows))),
+            Method::Forest => {
+                let forest = self
+                    .forest
+                    .as_ref()
+                    .ok_or(ClassifyError::Missing("forest"))?;
+                let d = forest
+                    .classify(&forest.standardise(rows), columns)
+                    .ok_or(ClassifyError::TooShort("forest"))?;
+                Ok(Classification {
+                    action: d.action,
+                    style: d.style,
+                    action_scores: negate(d.action_errors.into_iter().collect()),
+                    style_scores: negate(d.style_errors.into_iter().collect()),
+                    confidence: d.confidence,
+                    style_confidence: d.style_confidence,
+                    frames,
+                })
+            }
+            nn => {
+                let knn = self
+                    .knn
+                    .as_ref()
+                    .ok_or(ClassifyError::Missing("nearest-neighbour"))?;
+                let metric = nn.metric().expect("a nearest-neighbour method");
+                let n = knn
+                    .classify(metric, &knn.prepare(rows, columns))
+                    .ok_or(ClassifyError::TooShort(nn.name()))?;
+                Ok(Classification {
+                    action: n.action,
+                    style: Some(n.style),
+                    action_scores: negate(n.action_distances),
+                    style_scores: negate(n.style_distances),
+                    confidence: n.confidence,
+                    style_confidence: Some(n.style_confidence),
+                    frames,
+                })
+            }
+        }
+    }
+
+    /// Classifies a whole clip with `method`.
+    pub fn classify_with(
+        &self,
+        method: Method,
+        clip: &Clip,
+        maps: &CanonicalMaps,
+    ) -> Result<Classification, ClassifyError> {
+        let rows = self.feature_rows(clip, maps)?;
+        self.classify_rows(method, &rows)
     }
 }

@@ -26,6 +26,7 @@
 mod config;
 pub mod decoder;
 pub mod exhaustive;
+pub mod nearest;
 
 pub use config::{InputCounts, SegmenterConfig};
 

@@ -150,6 +150,12 @@ pub struct TrainConfig {
     pub preprocess: PreprocessConfig,
     /// HMM settings.
     pub model: ModelConfig,
+    /// Nearest-neighbour references (omit: none).
+    #[serde(default)]
+    pub knn: Option<super::others::KnnConfig>,
+    /// The neural forest (omit: none).
+    #[serde(default)]
+    pub forest: Option<crate::model::forest::ForestConfig>,
 }
 
 impl TrainConfig {
@@ -240,6 +246,12 @@ impl TrainConfig {
                     "model.emission.pseudo_count must be ≥ 0",
                 );
             }
+        }
+        if let Some(k) = &self.knn {
+            problems.extend(k.problems());
+        }
+        if let Some(f) = &self.forest {
+            problems.extend(f.problems().into_iter().map(|p| format!("forest: {p}")));
         }
         config::problems_to_result(origin, problems)
     }

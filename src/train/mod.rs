@@ -7,6 +7,7 @@
 //! spread evenly; left-right: the rest to the next state). Then Baum-Welch.
 
 pub mod config;
+pub mod others;
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -371,6 +372,8 @@ pub fn train(
         .iter()
         .map(|v| if *v > 1e-12 { v.sqrt() } else { 1.0 })
         .collect();
+    // The standardisation, kept for the nearest-neighbour and forest classifiers.
+    let (mean_all, std_all) = (mean.clone(), std.clone());
     let (encoder, symbols) = match config.model.emission {
         EmissionConfig::Gaussian { .. } => (Encoder::Standardize { mean, std }, 0),
         EmissionConfig::Codebook { symbols, .. } => {
@@ -507,6 +510,38 @@ pub fn train(
             hmm,
         })
     };
+    let started = std::time::Instant::now();
+    let knn = config
+        .knn
+        .as_ref()
+        .map(|k| others::build_knn(k, &rows, &names, &std_all));
+    let knn_seconds = started.elapsed().as_secs_f64();
+    let started = std::time::Instant::now();
+    let forest = config.forest.as_ref().map(|f| {
+        let standardised: Vec<(String, String, Vec<f64>)> = rows
+            .iter()
+            .map(|(s, r, _)| {
+                let z = r
+                    .chunks_exact(columns)
+                    .flat_map(|row| {
+                        row.iter()
+                            .zip(&mean_all)
+                            .zip(&std_all)
+                            .map(|((x, m), s)| (x - m) / s)
+                    })
+                    .collect();
+                (s.action.clone(), s.style.clone(), z)
+            })
+            .collect();
+        others::build_forest(
+            f,
+            &standardised,
+            columns,
+            (mean_all.clone(), std_all.clone()),
+            &|done, total| progress(jobs.len() + done, jobs.len() + total),
+        )
+    });
+    let forest_seconds = started.elapsed().as_secs_f64();
     let file_names = |list: &[Selected]| {
         let mut v: Vec<String> = list
             .iter()
@@ -533,6 +568,18 @@ pub fn train(
             }),
         ),
         ("holdout", config.data.holdout.to_string()),
+        (
+            "knn",
+            config.knn.as_ref().map_or("none".into(), |k| {
+                format!("{k:?}; references built in {knn_seconds:.1} s")
+            }),
+        ),
+        (
+            "forest",
+            config.forest.as_ref().map_or("none".into(), |f| {
+                format!("{f:?}; trained in {forest_seconds:.1} s")
+            }),
+        ),
         ("seed", config.data.seed.to_string()),
     ]
     .into_iter()
@@ -574,6 +621,8 @@ pub fn train(
         actions,
         styles,
         background,
+        knn,
+        forest,
     };
     Ok((recognizer, summaries))
 }
