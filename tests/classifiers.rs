@@ -80,6 +80,21 @@ fn held_out_accuracy_of_every_method() {
             r["method"]
         );
     }
+    let greedy = motif_json(&[
+        "eval",
+        "classify",
+        "--model",
+        "models/default.motif",
+        "--data",
+        data.to_str().unwrap(),
+        "--validation",
+        "--method",
+        "knn-euclid",
+        "--greedy",
+        "--json",
+    ]);
+    assert_eq!(greedy["clips"], 82);
+    assert!(greedy["action_accuracy"].as_f64().unwrap() > 0.6556);
     let forest = of("forest");
     assert!(forest["action_accuracy"].as_f64().unwrap() > 0.8778);
     assert!(forest["style_accuracy"].as_f64().unwrap() > 0.7778);

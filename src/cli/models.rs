@@ -323,6 +323,10 @@ pub struct EvalArgs {
     /// a comparison.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "hmm")]
     method: Vec<Method>,
+    /// For the nearest-neighbour methods: the thesis's greedy extension (the nearest
+    /// test-reference pair of all decided first, both set aside, and again).
+    #[arg(long)]
+    greedy: bool,
     #[command(flatten)]
     extra: ConfigArgs,
 }
@@ -372,7 +376,12 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
             ))
             .into());
         }
-        let report = eval::evaluate(&recognizer, &clips, &maps, method);
+        let report = match method.metric() {
+            Some(metric) if args.greedy => {
+                eval::evaluate_greedy(&recognizer, &clips, &maps, metric, method)
+            }
+            _ => eval::evaluate(&recognizer, &clips, &maps, method),
+        };
         if !args.json {
             if args.method.len() > 1 {
                 println!("== {}", method.name());

@@ -119,6 +119,96 @@ pub fn evaluate(
             Err(f) => failures.push(f),
         }
     }
+    tally(method, seconds_per_clip, verdicts, failures)
+}
+
+/// The thesis's greedy extension of nearest-neighbour classification (§4.2): the distance of
+/// every test clip to every reference; the nearest (test, reference) pair of all is decided
+/// (the test takes the reference's action and style), both are set aside, and again, the
+/// references coming back once all are used.
+pub fn evaluate_greedy(
+    recognizer: &Recognizer,
+    clips: &[Selected],
+    maps: &CanonicalMaps,
+    metric: crate::model::knn::Metric,
+    method: Method,
+) -> Report {
+    let started = std::time::Instant::now();
+    let Some(knn) = &recognizer.knn else {
+        return tally(
+            method,
+            0.0,
+            Vec::new(),
+            vec![("model".into(), "no references".into())],
+        );
+    };
+    let prepared: Vec<Result<Vec<f32>, (String, String)>> = clips
+        .par_iter()
+        .map(|s| {
+            let file = s.path.display().to_string();
+            let clip = Clip::read(&s.path).map_err(|e| (file.clone(), e.to_string()))?;
+            let rows = recognizer
+                .feature_rows(&clip, maps)
+                .map_err(|e| (file.clone(), e.to_string()))?;
+            Ok(knn.prepare(&rows, recognizer.columns.len()))
+        })
+        .collect();
+    let mut failures = Vec::new();
+    let mut tests = Vec::new();
+    for (s, p) in clips.iter().zip(prepared) {
+        match p {
+            Ok(rows) => tests.push((s, rows)),
+            Err(f) => failures.push(f),
+        }
+    }
+    let distances: Vec<Vec<f64>> = tests
+        .par_iter()
+        .map(|(_, rows)| {
+            knn.references
+                .iter()
+                .map(|r| knn.distance(metric, &r.rows, rows))
+                .collect()
+        })
+        .collect();
+    let mut open_tests: Vec<bool> = vec![true; tests.len()];
+    let mut open_refs: Vec<bool> = vec![true; knn.references.len()];
+    let mut verdicts = Vec::new();
+    while open_tests.iter().any(|o| *o) {
+        if !open_refs.iter().any(|o| *o) {
+            open_refs.iter_mut().for_each(|o| *o = true);
+        }
+        let mut best: Option<(usize, usize, f64)> = None;
+        for (t, row) in distances.iter().enumerate().filter(|(t, _)| open_tests[*t]) {
+            for (r, d) in row.iter().enumerate().filter(|(r, _)| open_refs[*r]) {
+                if best.is_none_or(|b| *d < b.2) {
+                    best = Some((t, r, *d));
+                }
+            }
+        }
+        let Some((t, r, _)) = best else { break };
+        open_tests[t] = false;
+        open_refs[r] = false;
+        let (s, _) = &tests[t];
+        let reference = &knn.references[r];
+        verdicts.push(Verdict {
+            file: s.path.display().to_string(),
+            action: s.action.clone(),
+            style: s.style.clone(),
+            predicted_action: reference.action.clone(),
+            predicted_style: Some(reference.style.clone()),
+        });
+    }
+    let seconds = started.elapsed().as_secs_f64() / tests.len().max(1) as f64;
+    tally(method, seconds, verdicts, failures)
+}
+
+/// The table of a set of verdicts.
+fn tally(
+    method: Method,
+    seconds_per_clip: f64,
+    verdicts: Vec<Verdict>,
+    failures: Vec<(String, String)>,
+) -> Report {
     let mut cells: BTreeMap<(String, String), Row> = BTreeMap::new();
     let mut action_confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
     let mut style_confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
