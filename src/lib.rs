@@ -46,6 +46,7 @@ pub mod eval;
 pub mod frame;
 pub mod model;
 pub mod recognizer;
+pub mod restyle;
 pub mod segment;
 pub mod skeleton;
 pub mod summary;

@@ -26,6 +26,8 @@ enum Command {
     Classify(cli::models::ClassifyArgs),
     /// Find and classify the actions in a recorded stream (the online stage, run over a file).
     Segment(cli::segment::SegmentArgs),
+    /// Turn a take of one style into another (the additive style model or interpolation).
+    Restyle(cli::restyle::RestyleArgs),
     /// Evaluate a model on labelled data.
     #[command(subcommand)]
     Eval(cli::models::EvalCommand),
@@ -65,6 +67,7 @@ fn main() -> ExitCode {
         Command::Train(args) => cli::models::train(args).map(|()| true),
         Command::Classify(args) => cli::models::classify(args),
         Command::Segment(args) => cli::segment::run(args).map(|()| true),
+        Command::Restyle(args) => cli::restyle::run(args).map(|()| true),
         Command::Eval(command) => cli::models::eval(command).map(|()| true),
         Command::Model(command) => cli::models::model(command).map(|()| true),
         Command::Run(args) => cli::engine::run(args).map(|()| true),

@@ -4,6 +4,7 @@ pub mod engine;
 pub mod features;
 pub mod inspect;
 pub mod models;
+pub mod restyle;
 pub mod segment;
 
 use std::path::PathBuf;

@@ -5,6 +5,7 @@
 //! A clip's style counts as right when the predicted style equals its true style, whatever the
 //! action verdict (the thesis reports the two accuracies separately).
 
+pub mod restyle;
 pub mod segmentation;
 pub mod streams;
 

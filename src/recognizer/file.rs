@@ -15,6 +15,7 @@ use super::params::{Encoder, EncoderParams, HmmParams};
 use super::{ClassModel, ModelInfo, PreprocessConfig, Recognizer};
 use crate::model::forest::{Forest, Net, NetParams};
 use crate::model::knn::Knn;
+use crate::restyle::additive::StyleDelta;
 
 const MAGIC: &[u8; 8] = b"MOTIFMDL";
 /// The model file format this build writes. Version 2 added the optional nearest-neighbour
@@ -93,6 +94,9 @@ pub struct ModelDocument {
     /// The neural forest (see [`crate::model::forest`]), if trained.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub forest: Option<ForestParams>,
+    /// Style differences Γ (see [`crate::restyle::additive`]), if trained.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub restyle: Vec<StyleDelta>,
 }
 
 /// The forest's stored form: per action and per (action, style) a network, and the
@@ -211,6 +215,7 @@ impl Recognizer {
                 .map(|m| HmmParams::from_hmm(&m.hmm)),
             knn: self.knn.clone(),
             forest: self.forest.as_ref().map(ForestParams::from_forest),
+            restyle: self.restyle.clone(),
         }
     }
 
@@ -278,7 +283,11 @@ impl Recognizer {
             .map(|f| f.to_forest(doc.columns.len()))
             .transpose()
             .map_err(invalid)?;
+        for d in &doc.restyle {
+            d.validate().map_err(invalid)?;
+        }
         Ok(Recognizer {
+            restyle: doc.restyle,
             knn: doc.knn,
             forest,
             info: doc.info,
@@ -450,6 +459,7 @@ mod tests {
                 mean: vec![0.0, 1.0],
                 std: vec![1.0, 2.0],
             }),
+            restyle: Vec::new(),
         }
     }
 

@@ -186,6 +186,8 @@ pub struct Recognizer {
     pub knn: Option<Knn>,
     /// The neural forest, when trained.
     pub forest: Option<Forest>,
+    /// Style differences Γ for re-stylisation, per action and style pair.
+    pub restyle: Vec<crate::restyle::additive::StyleDelta>,
 }
 
 /// Which classifier decides.

@@ -156,6 +156,9 @@ pub struct TrainConfig {
     /// The neural forest (omit: none).
     #[serde(default)]
     pub forest: Option<crate::model::forest::ForestConfig>,
+    /// Style differences for re-stylisation (omit: none).
+    #[serde(default)]
+    pub restyle: Option<super::others::RestyleConfig>,
 }
 
 impl TrainConfig {
@@ -252,6 +255,9 @@ impl TrainConfig {
         }
         if let Some(f) = &self.forest {
             problems.extend(f.problems().into_iter().map(|p| format!("forest: {p}")));
+        }
+        if let Some(r) = &self.restyle {
+            problems.extend(r.problems());
         }
         config::problems_to_result(origin, problems)
     }

@@ -542,6 +542,16 @@ pub fn train(
         )
     });
     let forest_seconds = started.elapsed().as_secs_f64();
+    let restyle = match &config.restyle {
+        Some(r) => {
+            let clips: Vec<&Selected> = rows.iter().map(|r| &r.0).collect();
+            others::build_restyle(r, &clips, maps).map_err(|message| TrainError::Clip {
+                path: "restyle".into(),
+                message,
+            })?
+        }
+        None => Vec::new(),
+    };
     let file_names = |list: &[Selected]| {
         let mut v: Vec<String> = list
             .iter()
@@ -623,6 +633,7 @@ pub fn train(
         background,
         knn,
         forest,
+        restyle,
     };
     Ok((recognizer, summaries))
 }

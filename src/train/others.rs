@@ -13,6 +13,150 @@ use super::Selected;
 use crate::model::forest::{self, ClassData, Forest, ForestConfig};
 use crate::model::knn::{self, Knn, Reference};
 
+/// `[restyle]` in a training config: which style differences Γ to build (METHOD.md §4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RestyleConfig {
+    /// Style pairs `[from, to]`.
+    #[serde(default = "style_pairs")]
+    pub pairs: Vec<[String; 2]>,
+    /// Also build each pair's reverse.
+    #[serde(default = "yes")]
+    pub both_directions: bool,
+    /// Where takes are cut for alignment.
+    #[serde(default = "critical")]
+    pub critical: crate::restyle::align::Critical,
+    /// Low-pass cutoff for Γ, Hz.
+    #[serde(default = "restyle_cutoff")]
+    pub cutoff_hz: f64,
+    /// Canonical joints changed (default: spine, chest, arms, legs).
+    #[serde(default = "restyle_joints")]
+    pub joints: Vec<String>,
+    /// Most pairs of takes averaged per Γ.
+    #[serde(default = "restyle_pairs_max")]
+    pub max_pairs: usize,
+}
+
+fn style_pairs() -> Vec<[String; 2]> {
+    [
+        ["masculine", "feminine"],
+        ["young", "old"],
+        ["tired", "energetic"],
+    ]
+    .iter()
+    .map(|[a, b]| [a.to_string(), b.to_string()])
+    .collect()
+}
+fn critical() -> crate::restyle::align::Critical {
+    crate::restyle::align::Critical::Minimum
+}
+fn restyle_cutoff() -> f64 {
+    3.0
+}
+fn restyle_joints() -> Vec<String> {
+    crate::restyle::additive::DEFAULT_JOINTS
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+}
+fn restyle_pairs_max() -> usize {
+    64
+}
+
+impl RestyleConfig {
+    /// What is wrong with the settings.
+    pub fn problems(&self) -> Vec<String> {
+        let mut p = Vec::new();
+        for j in &self.joints {
+            if crate::skeleton::canonical::CanonicalJoint::from_name(j).is_none() {
+                p.push(format!("restyle.joints: {j:?} is not a canonical joint"));
+            }
+        }
+        if !(self.cutoff_hz > 0.0 && self.cutoff_hz.is_finite()) {
+            p.push("restyle.cutoff_hz must be positive".into());
+        }
+        if self.pairs.iter().any(|[a, b]| a == b) {
+            p.push("restyle.pairs: a pair names one style twice".into());
+        }
+        p
+    }
+}
+
+/// Builds Γ for every action and configured pair from the training clips (`(action, style,
+/// path)`); pairs without takes on both sides are skipped.
+pub fn build_restyle(
+    config: &RestyleConfig,
+    clips: &[&Selected],
+    maps: &crate::skeleton::canonical::CanonicalMaps,
+) -> Result<Vec<crate::restyle::additive::StyleDelta>, String> {
+    use crate::clip::Clip;
+    use crate::restyle::additive::{self, BuildSettings};
+    let read: Vec<(&Selected, Clip)> = clips
+        .iter()
+        .filter_map(|s| Clip::read(&s.path).ok().map(|c| (*s, c)))
+        .collect();
+    let Some((_, first)) = read.first() else {
+        return Ok(Vec::new());
+    };
+    let skeleton = first.skeleton.clone();
+    let map = maps.resolve(&skeleton).map_err(|e| e.to_string())?;
+    let joints: Vec<usize> = config
+        .joints
+        .iter()
+        .filter_map(|n| crate::skeleton::canonical::CanonicalJoint::from_name(n))
+        .filter_map(|j| map.get(j))
+        .collect();
+    // Performers' skeletons differ in their offsets; Γ needs only the same joints and channels.
+    let same_layout = |other: &crate::skeleton::Skeleton| {
+        other.channel_count() == skeleton.channel_count()
+            && other.len() == skeleton.len()
+            && other
+                .joints()
+                .iter()
+                .zip(skeleton.joints())
+                .all(|(a, b)| a.name == b.name && a.channels == b.channels)
+    };
+    let settings = BuildSettings {
+        critical: config.critical,
+        cutoff_hz: config.cutoff_hz,
+        max_pairs: config.max_pairs,
+    };
+    let mut pairs: Vec<(String, String)> = Vec::new();
+    for [a, b] in &config.pairs {
+        pairs.push((a.clone(), b.clone()));
+        if config.both_directions {
+            pairs.push((b.clone(), a.clone()));
+        }
+    }
+    let mut actions: Vec<&str> = read.iter().map(|(s, _)| s.action.as_str()).collect();
+    actions.sort();
+    actions.dedup();
+    let mut out = Vec::new();
+    for action in actions {
+        for (from, to) in &pairs {
+            let of = |style: &str| -> Vec<&crate::frame::Motion> {
+                read.iter()
+                    .filter(|(s, c)| {
+                        s.action == action && s.style == style && same_layout(&c.skeleton)
+                    })
+                    .map(|(_, c)| &c.motion)
+                    .collect()
+            };
+            if let Some(d) = additive::build(
+                &skeleton,
+                &joints,
+                &of(from),
+                &of(to),
+                (action, from, to),
+                &settings,
+            ) {
+                out.push(d);
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// Which joints the nearest-neighbour references keep.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

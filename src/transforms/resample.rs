@@ -46,13 +46,13 @@ struct JointRotation {
 
 /// How to interpolate between two frames of one skeleton.
 #[derive(Debug, Clone)]
-struct Interpolator {
+pub(crate) struct Interpolator {
     positions: Vec<usize>,
     rotations: Vec<JointRotation>,
 }
 
 impl Interpolator {
-    fn new(skeleton: &Skeleton) -> Interpolator {
+    pub(crate) fn new(skeleton: &Skeleton) -> Interpolator {
         let mut positions = Vec::new();
         let mut rotations = Vec::new();
         for joint in skeleton.joints() {
@@ -74,7 +74,7 @@ impl Interpolator {
     }
 
     /// `out` = the frame a fraction `t` (0 < t < 1) of the way from `a` to `b`.
-    fn interpolate(&self, a: &[f64], b: &[f64], t: f64, out: &mut [f64]) {
+    pub(crate) fn interpolate(&self, a: &[f64], b: &[f64], t: f64, out: &mut [f64]) {
         for &c in &self.positions {
             out[c] = a[c] + (b[c] - a[c]) * t;
         }

@@ -1,0 +1,187 @@
+//! `motif restyle`: turn a take of one style into another, offline (METHOD.md §4).
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+
+use super::{ConfigArgs, Reported};
+use motif::clip::Clip;
+use motif::codec::bvh::WriteOptions;
+use motif::frame::Motion;
+use motif::recognizer::Recognizer;
+use motif::restyle::additive::{self, Space};
+
+/// How the style is changed.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RestyleMethod {
+    /// The additive model: `Y + w·Γ(from, to)` from the model file.
+    Model,
+    /// Interpolation with a take of the target style (`--target`), eq. 6.10.
+    Interp,
+}
+
+/// Arguments of `motif restyle`.
+#[derive(Args)]
+pub struct RestyleArgs {
+    /// The model file (with style differences: a training config with `[restyle]`).
+    #[arg(long, value_name = "FILE")]
+    model: PathBuf,
+    /// The take to restyle (BVH, plain or gzipped, on the model's skeleton).
+    #[arg(value_name = "IN")]
+    input: PathBuf,
+    /// Its style.
+    #[arg(long, value_name = "STYLE")]
+    from: String,
+    /// The style wanted.
+    #[arg(long, value_name = "STYLE")]
+    to: String,
+    /// How far: 0 leaves the take, 1 is the full difference (any value; beyond 1 exaggerates).
+    #[arg(long, default_value_t = 1.0)]
+    weight: f64,
+    /// The action, if not the one the model's HMMs recognise in the take.
+    #[arg(long)]
+    action: Option<String>,
+    /// How.
+    #[arg(long, value_enum, default_value = "model")]
+    method: RestyleMethod,
+    /// Where Γ is added (model method).
+    #[arg(long, value_enum, default_value = "euler")]
+    space: Space,
+    /// A take of the target style (interp method).
+    #[arg(long, value_name = "FILE")]
+    target: Option<PathBuf>,
+    /// Per-joint manual offsets added to every frame: a TOML table `JointName = [deg, …]`,
+    /// one value per rotation channel in the joint's channel order.
+    #[arg(long, value_name = "FILE")]
+    offsets: Option<PathBuf>,
+    /// The output BVH.
+    #[arg(short, long, value_name = "FILE")]
+    output: PathBuf,
+    #[command(flatten)]
+    extra: ConfigArgs,
+}
+
+fn apply_offsets(clip: &Clip, motion: Motion, path: &std::path::Path) -> anyhow::Result<Motion> {
+    let text = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
+    let table: BTreeMap<String, Vec<f64>> =
+        toml::from_str(&text).map_err(|e| Reported(format!("{}: {e}", path.display())))?;
+    let mut values = motion.values().to_vec();
+    let width = motion.channels();
+    for (joint, offsets) in &table {
+        let index = clip.skeleton.find(joint).ok_or_else(|| {
+            Reported(format!(
+                "{}: the skeleton has no joint {joint:?}",
+                path.display()
+            ))
+        })?;
+        let channels = clip.skeleton.joints()[index].rotation_channels();
+        if offsets.len() != channels.len() || offsets.iter().any(|v| !v.is_finite()) {
+            return Err(Reported(format!(
+                "{}: {joint} has {} rotation channels; give that many finite degrees",
+                path.display(),
+                channels.len()
+            ))
+            .into());
+        }
+        for t in 0..motion.len() {
+            for ((_, c), v) in channels.iter().zip(offsets) {
+                values[t * width + c] += v;
+            }
+        }
+    }
+    Ok(Motion::new(motion.frame_time(), width, values)?)
+}
+
+/// Restyles one file.
+pub fn run(args: &RestyleArgs) -> anyhow::Result<()> {
+    let recognizer = Recognizer::load(&args.model)
+        .map_err(|e| Reported(format!("{}: {e}", args.model.display())))?;
+    let maps = args.extra.maps()?;
+    let clip = Clip::read(&args.input).map_err(|e| Reported(e.to_string()))?;
+    if !args.weight.is_finite() {
+        return Err(Reported("--weight must be a finite number".into()).into());
+    }
+    let restyled = match args.method {
+        RestyleMethod::Model => {
+            let action = match &args.action {
+                Some(a) => a.clone(),
+                None => recognizer.classify(&clip, &maps)?.action,
+            };
+            let delta = recognizer
+                .restyle
+                .iter()
+                .find(|d| d.action == action && d.from == args.from && d.to == args.to)
+                .ok_or_else(|| {
+                    let have: Vec<String> = recognizer
+                        .restyle
+                        .iter()
+                        .filter(|d| d.action == action)
+                        .map(|d| format!("{} → {}", d.from, d.to))
+                        .collect();
+                    Reported(format!(
+                        "{}: no style difference {} → {} for {action} (it has: {})",
+                        args.model.display(),
+                        args.from,
+                        args.to,
+                        if have.is_empty() {
+                            "none".into()
+                        } else {
+                            have.join(", ")
+                        }
+                    ))
+                })?;
+            delta
+                .apply(&clip.skeleton, &clip.motion, args.weight, args.space)
+                .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?
+        }
+        RestyleMethod::Interp => {
+            let path = args
+                .target
+                .as_ref()
+                .ok_or_else(|| Reported("--method interp needs --target FILE".into()))?;
+            let target = Clip::read(path).map_err(|e| Reported(e.to_string()))?;
+            if target.skeleton != clip.skeleton {
+                return Err(Reported(format!(
+                    "{}: another skeleton than {}",
+                    path.display(),
+                    args.input.display()
+                ))
+                .into());
+            }
+            additive::interpolate(
+                &clip.skeleton,
+                &clip.motion,
+                &target.motion,
+                args.weight,
+                motif::restyle::align::Critical::Minimum,
+            )
+            .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?
+        }
+    };
+    let restyled = match &args.offsets {
+        Some(path) => apply_offsets(&clip, restyled, path)?,
+        None => restyled,
+    };
+    let out = Clip {
+        skeleton: clip.skeleton.clone(),
+        motion: restyled,
+        source: None,
+        warnings: Vec::new(),
+    };
+    let file = std::fs::File::create(&args.output)
+        .with_context(|| format!("creating {}", args.output.display()))?;
+    out.write(std::io::BufWriter::new(file), &WriteOptions::default())
+        .with_context(|| format!("writing {}", args.output.display()))?;
+    eprintln!(
+        "motif: {} ({} → {}, weight {}) → {} ({} frames)",
+        args.input.display(),
+        args.from,
+        args.to,
+        args.weight,
+        args.output.display(),
+        out.motion.len()
+    );
+    Ok(())
+}

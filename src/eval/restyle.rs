@@ -1,0 +1,287 @@
+//! Re-stylisation evaluation (METHOD.md §5, thesis Tables 7.7–7.8): every held-out take of a
+//! source style is turned into the target style with the model's Γ, and the output is judged
+//! three ways:
+//!
+//! - **PCC** (eq. 6.12): the output is warped evenly to the length of each training take of the
+//!   target style and of the source style; the Pearson correlation per rotation channel of the
+//!   changed joints, averaged, gives ρ(tr) (mean over target takes) and ρ(in) (mean over source
+//!   takes); the transformation succeeds when ρ(tr) > ρ(in).
+//! - **Classifier**: the model's own HMMs label the output: the style should be the target,
+//!   and the action unchanged (two checks the thesis did not have).
+//! - **Foot skate**: the mean horizontal speed of each foot while it is in contact (within 3 cm
+//!   of its lowest height in the take), before and after, in cm/s.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::clip::Clip;
+use crate::frame::Motion;
+use crate::recognizer::Recognizer;
+use crate::restyle::additive::{Space, StyleDelta};
+use crate::restyle::align;
+use crate::skeleton::Skeleton;
+use crate::skeleton::canonical::{CanonicalJoint, CanonicalMaps};
+use crate::train::Selected;
+
+/// One transformed take.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RestyleTrial {
+    /// The take.
+    pub file: String,
+    /// Action.
+    pub action: String,
+    /// Source style.
+    pub from: String,
+    /// Target style.
+    pub to: String,
+    /// Mean PCC against the target style's training takes.
+    pub rho_target: f64,
+    /// Mean PCC against the source style's training takes.
+    pub rho_source: f64,
+    /// The classifier's style for the output.
+    pub classified_style: Option<String>,
+    /// The classifier's action for the output.
+    pub classified_action: String,
+    /// Foot skate before, cm/s.
+    pub skate_before: f64,
+    /// Foot skate after, cm/s.
+    pub skate_after: f64,
+}
+
+/// The whole evaluation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RestyleReport {
+    /// Every trial.
+    pub trials: Vec<RestyleTrial>,
+    /// The space Γ was applied in.
+    pub space: Space,
+    /// The weight.
+    pub weight: f64,
+}
+
+fn pearson(a: &[f64], b: &[f64]) -> Option<f64> {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma).powi(2);
+        sbb += (y - mb).powi(2);
+    }
+    (saa > 1e-12 && sbb > 1e-12).then(|| sab / (saa * sbb).sqrt())
+}
+
+/// Mean PCC over `channels` between `output` warped to `sample`'s length and `sample`.
+fn pcc(skeleton: &Skeleton, output: &Motion, sample: &Motion, channels: &[usize]) -> Option<f64> {
+    let warped = align::warp_to_length(skeleton, output, sample.len());
+    let column = |m: &Motion, c: usize| -> Vec<f64> {
+        let mut v: Vec<f64> = m.frames().map(|f| f[c]).collect();
+        crate::transforms::filter::unwrap_degrees(&mut v);
+        v
+    };
+    let values: Vec<f64> = channels
+        .iter()
+        .filter_map(|&c| pearson(&column(&warped, c), &column(sample, c)))
+        .collect();
+    (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
+}
+
+/// Mean horizontal foot speed in contact (cm/s), both feet.
+fn skate(clip: &Clip, maps: &CanonicalMaps) -> f64 {
+    let Ok(map) = maps.resolve(&clip.skeleton) else {
+        return f64::NAN;
+    };
+    let up = map.up.axis().index();
+    let cm = map.length_unit_cm;
+    let fps = clip.motion.fps();
+    let mut speeds = Vec::new();
+    for foot in [CanonicalJoint::LeftFoot, CanonicalJoint::RightFoot] {
+        let Some(j) = map.get(foot) else { continue };
+        let path = clip.trajectory(j);
+        let lowest = path.iter().map(|p| p[up]).fold(f64::INFINITY, f64::min);
+        for w in path.windows(2) {
+            if (w[1][up] - lowest) * cm < 3.0 {
+                let mut d = w[1] - w[0];
+                d[up] = 0.0;
+                speeds.push(d.norm() * cm * fps);
+            }
+        }
+    }
+    speeds.iter().sum::<f64>() / speeds.len().max(1) as f64
+}
+
+/// Runs every Γ of the model on the held-out takes of its source style; `training` gives the
+/// model's training takes (for the PCC references, at most `references` per style).
+pub fn evaluate(
+    recognizer: &Recognizer,
+    held_out: &[Selected],
+    training: &[Selected],
+    maps: &CanonicalMaps,
+    space: Space,
+    weight: f64,
+    references: usize,
+) -> RestyleReport {
+    let read = |s: &Selected| Clip::read(&s.path).ok();
+    let mut reference: BTreeMap<(String, String), Vec<Clip>> = BTreeMap::new();
+    for s in training {
+        let list = reference
+            .entry((s.action.clone(), s.style.clone()))
+            .or_default();
+        if list.len() < references
+            && let Some(c) = read(s)
+        {
+            list.push(c);
+        }
+    }
+    let jobs: Vec<(&StyleDelta, &Selected)> = recognizer
+        .restyle
+        .iter()
+        .flat_map(|d| {
+            held_out
+                .iter()
+                .filter(move |s| s.action == d.action && s.style == d.from)
+                .map(move |s| (d, s))
+        })
+        .collect();
+    let trials = jobs
+        .par_iter()
+        .filter_map(|(d, s)| {
+            let clip = read(s)?;
+            let motion = d.apply(&clip.skeleton, &clip.motion, weight, space).ok()?;
+            let channels: Vec<usize> = d
+                .joints
+                .iter()
+                .filter_map(|j| clip.skeleton.find(&j.name))
+                .flat_map(|j| {
+                    clip.skeleton.joints()[j]
+                        .rotation_channels()
+                        .into_iter()
+                        .map(|(_, c)| c)
+                })
+                .collect();
+            let mean = |style: &str| -> f64 {
+                let samples = reference
+                    .get(&(d.action.clone(), style.to_string()))
+                    .map(Vec::as_slice)
+                    .unwrap_or(&[]);
+                let v: Vec<f64> = samples
+                    .iter()
+                    .filter(|r| r.skeleton.channel_count() == clip.skeleton.channel_count())
+                    .filter_map(|r| pcc(&clip.skeleton, &motion, &r.motion, &channels))
+                    .collect();
+                v.iter().sum::<f64>() / v.len().max(1) as f64
+            };
+            let (rho_target, rho_source) = (mean(&d.to), mean(&d.from));
+            let output = Clip {
+                skeleton: clip.skeleton.clone(),
+                motion,
+                source: None,
+                warnings: Vec::new(),
+            };
+            let c = recognizer.classify(&output, maps).ok()?;
+            Some(RestyleTrial {
+                file: clip.file_name().to_string(),
+                action: d.action.clone(),
+                from: d.from.clone(),
+                to: d.to.clone(),
+                rho_target,
+                rho_source,
+                classified_style: c.style,
+                classified_action: c.action,
+                skate_before: skate(&clip, maps),
+                skate_after: skate(&output, maps),
+            })
+        })
+        .collect();
+    RestyleReport {
+        trials,
+        space,
+        weight,
+    }
+}
+
+impl RestyleReport {
+    /// Share of trials meeting `f`.
+    fn share(trials: &[&RestyleTrial], f: impl Fn(&RestyleTrial) -> bool) -> f64 {
+        trials.iter().filter(|t| f(t)).count() as f64 / trials.len().max(1) as f64
+    }
+
+    /// PCC success, classifier agreement, action kept, over all trials.
+    pub fn totals(&self) -> (f64, f64, f64) {
+        let all: Vec<&RestyleTrial> = self.trials.iter().collect();
+        (
+            Self::share(&all, |t| t.rho_target > t.rho_source),
+            Self::share(&all, |t| {
+                t.classified_style.as_deref() == Some(t.to.as_str())
+            }),
+            Self::share(&all, |t| t.classified_action == t.action),
+        )
+    }
+
+    /// Tables 7.7–7.8: per action and pair.
+    pub fn to_text(&self) -> String {
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "{:<6} {:<22} {:>5} {:>8} {:>8} {:>8} {:>9} {:>9}   (weight {}, {:?} space)",
+            "action",
+            "transformation",
+            "takes",
+            "PCC",
+            "style",
+            "action",
+            "skate in",
+            "skate out",
+            self.weight,
+            self.space
+        );
+        let mut groups: BTreeMap<(String, String, String), Vec<&RestyleTrial>> = BTreeMap::new();
+        for t in &self.trials {
+            groups
+                .entry((t.action.clone(), t.from.clone(), t.to.clone()))
+                .or_default()
+                .push(t);
+        }
+        let mean = |v: &[&RestyleTrial], f: &dyn Fn(&RestyleTrial) -> f64| {
+            v.iter().map(|t| f(t)).sum::<f64>() / v.len().max(1) as f64
+        };
+        for ((action, from, to), list) in &groups {
+            let _ = writeln!(
+                out,
+                "{:<6} {:<22} {:>5} {:>7.1}% {:>7.1}% {:>7.1}% {:>9.1} {:>9.1}",
+                action,
+                format!("{from} → {to}"),
+                list.len(),
+                100.0 * Self::share(list, |t| t.rho_target > t.rho_source),
+                100.0
+                    * Self::share(list, |t| t.classified_style.as_deref()
+                        == Some(t.to.as_str())),
+                100.0 * Self::share(list, |t| t.classified_action == t.action),
+                mean(list, &|t| t.skate_before),
+                mean(list, &|t| t.skate_after),
+            );
+        }
+        let (p, s, a) = self.totals();
+        let all: Vec<&RestyleTrial> = self.trials.iter().collect();
+        let _ = writeln!(
+            out,
+            "{:<6} {:<22} {:>5} {:>7.1}% {:>7.1}% {:>7.1}% {:>9.1} {:>9.1}",
+            "all",
+            "",
+            self.trials.len(),
+            100.0 * p,
+            100.0 * s,
+            100.0 * a,
+            mean(&all, &|t| t.skate_before),
+            mean(&all, &|t| t.skate_after),
+        );
+        let _ = writeln!(
+            out,
+            "PCC: output closer to the target style's takes than to the source's (eq. 6.12); style and action: the model's HMMs on the output; skate: foot speed in contact, cm/s"
+        );
+        out
+    }
+}

@@ -1,0 +1,590 @@
+//! The additive style model (METHOD.md §4, thesis eq. 6.3–6.9) and the interpolation baseline
+//! (eq. 6.10).
+//!
+//! From aligned training takes of one action in styles r1 and r2, the style difference
+//! `Γ(r1, r2) = Y[k, r2] − Y[k, r1]`, averaged over the available pairs of takes and low-pass
+//! filtered; applied to a new take as `T(Y) = Y + w·Γ` after aligning Γ to it. Only the
+//! configured joints change (default: spine, chest, arms and legs; not the hips, neck, head or
+//! toes, as in the thesis).
+//!
+//! Alignment: every take is cut at its critical feature(s) ([`super::align`]) and warped
+//! piecewise onto a template timeline (the takes' mean piece lengths), so Γ is a sequence of
+//! template frames. To apply it, Γ is warped back onto the new take's own timeline (cut at its
+//! own features), so the output keeps the input's length, rate and timing.
+//!
+//! Two spaces:
+//! - **Euler** (the thesis's): Γ is the per-channel difference of the Euler angles (wrapped to
+//!   ±180°), added to the input's angles.
+//! - **Rotation**: Γ is a per-joint rotation offset `q_r1⁻¹ · q_r2` (averaged as unit
+//!   quaternions, stored and filtered as rotation vectors), applied as
+//!   `q_out = q_in · exp(w · log Γ)`: no gimbal artefacts, and `w` scales the rotation angle.
+
+use nalgebra::{UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+use super::align::{self, Critical};
+use crate::frame::Motion;
+use crate::skeleton::euler::{from_matrix_near, quaternion, to_matrix};
+use crate::skeleton::{ChannelKind, Skeleton};
+use crate::transforms::filter::butterworth::Butterworth;
+
+/// How Γ is represented and applied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Space {
+    /// Euler angle differences (the thesis).
+    #[default]
+    Euler,
+    /// Per-joint rotation offsets.
+    Rotation,
+}
+
+/// One changed joint: its name, and its rotation channels as `(channel index, axis letter)`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DeltaJoint {
+    /// The joint's name in the training skeleton.
+    pub name: String,
+    /// Rotation axes in channel order (`"ZXY"`).
+    pub order: String,
+}
+
+/// Γ for one action and style pair.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StyleDelta {
+    /// The action class.
+    pub action: String,
+    /// The source style (r1).
+    pub from: String,
+    /// The target style (r2).
+    pub to: String,
+    /// How the takes were cut.
+    pub critical: Critical,
+    /// Template piece lengths (frames between cuts).
+    pub pieces: Vec<usize>,
+    /// The changed joints.
+    pub joints: Vec<DeltaJoint>,
+    /// Euler Γ: template frames × Σ rotation channels of `joints`, degrees.
+    pub euler: Vec<f32>,
+    /// Rotation Γ: template frames × joints × 3, rotation vectors in radians.
+    pub rotation: Vec<f32>,
+    /// Pairs of takes averaged.
+    pub pairs: usize,
+}
+
+/// Why a take cannot be restyled.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RestyleError {
+    /// A changed joint is not in the take's skeleton (or has other rotation channels).
+    #[error("the skeleton has no joint {0:?} with the rotation channels the style model changes")]
+    Joint(String),
+    /// Not enough frames to cut.
+    #[error("the take has {0} frames; too short to align")]
+    TooShort(usize),
+    /// The take's critical features could not be found as the model was built.
+    #[error("the take has {found} cuts where the style model has {expected}")]
+    Cuts {
+        /// The model's.
+        expected: usize,
+        /// The take's.
+        found: usize,
+    },
+}
+
+fn order_of(skeleton: &Skeleton, joint: usize) -> String {
+    skeleton.joints()[joint]
+        .rotation_order()
+        .iter()
+        .map(|a| a.letter())
+        .collect()
+}
+
+/// Each changed joint's rotation channel indices in `skeleton`.
+fn channels_of(
+    skeleton: &Skeleton,
+    joints: &[DeltaJoint],
+) -> Result<Vec<Vec<usize>>, RestyleError> {
+    joints
+        .iter()
+        .map(|j| {
+            let index = skeleton
+                .find(&j.name)
+                .ok_or_else(|| RestyleError::Joint(j.name.clone()))?;
+            if order_of(skeleton, index) != j.order {
+                return Err(RestyleError::Joint(j.name.clone()));
+            }
+            Ok(skeleton.joints()[index]
+                .rotation_channels()
+                .into_iter()
+                .map(|(_, c)| c)
+                .collect())
+        })
+        .collect()
+}
+
+fn rotation(skeleton: &Skeleton, joint: usize, frame: &[f64]) -> UnitQuaternion<f64> {
+    let j = &skeleton.joints()[joint];
+    let (axes, channels): (Vec<_>, Vec<usize>) = j.rotation_channels().into_iter().unzip();
+    let angles: Vec<f64> = channels.iter().map(|&c| frame[c]).collect();
+    quaternion(&to_matrix(&axes, &angles))
+}
+
+fn low_pass(columns: &mut [f64], width: usize, cutoff_hz: f64, fps: f64) {
+    let Ok(filter) = Butterworth::new(2, cutoff_hz.min(0.45 * fps), fps) else {
+        return;
+    };
+    let frames = columns.len() / width.max(1);
+    if frames < 8 {
+        return;
+    }
+    let mut column = vec![0.0; frames];
+    for c in 0..width {
+        for (t, v) in column.iter_mut().enumerate() {
+            *v = columns[t * width + c];
+        }
+        for (t, v) in filter.filtfilt(&column).into_iter().enumerate() {
+            columns[t * width + c] = v;
+        }
+    }
+}
+
+/// How Γ is built.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BuildSettings {
+    /// Cuts.
+    pub critical: Critical,
+    /// Low-pass cutoff for Γ, Hz.
+    pub cutoff_hz: f64,
+    /// Most pairs of takes averaged.
+    pub max_pairs: usize,
+}
+
+/// Builds Γ(from, to) for one action from takes in each style (all on `skeleton`), changing
+/// `joints` (indices into the skeleton). `None` without a take on each side.
+pub fn build(
+    skeleton: &Skeleton,
+    joints: &[usize],
+    from: &[&Motion],
+    to: &[&Motion],
+    names: (&str, &str, &str),
+    settings: &BuildSettings,
+) -> Option<StyleDelta> {
+    let cut =
+        |m: &Motion| align::cuts(&align::net_angular_velocity(skeleton, m), settings.critical);
+    let expected = match settings.critical {
+        Critical::None => 0,
+        Critical::Minimum | Critical::Maximum => 1,
+        Critical::Minima(k) => k,
+    };
+    let takes: Vec<(&Motion, Vec<usize>, bool)> = from
+        .iter()
+        .map(|m| (*m, cut(m), false))
+        .chain(to.iter().map(|m| (*m, cut(m), true)))
+        .filter(|(m, c, _)| c.len() == expected && m.len() >= 10)
+        .collect();
+    let (a, b): (Vec<_>, Vec<_>) = takes.iter().partition(|t| !t.2);
+    if a.is_empty() || b.is_empty() {
+        return None;
+    }
+    // The template: mean piece lengths over every take.
+    let mut pieces = vec![0.0; expected + 1];
+    for (m, c, _) in &takes {
+        for (p, l) in align::piece_lengths(m.len(), c).into_iter().enumerate() {
+            pieces[p] += l as f64 / takes.len() as f64;
+        }
+    }
+    let pieces: Vec<usize> = pieces.iter().map(|l| (l.round() as usize).max(1)).collect();
+    let frames = pieces.iter().sum::<usize>() + 1;
+    let aligned = |t: &(&Motion, Vec<usize>, bool)| align::piecewise(skeleton, t.0, &t.1, &pieces);
+    let a: Vec<Motion> = a.iter().map(|t| aligned(t)).collect();
+    let b: Vec<Motion> = b.iter().map(|t| aligned(t)).collect();
+    let delta_joints: Vec<DeltaJoint> = joints
+        .iter()
+        .map(|&j| DeltaJoint {
+            name: skeleton.joints()[j].name.clone(),
+            order: order_of(skeleton, j),
+        })
+        .collect();
+    let channels: Vec<usize> = joints
+        .iter()
+        .flat_map(|&j| {
+            skeleton.joints()[j]
+                .rotation_channels()
+                .into_iter()
+                .map(|(_, c)| c)
+        })
+        .collect();
+    let pairs: Vec<(usize, usize)> = (0..a.len())
+        .flat_map(|i| (0..b.len()).map(move |k| (i, k)))
+        .take(settings.max_pairs.max(1))
+        .collect();
+    let width = channels.len();
+    let mut euler = vec![0.0; frames * width];
+    let mut quats = vec![Vector3::zeros(); frames * joints.len()];
+    let mut sums = vec![nalgebra::Vector4::zeros(); frames * joints.len()];
+    for &(i, k) in &pairs {
+        for t in 0..frames {
+            let (fa, fb) = (a[i].frame(t), b[k].frame(t));
+            for (c, &ch) in channels.iter().enumerate() {
+                let d = (fb[ch] - fa[ch] + 180.0).rem_euclid(360.0) - 180.0;
+                euler[t * width + c] += d / pairs.len() as f64;
+            }
+            for (jn, &j) in joints.iter().enumerate() {
+                let q = rotation(skeleton, j, fa).inverse() * rotation(skeleton, j, fb);
+                let v = q.as_ref().coords;
+                // Same hemisphere as the identity, so the sum averages.
+                let v = if v.w < 0.0 { -v } else { v };
+                sums[t * joints.len() + jn] += v;
+            }
+        }
+    }
+    for (q, s) in quats.iter_mut().zip(&sums) {
+        let unit = UnitQuaternion::from_quaternion(nalgebra::Quaternion::from(*s));
+        *q = unit.scaled_axis();
+    }
+    let fps = a[0].fps();
+    low_pass(&mut euler, width, settings.cutoff_hz, fps);
+    let mut rotation: Vec<f64> = quats.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
+    low_pass(&mut rotation, 3 * joints.len(), settings.cutoff_hz, fps);
+    Some(StyleDelta {
+        action: names.0.into(),
+        from: names.1.into(),
+        to: names.2.into(),
+        critical: settings.critical,
+        pieces,
+        joints: delta_joints,
+        euler: euler.iter().map(|v| *v as f32).collect(),
+        rotation: rotation.iter().map(|v| *v as f32).collect(),
+        pairs: pairs.len(),
+    })
+}
+
+impl StyleDelta {
+    /// Checks the stored form's shapes and values.
+    pub fn validate(&self) -> Result<(), String> {
+        let frames = self.frames();
+        let euler_width: usize = self.joints.iter().map(|j| j.order.len()).sum();
+        let what = format!("restyle {}: {} → {}", self.action, self.from, self.to);
+        if self.pieces.is_empty() || self.pieces.iter().any(|&p| p == 0 || p > 100_000) {
+            return Err(format!("{what}: bad piece lengths"));
+        }
+        if self.euler.len() != frames * euler_width
+            || self.rotation.len() != frames * 3 * self.joints.len()
+        {
+            return Err(format!("{what}: Γ has the wrong size"));
+        }
+        if self
+            .euler
+            .iter()
+            .chain(&self.rotation)
+            .any(|v| !v.is_finite())
+        {
+            return Err(format!("{what}: Γ has a non-finite value"));
+        }
+        if self
+            .joints
+            .iter()
+            .any(|j| j.order.is_empty() || j.order.len() > 3)
+        {
+            return Err(format!("{what}: a joint has no rotation channels"));
+        }
+        Ok(())
+    }
+
+    /// Template frames.
+    pub fn frames(&self) -> usize {
+        self.pieces.iter().sum::<usize>() + 1
+    }
+
+    /// Γ resampled onto a take of `n` frames cut at `cuts` (linear in each piece).
+    fn on_timeline(&self, values: &[f32], width: usize, n: usize, cuts: &[usize]) -> Vec<f64> {
+        let lengths = align::piece_lengths(n, cuts);
+        let mut out = vec![0.0; n * width];
+        let (mut src0, mut dst0) = (0usize, 0usize);
+        for (p, &len) in lengths.iter().enumerate() {
+            let src_len = self.pieces[p];
+            for k in 0..=len {
+                let t = dst0 + k;
+                if t >= n || (k == 0 && p > 0) {
+                    continue;
+                }
+                let s = src0 as f64
+                    + if len == 0 {
+                        0.0
+                    } else {
+                        k as f64 * src_len as f64 / len as f64
+                    };
+                let i = (s.floor() as usize).min(self.frames() - 1);
+                let f = s - i as f64;
+                let j = (i + 1).min(self.frames() - 1);
+                for c in 0..width {
+                    let (x, y) = (values[i * width + c] as f64, values[j * width + c] as f64);
+                    out[t * width + c] = x + (y - x) * f;
+                }
+            }
+            src0 += src_len;
+            dst0 += len;
+        }
+        out
+    }
+
+    /// `motion` (on `skeleton`) restyled by `weight`·Γ in `space`; same length and rate.
+    pub fn apply(
+        &self,
+        skeleton: &Skeleton,
+        motion: &Motion,
+        weight: f64,
+        space: Space,
+    ) -> Result<Motion, RestyleError> {
+        let n = motion.len();
+        if n < 10 {
+            return Err(RestyleError::TooShort(n));
+        }
+        let channels = channels_of(skeleton, &self.joints)?;
+        let cuts = align::cuts(
+            &align::net_angular_velocity(skeleton, motion),
+            self.critical,
+        );
+        if cuts.len() + 1 != self.pieces.len() {
+            return Err(RestyleError::Cuts {
+                expected: self.pieces.len() - 1,
+                found: cuts.len(),
+            });
+        }
+        let mut values = motion.values().to_vec();
+        let width = motion.channels();
+        match space {
+            Space::Euler => {
+                let flat: Vec<usize> = channels.iter().flatten().copied().collect();
+                let gamma = self.on_timeline(&self.euler, flat.len(), n, &cuts);
+                for t in 0..n {
+                    for (c, &ch) in flat.iter().enumerate() {
+                        values[t * width + ch] += weight * gamma[t * flat.len() + c];
+                    }
+                }
+            }
+            Space::Rotation => {
+                let gamma = self.on_timeline(&self.rotation, 3 * self.joints.len(), n, &cuts);
+                for t in 0..n {
+                    let frame = &mut values[t * width..(t + 1) * width];
+                    for (jn, ch) in channels.iter().enumerate() {
+                        let index = skeleton.find(&self.joints[jn].name).expect("checked");
+                        let g = &gamma[(t * self.joints.len() + jn) * 3..][..3];
+                        let offset = UnitQuaternion::from_scaled_axis(
+                            Vector3::new(g[0], g[1], g[2]) * weight,
+                        );
+                        let q = rotation(skeleton, index, frame) * offset;
+                        let axes = skeleton.joints()[index].rotation_order();
+                        let reference: Vec<f64> = ch.iter().map(|&c| frame[c]).collect();
+                        let e =
+                            from_matrix_near(&axes, q.to_rotation_matrix().matrix(), &reference);
+                        for (k, &c) in ch.iter().enumerate() {
+                            frame[c] = e[k];
+                        }
+                    }
+                }
+            }
+        }
+        Ok(Motion::new(motion.frame_time(), width, values).expect("same shape"))
+    }
+}
+
+/// The interpolation baseline (eq. 6.10): `(w₁·Y₁ + w₂·Y₂) / (w₁ + w₂)` of a take and a
+/// target-style take aligned to it (piecewise, at the same critical features); rotations by
+/// slerp, positions linearly, with `w = w₂ / (w₁ + w₂)`.
+pub fn interpolate(
+    skeleton: &Skeleton,
+    take: &Motion,
+    target: &Motion,
+    weight: f64,
+    critical: Critical,
+) -> Result<Motion, RestyleError> {
+    let cut = |m: &Motion| align::cuts(&align::net_angular_velocity(skeleton, m), critical);
+    let (ct, cg) = (cut(take), cut(target));
+    if ct.len() != cg.len() {
+        return Err(RestyleError::Cuts {
+            expected: ct.len(),
+            found: cg.len(),
+        });
+    }
+    let aligned = align::piecewise(
+        skeleton,
+        target,
+        &cg,
+        &align::piece_lengths(take.len(), &ct),
+    );
+    let interpolator = crate::transforms::resample::Interpolator::new(skeleton);
+    let width = take.channels();
+    let mut values = Vec::with_capacity(take.len() * width);
+    let mut out = vec![0.0; width];
+    for t in 0..take.len() {
+        interpolator.interpolate(
+            take.frame(t),
+            aligned.frame(t),
+            weight.clamp(0.0, 1.0),
+            &mut out,
+        );
+        values.extend_from_slice(&out);
+    }
+    Ok(Motion::new(take.frame_time(), width, values).expect("same shape"))
+}
+
+/// The default changed joints' canonical names: spine, chest, arms and legs.
+pub const DEFAULT_JOINTS: [&str; 14] = [
+    "spine",
+    "chest",
+    "left_shoulder",
+    "left_upper_arm",
+    "left_lower_arm",
+    "right_shoulder",
+    "right_upper_arm",
+    "right_lower_arm",
+    "left_upper_leg",
+    "left_lower_leg",
+    "left_foot",
+    "right_upper_leg",
+    "right_lower_leg",
+    "right_foot",
+];
+
+/// Whether a channel kind is a rotation (for callers that filter channels).
+pub fn is_rotation(kind: ChannelKind) -> bool {
+    matches!(kind, ChannelKind::Rotation(_))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::clip::Clip;
+
+    fn clip(name: &str) -> Clip {
+        Clip::read(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("replay/bandai")
+                .join(name),
+        )
+        .unwrap()
+    }
+
+    /// Γ from a take to itself is zero, and so changes nothing; Γ from a take to a copy with
+    /// every changed channel offset by 10° is 10° (Euler) and applies exactly.
+    #[test]
+    fn a_known_offset_is_recovered_and_applied() {
+        let walk = clip("dataset-2_walk_masculine_002.bvh.gz");
+        let sk = &walk.skeleton;
+        let joints: Vec<usize> = [1, 2].into();
+        let settings = BuildSettings {
+            critical: Critical::Minimum,
+            cutoff_hz: 3.0,
+            max_pairs: 4,
+        };
+        let zero = build(
+            sk,
+            &joints,
+            &[&walk.motion],
+            &[&walk.motion],
+            ("walk", "a", "a"),
+            &settings,
+        )
+        .unwrap();
+        assert!(zero.euler.iter().all(|v| v.abs() < 1e-4));
+        assert!(zero.rotation.iter().all(|v| v.abs() < 1e-5));
+        let same = zero.apply(sk, &walk.motion, 1.0, Space::Euler).unwrap();
+        assert!(
+            same.values()
+                .iter()
+                .zip(walk.motion.values())
+                .all(|(a, b)| (a - b).abs() < 1e-3)
+        );
+
+        let mut shifted = walk.motion.values().to_vec();
+        let width = walk.motion.channels();
+        let changed: Vec<usize> = joints
+            .iter()
+            .flat_map(|&j| {
+                sk.joints()[j]
+                    .rotation_channels()
+                    .into_iter()
+                    .map(|(_, c)| c)
+            })
+            .collect();
+        for t in 0..walk.motion.len() {
+            for &c in &changed {
+                shifted[t * width + c] += 10.0;
+            }
+        }
+        let shifted = Motion::new(walk.motion.frame_time(), width, shifted).unwrap();
+        let delta = build(
+            sk,
+            &joints,
+            &[&walk.motion],
+            &[&shifted],
+            ("walk", "a", "b"),
+            &settings,
+        )
+        .unwrap();
+        assert!(
+            delta.euler.iter().all(|v| (v - 10.0).abs() < 1e-3),
+            "{:?}",
+            &delta.euler[..6]
+        );
+        let out = delta.apply(sk, &walk.motion, 1.0, Space::Euler).unwrap();
+        for t in 0..out.len() {
+            for c in 0..width {
+                let want = shifted.frame(t)[c];
+                assert!(
+                    (out.frame(t)[c] - want).abs() < 1e-2,
+                    "frame {t} channel {c}"
+                );
+            }
+        }
+        // In rotation space: a copy with every changed joint turned by a constant local
+        // rotation gives that rotation as Γ, which lands on the copy.
+        let turn = UnitQuaternion::from_scaled_axis(Vector3::new(0.2, -0.1, 0.15));
+        let mut turned = walk.motion.values().to_vec();
+        for t in 0..walk.motion.len() {
+            let frame = &mut turned[t * width..(t + 1) * width];
+            for &j in &joints {
+                let q = rotation(sk, j, frame) * turn;
+                let (axes, ch): (Vec<_>, Vec<usize>) =
+                    sk.joints()[j].rotation_channels().into_iter().unzip();
+                let reference: Vec<f64> = ch.iter().map(|&c| frame[c]).collect();
+                let e = from_matrix_near(&axes, q.to_rotation_matrix().matrix(), &reference);
+                for (k, &c) in ch.iter().enumerate() {
+                    frame[c] = e[k];
+                }
+            }
+        }
+        let turned = Motion::new(walk.motion.frame_time(), width, turned).unwrap();
+        let delta = build(
+            sk,
+            &joints,
+            &[&walk.motion],
+            &[&turned],
+            ("walk", "a", "c"),
+            &settings,
+        )
+        .unwrap();
+        let out = delta.apply(sk, &walk.motion, 1.0, Space::Rotation).unwrap();
+        for t in (0..out.len()).step_by(17) {
+            for &j in &joints {
+                let got = rotation(sk, j, out.frame(t));
+                let want = rotation(sk, j, turned.frame(t));
+                assert!(got.angle_to(&want) < 1e-4, "frame {t} joint {j}");
+            }
+        }
+        let delta = build(
+            sk,
+            &joints,
+            &[&walk.motion],
+            &[&shifted],
+            ("walk", "a", "b"),
+            &settings,
+        )
+        .unwrap();
+        // Half the weight, half the Euler offset.
+        let half = delta.apply(sk, &walk.motion, 0.5, Space::Euler).unwrap();
+        let c = changed[0];
+        assert!((half.frame(3)[c] - walk.motion.frame(3)[c] - 5.0).abs() < 1e-2);
+    }
+}

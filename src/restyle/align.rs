@@ -1,0 +1,257 @@
+//! Temporal alignment (METHOD.md §3, thesis ch. 5): stretching and compressing a motion to a
+//! length, and piecewise time warping cut at critical features.
+//!
+//! - **To a length** ([`warp_to_length`]): output frame `k` of `m` sits at source position
+//!   `k (n − 1) / (m − 1)`. Stretching fills the positions between source frames by
+//!   interpolation (positions linearly, rotations by slerp, as the resampler does), so the
+//!   inserted frames are evenly spread; compressing takes the nearest source frame, so evenly
+//!   spread frames are dropped. A motion warped to its own length is unchanged. The thesis's
+//!   smoothing low-pass afterwards is [`smooth`] (zero-phase Butterworth).
+//! - **Critical features**: the net angular velocity `Φ_i = Σ_k |v_i^k|` over every rotation
+//!   channel (eq. 5.3–5.4; degrees per second, angles unwrapped); its minimum (the thesis's
+//!   choice), its maximum, or several minima (the thesis's next step), away from the ends.
+//! - **Piecewise** ([`piecewise`]): the motion is cut at its features and each piece is warped
+//!   to its target length, so the features land on the target frames.
+
+use crate::frame::Motion;
+use crate::skeleton::Skeleton;
+use crate::transforms::filter::{self, FilterConfig, FilterError};
+use crate::transforms::resample::Interpolator;
+
+/// Which frames cut a motion into pieces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Critical {
+    /// No cut: the whole motion is warped evenly.
+    None,
+    /// The frame of least net angular velocity (the thesis's choice).
+    Minimum,
+    /// The frame of most net angular velocity.
+    Maximum,
+    /// The `n` frames of least net angular velocity that are local minima at least a tenth of
+    /// the motion apart.
+    Minima(usize),
+}
+
+/// `motion` warped evenly to `frames` frames (at least 1).
+pub fn warp_to_length(skeleton: &Skeleton, motion: &Motion, frames: usize) -> Motion {
+    let n = motion.len();
+    let channels = motion.channels();
+    let frames = frames.max(1);
+    if n == 0 || frames == n {
+        return motion.clone();
+    }
+    let interpolator = Interpolator::new(skeleton);
+    let mut values = Vec::with_capacity(frames * channels);
+    let mut out = vec![0.0; channels];
+    for k in 0..frames {
+        let position = if frames == 1 {
+            0.0
+        } else {
+            k as f64 * (n - 1) as f64 / (frames - 1) as f64
+        };
+        if frames < n {
+            values.extend_from_slice(motion.frame((position.round() as usize).min(n - 1)));
+            continue;
+        }
+        let i = (position.floor() as usize).min(n - 1);
+        let t = position - i as f64;
+        if t < 1e-9 || i + 1 >= n {
+            values.extend_from_slice(motion.frame(i));
+        } else {
+            interpolator.interpolate(motion.frame(i), motion.frame(i + 1), t, &mut out);
+            values.extend_from_slice(&out);
+        }
+    }
+    Motion::new(motion.frame_time(), channels, values).expect("same channels, whole frames")
+}
+
+/// The thesis's smoothing after warping: a zero-phase low-pass over every channel.
+pub fn smooth(skeleton: &Skeleton, motion: &Motion, cutoff_hz: f64) -> Result<Motion, FilterError> {
+    filter::zero_phase(
+        &FilterConfig::Butterworth {
+            order: 2,
+            cutoff_hz,
+        },
+        skeleton,
+        motion,
+    )
+}
+
+/// Φ per frame: the sum over rotation channels of |angular velocity| (deg/s), the first frame
+/// taking the second's value.
+pub fn net_angular_velocity(skeleton: &Skeleton, motion: &Motion) -> Vec<f64> {
+    let rotations: Vec<usize> = skeleton
+        .joints()
+        .iter()
+        .flat_map(|j| j.rotation_channels().into_iter().map(|(_, c)| c))
+        .collect();
+    let fps = motion.fps();
+    let mut phi = vec![0.0; motion.len()];
+    for (i, p) in phi.iter_mut().enumerate().skip(1) {
+        let (a, b) = (motion.frame(i - 1), motion.frame(i));
+        *p = rotations
+            .iter()
+            .map(|&c| {
+                let d = (b[c] - a[c] + 180.0).rem_euclid(360.0) - 180.0;
+                d.abs() * fps
+            })
+            .sum();
+    }
+    if phi.len() > 1 {
+        phi[0] = phi[1];
+    }
+    phi
+}
+
+/// The cut frames of `phi` for `critical`, in time order, within the central 80% of the
+/// motion (a cut at an end would leave an empty piece).
+pub fn cuts(phi: &[f64], critical: Critical) -> Vec<usize> {
+    let n = phi.len();
+    if n < 10 {
+        return Vec::new();
+    }
+    let (lo, hi) = (n / 10, n - n / 10);
+    let range = lo..hi;
+    let best = |cmp: &dyn Fn(f64, f64) -> bool| {
+        range
+            .clone()
+            .fold(lo, |b, i| if cmp(phi[i], phi[b]) { i } else { b })
+    };
+    match critical {
+        Critical::None => Vec::new(),
+        Critical::Minimum => vec![best(&|a, b| a < b)],
+        Critical::Maximum => vec![best(&|a, b| a > b)],
+        Critical::Minima(k) => {
+            let mut minima: Vec<usize> = range
+                .clone()
+                .filter(|&i| i > 0 && i + 1 < n && phi[i] <= phi[i - 1] && phi[i] <= phi[i + 1])
+                .collect();
+            minima.sort_by(|a, b| phi[*a].total_cmp(&phi[*b]));
+            let gap = (n / 10).max(1);
+            let mut chosen: Vec<usize> = Vec::new();
+            for m in minima {
+                if chosen.len() == k {
+                    break;
+                }
+                if chosen.iter().all(|c| c.abs_diff(m) >= gap) {
+                    chosen.push(m);
+                }
+            }
+            chosen.sort();
+            chosen
+        }
+    }
+}
+
+/// `motion` cut at `cuts` (frame indices, increasing) into pieces `[0, c₁], [c₁, c₂], …,
+/// [c_last, n − 1]`, each warped so that it spans the matching length of `targets` (one per
+/// piece, in frames between its first and last frame); the pieces share their cut frames. The
+/// result has `Σ targets + 1` frames, and source frame `cᵢ` lands on frame `Σ_{j ≤ i} targets_j`.
+pub fn piecewise(
+    skeleton: &Skeleton,
+    motion: &Motion,
+    cuts: &[usize],
+    targets: &[usize],
+) -> Motion {
+    let n = motion.len();
+    assert_eq!(cuts.len() + 1, targets.len(), "one target per piece");
+    let mut bounds = vec![0];
+    bounds.extend(cuts.iter().map(|&c| c.min(n.saturating_sub(1))));
+    bounds.push(n.saturating_sub(1));
+    let channels = motion.channels();
+    let mut values: Vec<f64> = Vec::new();
+    for (p, w) in bounds.windows(2).enumerate() {
+        let piece: Vec<f64> = motion.values()[w[0] * channels..(w[1] + 1) * channels].to_vec();
+        let piece = Motion::new(motion.frame_time(), channels, piece).expect("whole frames");
+        let warped = warp_to_length(skeleton, &piece, targets[p] + 1);
+        // Each piece after the first starts on the previous one's last frame.
+        let skip = if p == 0 { 0 } else { channels };
+        values.extend_from_slice(&warped.values()[skip..]);
+    }
+    Motion::new(motion.frame_time(), channels, values).expect("whole frames")
+}
+
+/// Piece lengths (frames between cuts) of a motion of `n` frames cut at `cuts`.
+pub fn piece_lengths(n: usize, cuts: &[usize]) -> Vec<usize> {
+    let mut bounds = vec![0];
+    bounds.extend(cuts);
+    bounds.push(n.saturating_sub(1));
+    bounds.windows(2).map(|w| w[1] - w[0]).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::clip::Clip;
+
+    fn walk() -> Clip {
+        Clip::read(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_motion_warped_to_its_own_length_is_unchanged() {
+        let clip = walk();
+        let same = warp_to_length(&clip.skeleton, &clip.motion, clip.motion.len());
+        assert_eq!(same.values(), clip.motion.values());
+        let cut = cuts(
+            &net_angular_velocity(&clip.skeleton, &clip.motion),
+            Critical::Minimum,
+        );
+        let lengths = piece_lengths(clip.motion.len(), &cut);
+        let again = piecewise(&clip.skeleton, &clip.motion, &cut, &lengths);
+        assert_eq!(again.values(), clip.motion.values());
+    }
+
+    #[test]
+    fn stretching_inserts_interpolated_frames_and_compressing_drops_frames() {
+        let clip = walk();
+        let n = clip.motion.len();
+        let long = warp_to_length(&clip.skeleton, &clip.motion, 2 * n - 1);
+        assert_eq!(long.len(), 2 * n - 1);
+        // Every other frame is a source frame; the ones between lie between their neighbours.
+        for k in 0..n {
+            assert_eq!(long.frame(2 * k), clip.motion.frame(k));
+        }
+        let c = clip.skeleton.joints()[0].first_channel; // hips x position
+        for k in 0..n - 1 {
+            let (a, b, mid) = (
+                clip.motion.frame(k)[c],
+                clip.motion.frame(k + 1)[c],
+                long.frame(2 * k + 1)[c],
+            );
+            assert!((mid - (a + b) / 2.0).abs() < 1e-9);
+        }
+        let short = warp_to_length(&clip.skeleton, &clip.motion, n / 2);
+        assert_eq!(short.len(), n / 2);
+        for k in 0..short.len() {
+            assert!(clip.motion.frames().any(|f| f == short.frame(k)));
+        }
+    }
+
+    #[test]
+    fn features_land_on_the_target_frames() {
+        let clip = walk();
+        let phi = net_angular_velocity(&clip.skeleton, &clip.motion);
+        let cut = cuts(&phi, Critical::Minima(3));
+        assert_eq!(cut.len(), 3);
+        let targets = [100, 150, 120, 90];
+        let warped = piecewise(&clip.skeleton, &clip.motion, &cut, &targets);
+        assert_eq!(warped.len(), targets.iter().sum::<usize>() + 1);
+        let mut at = 0;
+        for (i, &c) in cut.iter().enumerate() {
+            at += targets[i];
+            assert_eq!(warped.frame(at), clip.motion.frame(c), "cut {i}");
+        }
+        assert_eq!(
+            warped.frame(warped.len() - 1),
+            clip.motion.frame(clip.motion.len() - 1)
+        );
+        let one = cuts(&phi, Critical::Minimum)[0];
+        assert!(phi[one] <= phi[cut[0]] && phi[one] <= phi[cut[2]]);
+    }
+}
