@@ -555,6 +555,14 @@ pub fn model(command: &ModelCommand) -> anyhow::Result<()> {
             );
             let methods: Vec<&str> = r.methods().iter().map(|m| m.name()).collect();
             println!("methods:    {}", methods.join(", "));
+            if !r.restyle.is_empty() {
+                let pairs: Vec<String> = r
+                    .restyle
+                    .iter()
+                    .map(|d| format!("{} {}→{}", d.action, d.from, d.to))
+                    .collect();
+                println!("restyle:    {}", pairs.join(", "));
+            }
             if let Some(k) = &r.knn {
                 println!(
                     "knn:        {} references over {} columns",

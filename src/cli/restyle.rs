@@ -132,8 +132,11 @@ pub fn run(args: &RestyleArgs) -> anyhow::Result<()> {
                         }
                     ))
                 })?;
+            let map = maps
+                .resolve(&clip.skeleton)
+                .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?;
             delta
-                .apply(&clip.skeleton, &clip.motion, args.weight, args.space)
+                .apply(&clip.skeleton, &map, &clip.motion, args.weight, args.space)
                 .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?
         }
         RestyleMethod::Interp => {
@@ -142,7 +145,7 @@ pub fn run(args: &RestyleArgs) -> anyhow::Result<()> {
                 .as_ref()
                 .ok_or_else(|| Reported("--method interp needs --target FILE".into()))?;
             let target = Clip::read(path).map_err(|e| Reported(e.to_string()))?;
-            if target.skeleton != clip.skeleton {
+            if !target.skeleton.same_layout(&clip.skeleton) {
                 return Err(Reported(format!(
                     "{}: another skeleton than {}",
                     path.display(),

@@ -2,10 +2,12 @@
 //! source style is turned into the target style with the model's Γ, and the output is judged
 //! three ways:
 //!
-//! - **PCC** (eq. 6.12): the output is warped evenly to the length of each training take of the
-//!   target style and of the source style; the Pearson correlation per rotation channel of the
-//!   changed joints, averaged, gives ρ(tr) (mean over target takes) and ρ(in) (mean over source
-//!   takes); the transformation succeeds when ρ(tr) > ρ(in).
+//! - **PCC** (eq. 6.12): the output against each training take of the target style and of the
+//!   source style: the Pearson correlation per rotation channel of the changed joints, averaged,
+//!   gives ρ(tr) (mean over target takes) and ρ(in) (mean over source takes); the
+//!   transformation succeeds when ρ(tr) > ρ(in). The thesis warped the output to each take's
+//!   length; these takes hold several gait cycles (unlike the thesis's), so both are first
+//!   reduced to their mean gait cycle (64 phase bins), which aligns step with step.
 //! - **Classifier**: the model's own HMMs label the output: the style should be the target,
 //!   and the action unchanged (two checks the thesis did not have).
 //! - **Foot skate**: the mean horizontal speed of each foot while it is in contact (within 3 cm
@@ -74,8 +76,29 @@ fn pearson(a: &[f64], b: &[f64]) -> Option<f64> {
     (saa > 1e-12 && sbb > 1e-12).then(|| sab / (saa * sbb).sqrt())
 }
 
-/// Mean PCC over `channels` between `output` warped to `sample`'s length and `sample`.
-fn pcc(skeleton: &Skeleton, output: &Motion, sample: &Motion, channels: &[usize]) -> Option<f64> {
+/// Mean PCC over `channels` between `output` and `sample`. Takes of several gait cycles are
+/// compared as their mean cycles (64 phase bins each: warping a whole take of 5 cycles onto one
+/// of 6 would compare unrelated steps); takes without two foot contacts are warped whole.
+fn pcc(
+    skeleton: &Skeleton,
+    map: &crate::skeleton::canonical::CanonicalMap,
+    output: &Motion,
+    sample: &Motion,
+    channels: &[usize],
+) -> Option<f64> {
+    let cycles =
+        |m: &Motion| crate::restyle::additive::mean_cycle(skeleton, map, &[m], &[], channels, 64);
+    if let (Some((a, _, _)), Some((b, _, _))) = (cycles(output), cycles(sample)) {
+        let w = channels.len();
+        let values: Vec<f64> = (0..w)
+            .filter_map(|c| {
+                let x: Vec<f64> = (0..64).map(|k| a[k * w + c]).collect();
+                let y: Vec<f64> = (0..64).map(|k| b[k * w + c]).collect();
+                pearson(&x, &y)
+            })
+            .collect();
+        return (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64);
+    }
     let warped = align::warp_to_length(skeleton, output, sample.len());
     let column = |m: &Motion, c: usize| -> Vec<f64> {
         let mut v: Vec<f64> = m.frames().map(|f| f[c]).collect();
@@ -150,7 +173,10 @@ pub fn evaluate(
         .par_iter()
         .filter_map(|(d, s)| {
             let clip = read(s)?;
-            let motion = d.apply(&clip.skeleton, &clip.motion, weight, space).ok()?;
+            let map = maps.resolve(&clip.skeleton).ok()?;
+            let motion = d
+                .apply(&clip.skeleton, &map, &clip.motion, weight, space)
+                .ok()?;
             let channels: Vec<usize> = d
                 .joints
                 .iter()
@@ -170,7 +196,7 @@ pub fn evaluate(
                 let v: Vec<f64> = samples
                     .iter()
                     .filter(|r| r.skeleton.channel_count() == clip.skeleton.channel_count())
-                    .filter_map(|r| pcc(&clip.skeleton, &motion, &r.motion, &channels))
+                    .filter_map(|r| pcc(&clip.skeleton, &map, &motion, &r.motion, &channels))
                     .collect();
                 v.iter().sum::<f64>() / v.len().max(1) as f64
             };

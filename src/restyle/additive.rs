@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use super::align::{self, Critical};
 use crate::frame::Motion;
+use crate::skeleton::canonical::CanonicalMap;
 use crate::skeleton::euler::{from_matrix_near, quaternion, to_matrix};
 use crate::skeleton::{ChannelKind, Skeleton};
 use crate::transforms::filter::butterworth::Butterworth;
@@ -68,8 +69,65 @@ pub struct StyleDelta {
     pub euler: Vec<f32>,
     /// Rotation Γ: template frames × joints × 3, rotation vectors in radians.
     pub rotation: Vec<f32>,
-    /// Pairs of takes averaged.
+    /// Pairs of takes averaged (piecewise), or gait cycles averaged (cycle).
     pub pairs: usize,
+    /// Cycle alignment: Γ is a function of the gait phase in this many bins, applied by each
+    /// frame's phase (from the left foot's contacts); `None`: the piecewise template timeline.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cycle_bins: Option<usize>,
+    /// Target over source mean horizontal speed of the root (1 when not measured): the root's
+    /// horizontal travel is scaled by `1 + w·(ratio − 1)` so that stride and travel agree.
+    #[serde(default = "one")]
+    pub speed_ratio: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// The root's horizontal position channels `(joint's first two horizontal channels)` and the
+/// mean horizontal speed of `takes` in file units per second.
+fn root_speed(skeleton: &Skeleton, map: &CanonicalMap, takes: &[&Motion]) -> Option<f64> {
+    let horizontal = horizontal_channels(skeleton, map)?;
+    let (mut distance, mut time) = (0.0, 0.0);
+    for m in takes {
+        for w in 1..m.len() {
+            let (a, b) = (m.frame(w - 1), m.frame(w));
+            distance += horizontal
+                .iter()
+                .map(|&c| (b[c] - a[c]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+        }
+        time += m.len().saturating_sub(1) as f64 / m.fps();
+    }
+    (time > 0.0).then(|| distance / time)
+}
+
+/// The hips' two horizontal position channels (the third axis is the map's up).
+fn horizontal_channels(skeleton: &Skeleton, map: &CanonicalMap) -> Option<Vec<usize>> {
+    let hips = map.get(crate::skeleton::canonical::CanonicalJoint::Hips)?;
+    let up = map.up.axis();
+    // The position channels may sit on the hips or on a dummy root above them.
+    let mut joint = Some(hips);
+    while let Some(j) = joint {
+        let found: Vec<usize> = skeleton.joints()[j]
+            .channels
+            .iter()
+            .enumerate()
+            .filter_map(|(i, c)| match c {
+                ChannelKind::Position(axis) if *axis != up => {
+                    Some(skeleton.joints()[j].first_channel + i)
+                }
+                _ => None,
+            })
+            .collect();
+        if found.len() == 2 {
+            return Some(found);
+        }
+        joint = skeleton.joints()[j].parent;
+    }
+    None
 }
 
 /// Why a take cannot be restyled.
@@ -157,6 +215,143 @@ pub struct BuildSettings {
     pub cutoff_hz: f64,
     /// Most pairs of takes averaged.
     pub max_pairs: usize,
+}
+
+/// The mean gait cycle of `takes` in `bins` phase bins: per rotation channel of `channels`
+/// (degrees, wrapped around the first cycle's values) and per joint of `joints` (unit
+/// quaternions, sign-aligned). With the number of cycles.
+pub(crate) fn mean_cycle(
+    skeleton: &Skeleton,
+    map: &CanonicalMap,
+    takes: &[&Motion],
+    joints: &[usize],
+    channels: &[usize],
+    bins: usize,
+) -> Option<(Vec<f64>, Vec<UnitQuaternion<f64>>, usize)> {
+    let width = channels.len();
+    let mut euler = vec![0.0; bins * width];
+    let mut reference: Option<Vec<f64>> = None;
+    let mut quats = vec![nalgebra::Vector4::zeros(); bins * joints.len()];
+    let mut count = 0;
+    for m in takes {
+        let contacts = align::foot_contacts(skeleton, m, map);
+        for w in contacts.windows(2) {
+            let piece = Motion::new(
+                m.frame_time(),
+                m.channels(),
+                m.values()[w[0] * m.channels()..(w[1] + 1) * m.channels()].to_vec(),
+            )
+            .expect("whole frames");
+            let cycle = align::warp_to_length(skeleton, &piece, bins + 1);
+            let first = reference.get_or_insert_with(|| {
+                (0..bins)
+                    .flat_map(|k| channels.iter().map(move |&c| (k, c)))
+                    .map(|(k, c)| cycle.frame(k)[c])
+                    .collect()
+            });
+            for k in 0..bins {
+                let f = cycle.frame(k);
+                for (i, &c) in channels.iter().enumerate() {
+                    let r = first[k * width + i];
+                    euler[k * width + i] += r + (f[c] - r + 180.0).rem_euclid(360.0) - 180.0;
+                }
+                for (jn, &j) in joints.iter().enumerate() {
+                    let v = rotation(skeleton, j, f).as_ref().coords;
+                    let acc = &mut quats[k * joints.len() + jn];
+                    *acc += if acc.dot(&v) < 0.0 { -v } else { v };
+                }
+            }
+            count += 1;
+        }
+    }
+    if count == 0 {
+        return None;
+    }
+    euler.iter_mut().for_each(|v| *v /= count as f64);
+    let quats = quats
+        .into_iter()
+        .map(|v| UnitQuaternion::from_quaternion(nalgebra::Quaternion::from(v)))
+        .collect();
+    Some((euler, quats, count))
+}
+
+/// A periodic low-pass: the filter over three periods, the middle one kept.
+fn low_pass_periodic(columns: &mut [f64], width: usize, cutoff_hz: f64, fps: f64) {
+    let frames = columns.len() / width.max(1);
+    let mut tiled: Vec<f64> = Vec::with_capacity(3 * columns.len());
+    for _ in 0..3 {
+        tiled.extend_from_slice(columns);
+    }
+    low_pass(&mut tiled, width, cutoff_hz, fps);
+    columns.copy_from_slice(&tiled[frames * width..2 * frames * width]);
+}
+
+/// Builds Γ(from, to) for one action as a function of gait phase: the difference between the
+/// two styles' mean gait cycles (`bins` phase bins; the low-pass treats one cycle as one
+/// second). `None` without a complete cycle in each style.
+#[allow(clippy::too_many_arguments)]
+pub fn build_cycle(
+    skeleton: &Skeleton,
+    map: &CanonicalMap,
+    joints: &[usize],
+    from: &[&Motion],
+    to: &[&Motion],
+    names: (&str, &str, &str),
+    bins: usize,
+    cutoff_hz: f64,
+) -> Option<StyleDelta> {
+    let channels: Vec<usize> = joints
+        .iter()
+        .flat_map(|&j| {
+            skeleton.joints()[j]
+                .rotation_channels()
+                .into_iter()
+                .map(|(_, c)| c)
+        })
+        .collect();
+    let (ea, qa, na) = mean_cycle(skeleton, map, from, joints, &channels, bins)?;
+    let (eb, qb, nb) = mean_cycle(skeleton, map, to, joints, &channels, bins)?;
+    let mut euler: Vec<f64> = ea
+        .iter()
+        .zip(&eb)
+        .map(|(a, b)| (b - a + 180.0).rem_euclid(360.0) - 180.0)
+        .collect();
+    let mut rotation: Vec<f64> = qa
+        .iter()
+        .zip(&qb)
+        .flat_map(|(a, b)| {
+            let v = (a.inverse() * b).scaled_axis();
+            [v.x, v.y, v.z]
+        })
+        .collect();
+    let rate = bins as f64;
+    low_pass_periodic(&mut euler, channels.len(), cutoff_hz, rate);
+    low_pass_periodic(&mut rotation, 3 * joints.len(), cutoff_hz, rate);
+    Some(StyleDelta {
+        action: names.0.into(),
+        from: names.1.into(),
+        to: names.2.into(),
+        critical: Critical::None,
+        pieces: vec![bins - 1],
+        joints: joints
+            .iter()
+            .map(|&j| DeltaJoint {
+                name: skeleton.joints()[j].name.clone(),
+                order: order_of(skeleton, j),
+            })
+            .collect(),
+        euler: euler.iter().map(|v| *v as f32).collect(),
+        rotation: rotation.iter().map(|v| *v as f32).collect(),
+        pairs: na.min(nb),
+        cycle_bins: Some(bins),
+        speed_ratio: match (
+            root_speed(skeleton, map, from),
+            root_speed(skeleton, map, to),
+        ) {
+            (Some(a), Some(b)) if a > 1e-9 => b / a,
+            _ => 1.0,
+        },
+    })
 }
 
 /// Builds Γ(from, to) for one action from takes in each style (all on `skeleton`), changing
@@ -256,6 +451,8 @@ pub fn build(
         euler: euler.iter().map(|v| *v as f32).collect(),
         rotation: rotation.iter().map(|v| *v as f32).collect(),
         pairs: pairs.len(),
+        cycle_bins: None,
+        speed_ratio: 1.0,
     })
 }
 
@@ -287,6 +484,15 @@ impl StyleDelta {
             .any(|j| j.order.is_empty() || j.order.len() > 3)
         {
             return Err(format!("{what}: a joint has no rotation channels"));
+        }
+        if !(self.speed_ratio > 0.0 && self.speed_ratio < 100.0) {
+            return Err(format!(
+                "{what}: speed ratio {} is out of range",
+                self.speed_ratio
+            ));
+        }
+        if self.cycle_bins.is_some_and(|b| b != frames) {
+            return Err(format!("{what}: cycle bins disagree with Γ's frames"));
         }
         Ok(())
     }
@@ -328,10 +534,29 @@ impl StyleDelta {
         out
     }
 
-    /// `motion` (on `skeleton`) restyled by `weight`·Γ in `space`; same length and rate.
+    /// Γ at each of `phases` (circular linear interpolation between bins).
+    fn on_phases(&self, values: &[f32], width: usize, phases: &[f64]) -> Vec<f64> {
+        let bins = self.frames();
+        let mut out = Vec::with_capacity(phases.len() * width);
+        for &p in phases {
+            let x = p.rem_euclid(1.0) * bins as f64;
+            let i = (x.floor() as usize) % bins;
+            let j = (i + 1) % bins;
+            let f = x - x.floor();
+            for c in 0..width {
+                let (a, b) = (values[i * width + c] as f64, values[j * width + c] as f64);
+                out.push(a + (b - a) * f);
+            }
+        }
+        out
+    }
+
+    /// `motion` (on `skeleton`, mapped by `map`) restyled by `weight`·Γ in `space`; same length
+    /// and rate.
     pub fn apply(
         &self,
         skeleton: &Skeleton,
+        map: &CanonicalMap,
         motion: &Motion,
         weight: f64,
         space: Space,
@@ -341,22 +566,34 @@ impl StyleDelta {
             return Err(RestyleError::TooShort(n));
         }
         let channels = channels_of(skeleton, &self.joints)?;
-        let cuts = align::cuts(
-            &align::net_angular_velocity(skeleton, motion),
-            self.critical,
-        );
-        if cuts.len() + 1 != self.pieces.len() {
-            return Err(RestyleError::Cuts {
-                expected: self.pieces.len() - 1,
-                found: cuts.len(),
-            });
-        }
+        let gamma_at = |values: &[f32], width: usize| -> Result<Vec<f64>, RestyleError> {
+            if self.cycle_bins.is_some() {
+                let contacts = align::foot_contacts(skeleton, motion, map);
+                let phases = align::phases(n, &contacts).ok_or(RestyleError::Cuts {
+                    expected: 2,
+                    found: contacts.len(),
+                })?;
+                return Ok(self.on_phases(values, width, &phases));
+            }
+            let cuts = align::cuts(
+                &align::net_angular_velocity(skeleton, motion),
+                self.critical,
+            );
+            if cuts.len() + 1 != self.pieces.len() {
+                return Err(RestyleError::Cuts {
+                    expected: self.pieces.len() - 1,
+                    found: cuts.len(),
+                });
+            }
+            Ok(self.on_timeline(values, width, n, &cuts))
+        };
+
         let mut values = motion.values().to_vec();
         let width = motion.channels();
         match space {
             Space::Euler => {
                 let flat: Vec<usize> = channels.iter().flatten().copied().collect();
-                let gamma = self.on_timeline(&self.euler, flat.len(), n, &cuts);
+                let gamma = gamma_at(&self.euler, flat.len())?;
                 for t in 0..n {
                     for (c, &ch) in flat.iter().enumerate() {
                         values[t * width + ch] += weight * gamma[t * flat.len() + c];
@@ -364,7 +601,7 @@ impl StyleDelta {
                 }
             }
             Space::Rotation => {
-                let gamma = self.on_timeline(&self.rotation, 3 * self.joints.len(), n, &cuts);
+                let gamma = gamma_at(&self.rotation, 3 * self.joints.len())?;
                 for t in 0..n {
                     let frame = &mut values[t * width..(t + 1) * width];
                     for (jn, ch) in channels.iter().enumerate() {
@@ -382,6 +619,20 @@ impl StyleDelta {
                             frame[c] = e[k];
                         }
                     }
+                }
+            }
+        }
+        let scale = 1.0 + weight * (self.speed_ratio - 1.0);
+        if (scale - 1.0).abs() > 1e-12
+            && let Some(horizontal) = horizontal_channels(skeleton, map)
+        {
+            // Scale each frame's horizontal travel, from the first frame's place.
+            let original = motion.values();
+            for &c in &horizontal {
+                let mut at = original[c];
+                for t in 1..n {
+                    at += scale * (original[t * width + c] - original[(t - 1) * width + c]);
+                    values[t * width + c] = at;
                 }
             }
         }
@@ -472,6 +723,9 @@ mod tests {
     fn a_known_offset_is_recovered_and_applied() {
         let walk = clip("dataset-2_walk_masculine_002.bvh.gz");
         let sk = &walk.skeleton;
+        let map = crate::skeleton::canonical::CanonicalMaps::builtin()
+            .resolve(sk)
+            .unwrap();
         let joints: Vec<usize> = [1, 2].into();
         let settings = BuildSettings {
             critical: Critical::Minimum,
@@ -489,7 +743,9 @@ mod tests {
         .unwrap();
         assert!(zero.euler.iter().all(|v| v.abs() < 1e-4));
         assert!(zero.rotation.iter().all(|v| v.abs() < 1e-5));
-        let same = zero.apply(sk, &walk.motion, 1.0, Space::Euler).unwrap();
+        let same = zero
+            .apply(sk, &map, &walk.motion, 1.0, Space::Euler)
+            .unwrap();
         assert!(
             same.values()
                 .iter()
@@ -528,7 +784,9 @@ mod tests {
             "{:?}",
             &delta.euler[..6]
         );
-        let out = delta.apply(sk, &walk.motion, 1.0, Space::Euler).unwrap();
+        let out = delta
+            .apply(sk, &map, &walk.motion, 1.0, Space::Euler)
+            .unwrap();
         for t in 0..out.len() {
             for c in 0..width {
                 let want = shifted.frame(t)[c];
@@ -565,7 +823,9 @@ mod tests {
             &settings,
         )
         .unwrap();
-        let out = delta.apply(sk, &walk.motion, 1.0, Space::Rotation).unwrap();
+        let out = delta
+            .apply(sk, &map, &walk.motion, 1.0, Space::Rotation)
+            .unwrap();
         for t in (0..out.len()).step_by(17) {
             for &j in &joints {
                 let got = rotation(sk, j, out.frame(t));
@@ -583,7 +843,9 @@ mod tests {
         )
         .unwrap();
         // Half the weight, half the Euler offset.
-        let half = delta.apply(sk, &walk.motion, 0.5, Space::Euler).unwrap();
+        let half = delta
+            .apply(sk, &map, &walk.motion, 0.5, Space::Euler)
+            .unwrap();
         let c = changed[0];
         assert!((half.frame(3)[c] - walk.motion.frame(3)[c] - 5.0).abs() < 1e-2);
     }

@@ -255,3 +255,98 @@ mod tests {
         assert!(phi[one] <= phi[cut[0]] && phi[one] <= phi[cut[2]]);
     }
 }
+
+/// Gait cycles: the frames where the left foot comes down (local minima of its height, in the
+/// lower third of its range, at least 0.35 s apart), in time order. Consecutive contacts bound
+/// one cycle. Empty when the skeleton has no mapped left foot.
+pub fn foot_contacts(
+    skeleton: &Skeleton,
+    motion: &Motion,
+    map: &crate::skeleton::canonical::CanonicalMap,
+) -> Vec<usize> {
+    let Some(foot) = map.get(crate::skeleton::canonical::CanonicalJoint::LeftFoot) else {
+        return Vec::new();
+    };
+    let up = map.up.axis().index();
+    let fk = crate::skeleton::kinematics::ForwardKinematics::new(skeleton);
+    let raw: Vec<f64> = motion
+        .frames()
+        .map(|f| fk.solve_joint(f, foot).1[up])
+        .collect();
+    contacts_of_height(&raw, motion.fps())
+}
+
+/// [`foot_contacts`] from a foot height per frame.
+pub fn contacts_of_height(raw: &[f64], fps: f64) -> Vec<usize> {
+    let n = raw.len();
+    if n < 5 {
+        return Vec::new();
+    }
+    let h: Vec<f64> = (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            (raw[a] + raw[i] + raw[b]) / 3.0
+        })
+        .collect();
+    let (lo, hi) = h
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let limit = lo + (hi - lo) / 3.0;
+    let gap = (0.35 * fps).round() as usize;
+    let mut out: Vec<usize> = Vec::new();
+    for i in 1..n - 1 {
+        if h[i] <= h[i - 1] && h[i] < h[i + 1] && h[i] <= limit {
+            match out.last() {
+                Some(&last) if i - last < gap => {
+                    if h[i] < h[last] {
+                        *out.last_mut().expect("non-empty") = i;
+                    }
+                }
+                _ => out.push(i),
+            }
+        }
+    }
+    out
+}
+
+/// The gait phase (0..1) of every frame from its contacts: linear within each cycle, and
+/// continued at the mean cycle length before the first and after the last contact. `None`
+/// with fewer than two contacts.
+pub fn phases(n: usize, contacts: &[usize]) -> Option<Vec<f64>> {
+    if contacts.len() < 2 {
+        return None;
+    }
+    let mean = (contacts[contacts.len() - 1] - contacts[0]) as f64 / (contacts.len() - 1) as f64;
+    let mut out = vec![0.0; n];
+    for (t, p) in out.iter_mut().enumerate() {
+        let phase = match contacts.windows(2).find(|w| t >= w[0] && t < w[1]) {
+            Some(w) => (t - w[0]) as f64 / (w[1] - w[0]) as f64,
+            None if t < contacts[0] => 1.0 - (contacts[0] - t) as f64 / mean,
+            None => (t - contacts[contacts.len() - 1]) as f64 / mean,
+        };
+        *p = phase.rem_euclid(1.0);
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod cycle_tests {
+    use super::*;
+
+    #[test]
+    fn contacts_of_a_bouncing_foot_are_its_low_points() {
+        // A foot down every 30 frames at 30 fps (1 s cycles).
+        let h: Vec<f64> = (0..150)
+            .map(|i| (1.0 - (i as f64 * std::f64::consts::TAU / 30.0).cos()) * 10.0)
+            .collect();
+        let c = contacts_of_height(&h, 30.0);
+        assert_eq!(c, vec![30, 60, 90, 120]);
+        let p = phases(150, &c).unwrap();
+        assert_eq!(p[30], 0.0);
+        assert!((p[45] - 0.5).abs() < 1e-12);
+        assert!((p[15] - 0.5).abs() < 1e-12);
+        assert!((p[135] - 0.5).abs() < 1e-12);
+    }
+}

@@ -266,6 +266,18 @@ impl Skeleton {
         self.joints.is_empty()
     }
 
+    /// Whether `other` has the same joints (names, parents) and channels in the same order:
+    /// frames of one fit the other, whatever the offsets (performers differ in those).
+    pub fn same_layout(&self, other: &Skeleton) -> bool {
+        self.channel_count == other.channel_count
+            && self.joints.len() == other.joints.len()
+            && self
+                .joints
+                .iter()
+                .zip(&other.joints)
+                .all(|(a, b)| a.name == b.name && a.parent == b.parent && a.channels == b.channels)
+    }
+
     /// Number of values in one frame.
     pub fn channel_count(&self) -> usize {
         self.channel_count

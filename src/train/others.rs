@@ -23,7 +23,14 @@ pub struct RestyleConfig {
     /// Also build each pair's reverse.
     #[serde(default = "yes")]
     pub both_directions: bool,
-    /// Where takes are cut for alignment.
+    /// How takes are aligned: `cycle` (Γ per gait phase, from the left foot's contacts) or
+    /// `piecewise` (one template timeline cut at `critical`).
+    #[serde(default)]
+    pub alignment: Alignment,
+    /// Phase bins per gait cycle (cycle alignment).
+    #[serde(default = "bins")]
+    pub bins: usize,
+    /// Where takes are cut (piecewise alignment).
     #[serde(default = "critical")]
     pub critical: crate::restyle::align::Critical,
     /// Low-pass cutoff for Γ, Hz.
@@ -35,6 +42,21 @@ pub struct RestyleConfig {
     /// Most pairs of takes averaged per Γ.
     #[serde(default = "restyle_pairs_max")]
     pub max_pairs: usize,
+}
+
+/// How Γ's takes are aligned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Alignment {
+    /// Per gait cycle, by phase.
+    #[default]
+    Cycle,
+    /// One template timeline, cut at critical features.
+    Piecewise,
+}
+
+fn bins() -> usize {
+    64
 }
 
 fn style_pairs() -> Vec<[String; 2]> {
@@ -75,6 +97,9 @@ impl RestyleConfig {
         if !(self.cutoff_hz > 0.0 && self.cutoff_hz.is_finite()) {
             p.push("restyle.cutoff_hz must be positive".into());
         }
+        if !(8..=1024).contains(&self.bins) {
+            p.push("restyle.bins must be in [8, 1024]".into());
+        }
         if self.pairs.iter().any(|[a, b]| a == b) {
             p.push("restyle.pairs: a pair names one style twice".into());
         }
@@ -107,15 +132,7 @@ pub fn build_restyle(
         .filter_map(|j| map.get(j))
         .collect();
     // Performers' skeletons differ in their offsets; Γ needs only the same joints and channels.
-    let same_layout = |other: &crate::skeleton::Skeleton| {
-        other.channel_count() == skeleton.channel_count()
-            && other.len() == skeleton.len()
-            && other
-                .joints()
-                .iter()
-                .zip(skeleton.joints())
-                .all(|(a, b)| a.name == b.name && a.channels == b.channels)
-    };
+    let same_layout = |other: &crate::skeleton::Skeleton| other.same_layout(&skeleton);
     let settings = BuildSettings {
         critical: config.critical,
         cutoff_hz: config.cutoff_hz,
@@ -142,14 +159,27 @@ pub fn build_restyle(
                     .map(|(_, c)| &c.motion)
                     .collect()
             };
-            if let Some(d) = additive::build(
-                &skeleton,
-                &joints,
-                &of(from),
-                &of(to),
-                (action, from, to),
-                &settings,
-            ) {
+            let built = match config.alignment {
+                Alignment::Piecewise => additive::build(
+                    &skeleton,
+                    &joints,
+                    &of(from),
+                    &of(to),
+                    (action, from, to),
+                    &settings,
+                ),
+                Alignment::Cycle => additive::build_cycle(
+                    &skeleton,
+                    &map,
+                    &joints,
+                    &of(from),
+                    &of(to),
+                    (action, from, to),
+                    config.bins,
+                    config.cutoff_hz,
+                ),
+            };
+            if let Some(d) = built {
                 out.push(d);
             }
         }

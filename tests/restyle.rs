@@ -1,0 +1,249 @@
+//! Re-stylisation on real takes: `motif restyle` with the shipped default model writes a BVH of
+//! the input's skeleton, rate and length that changes what it should and nothing else; bad
+//! requests get clear errors; and, with the real data, `motif eval restyle` meets the figures
+//! `docs/RESULTS.md` gives.
+
+mod common;
+
+use std::process::Command;
+
+use motif::clip::Clip;
+
+const WALK: &str = "replay/bandai/dataset-2_walk_masculine_002.bvh.gz";
+
+fn restyle(extra: &[&str], out: &std::path::Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args(["restyle", "--model", "models/default.motif", WALK])
+        .args(extra)
+        .arg("-o")
+        .arg(out)
+        .current_dir(common::repo())
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_masculine_walk_becomes_feminine_with_the_inputs_skeleton_rate_and_length() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = Clip::read(common::repo().join(WALK)).unwrap();
+    let width = input.motion.channels();
+    for space in ["euler", "rotation"] {
+        let path = dir.path().join(format!("{space}.bvh"));
+        let out = restyle(
+            &["--from", "masculine", "--to", "feminine", "--space", space],
+            &path,
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let output = Clip::read(&path).unwrap();
+        assert!(output.skeleton.same_layout(&input.skeleton));
+        for (a, b) in output.skeleton.joints().iter().zip(input.skeleton.joints()) {
+            assert!((a.offset - b.offset).norm() < 1e-5, "{}", a.name);
+        }
+        assert_eq!(output.motion.len(), input.motion.len());
+        assert_eq!(output.motion.frame_time(), input.motion.frame_time());
+        // Spine, arms and legs change; the head, neck and toes do not.
+        let changed = |joint: &str| {
+            let j = input.skeleton.find(joint).unwrap();
+            let range = input.skeleton.joints()[j].channel_range();
+            let rotations: Vec<usize> = input.skeleton.joints()[j]
+                .rotation_channels()
+                .into_iter()
+                .map(|(_, c)| c)
+                .collect();
+            assert!(range.len() >= rotations.len());
+            (0..input.motion.len())
+                .flat_map(|t| rotations.iter().map(move |&c| (t, c)))
+                .map(|(t, c)| {
+                    (output.motion.values()[t * width + c] - input.motion.values()[t * width + c])
+                        .abs()
+                })
+                .fold(0.0, f64::max)
+        };
+        assert!(
+            changed("UpperArm_L") > 1.0,
+            "{space}: the left upper arm did not change"
+        );
+        assert!(
+            changed("UpperLeg_R") > 0.5,
+            "{space}: the right thigh did not change"
+        );
+        assert!(changed("Head") < 1e-4, "{space}: the head changed");
+        assert!(changed("Toes_L") < 1e-4, "{space}: the toes changed");
+    }
+    // Weight 0 is the input, to the file's six decimals.
+    let path = dir.path().join("zero.bvh");
+    let out = restyle(
+        &["--from", "masculine", "--to", "feminine", "--weight", "0"],
+        &path,
+    );
+    assert!(out.status.success());
+    let zero = Clip::read(&path).unwrap();
+    for (a, b) in zero.motion.values().iter().zip(input.motion.values()) {
+        assert!((a - b).abs() < 1e-5);
+    }
+}
+
+#[test]
+fn manual_offsets_and_interpolation_work_and_bad_requests_say_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = Clip::read(common::repo().join(WALK)).unwrap();
+    let offsets = dir.path().join("offsets.toml");
+    std::fs::write(&offsets, "Head = [5.0, 0.0, -2.5]\n").unwrap();
+    let path = dir.path().join("offsets.bvh");
+    let out = restyle(
+        &[
+            "--from",
+            "masculine",
+            "--to",
+            "feminine",
+            "--weight",
+            "0",
+            "--offsets",
+        ],
+        &path,
+    );
+    assert!(!out.status.success(), "--offsets needs its file");
+    let out = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args([
+            "restyle",
+            "--model",
+            "models/default.motif",
+            WALK,
+            "--from",
+            "masculine",
+        ])
+        .args(["--to", "feminine", "--weight", "0", "--offsets"])
+        .arg(&offsets)
+        .arg("-o")
+        .arg(&path)
+        .current_dir(common::repo())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let shifted = Clip::read(&path).unwrap();
+    let head = input.skeleton.find("Head").unwrap();
+    let channels = input.skeleton.joints()[head].rotation_channels();
+    let w = input.motion.channels();
+    for t in [0, 100] {
+        for ((_, c), d) in channels.iter().zip([5.0, 0.0, -2.5]) {
+            let got = shifted.motion.values()[t * w + c] - input.motion.values()[t * w + c];
+            assert!((got - d).abs() < 1e-5, "frame {t} channel {c}: {got}");
+        }
+    }
+    // Interpolation halfway to a feminine take of another action keeps the length.
+    let out = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args([
+            "restyle",
+            "--model",
+            "models/default.motif",
+            WALK,
+            "--from",
+            "masculine",
+        ])
+        .args([
+            "--to", "feminine", "--method", "interp", "--weight", "0.5", "--target",
+        ])
+        .arg("replay/bandai/dataset-2_run_feminine_002.bvh.gz")
+        .arg("-o")
+        .arg(dir.path().join("interp.bvh"))
+        .current_dir(common::repo())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        Clip::read(dir.path().join("interp.bvh"))
+            .unwrap()
+            .motion
+            .len(),
+        input.motion.len()
+    );
+    // A pair the model does not have, and a joint the skeleton does not have.
+    let out = restyle(
+        &["--from", "masculine", "--to", "robotic"],
+        &dir.path().join("x.bvh"),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("no style difference masculine → robotic"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("masculine → feminine"), "{stderr}");
+    std::fs::write(&offsets, "Tail = [1.0, 2.0, 3.0]\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args([
+            "restyle",
+            "--model",
+            "models/default.motif",
+            WALK,
+            "--from",
+            "masculine",
+        ])
+        .args(["--to", "feminine", "--offsets"])
+        .arg(&offsets)
+        .arg("-o")
+        .arg(dir.path().join("y.bvh"))
+        .current_dir(common::repo())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no joint \"Tail\""));
+}
+
+/// On the default model's held-out takes: the PCC criterion succeeds for at least 90% of
+/// transformations and every action is kept; the style classifier's agreement is what
+/// `docs/RESULTS.md` reports (it falls short of 80%: see there).
+#[test]
+fn held_out_restyling_meets_the_pcc_target_and_keeps_the_action() {
+    let Some(data) = common::shared_data() else {
+        return;
+    };
+    let out = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args([
+            "eval",
+            "restyle",
+            "--model",
+            "models/default.motif",
+            "--space",
+            "rotation",
+            "--json",
+            "--data",
+        ])
+        .arg(data.join("bandai-namco-research-motiondataset"))
+        .current_dir(common::repo())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let trials = report["trials"].as_array().unwrap();
+    assert!(trials.len() >= 50, "{} trials", trials.len());
+    let share = |f: &dyn Fn(&serde_json::Value) -> bool| {
+        trials.iter().filter(|t| f(t)).count() as f64 / trials.len() as f64
+    };
+    let pcc = share(&|t| t["rho_target"].as_f64() > t["rho_source"].as_f64());
+    let style = share(&|t| t["classified_style"] == t["to"]);
+    let action = share(&|t| t["classified_action"] == t["action"]);
+    println!(
+        "{} trials: PCC {pcc:.3}, style {style:.3}, action {action:.3}",
+        trials.len()
+    );
+    assert!(pcc >= 0.9, "PCC success {pcc}");
+    assert_eq!(action, 1.0);
+    assert!(style >= 0.25, "style agreement {style}");
+}
