@@ -26,6 +26,7 @@ pub mod osc;
 pub mod osc_out;
 pub mod performer;
 pub mod record;
+mod sink;
 pub mod vicon;
 pub mod ws;
 
@@ -36,7 +37,7 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crossbeam_channel::{Receiver, Sender, TrySendError, bounded};
+use crossbeam_channel::{Sender, TrySendError, bounded};
 use serde_json::Value;
 
 use crate::clip::Clip;
@@ -225,7 +226,7 @@ impl Engine {
         let sink_metrics = metrics.clone();
         let sink = std::thread::Builder::new()
             .name("motif-sink".into())
-            .spawn(move || write_lines(rx, out, osc_out, mqtt_out, sink_hub, sink_metrics))
+            .spawn(move || sink::write_lines(rx, out, osc_out, mqtt_out, sink_hub, sink_metrics))
             .map_err(|e| EngineError::Sink(format!("cannot start the sink thread: {e}")))?;
         let segmenter = SegmenterConfig {
             likelihood_every: config.output.likelihoods_every,
@@ -573,52 +574,4 @@ impl Engine {
         }
         Ok(self.report.clone())
     }
-}
-
-/// Writes each event as one line, flushing after each so subscribers see it at once, sends it
-/// to the OSC targets (non-blocking: a dead target costs nothing), hands it to the MQTT client
-/// and queues it for the WebSocket subscribers (neither ever waits; see [`mqtt`], [`ws`]).
-fn write_lines(
-    rx: Receiver<Value>,
-    mut out: Box<dyn Write + Send>,
-    mut osc: Option<osc_out::OscOut>,
-    mut mqtt: Option<mqtt::MqttOut>,
-    hub: Option<Arc<ws::Hub>>,
-    metrics: Arc<ws::Metrics>,
-) -> std::io::Result<u64> {
-    let mut n = 0;
-    for v in rx.iter() {
-        let text = v.to_string();
-        writeln!(out, "{text}")?;
-        out.flush()?;
-        if let Some(o) = &mut osc {
-            o.send(&v);
-        }
-        if let Some(m) = &mut mqtt {
-            m.send(&v, &text);
-        }
-        if let Some(h) = &hub {
-            h.publish(&v);
-        }
-        if v["event"] == "counters"
-            && let (Some(p), Ok(c)) = (
-                v["performer"].as_str(),
-                serde_json::from_value::<performer::PerformerCounts>(v.clone()),
-            )
-            && let Ok(mut map) = metrics.performers.lock()
-        {
-            map.insert(p.to_string(), c);
-        }
-        metrics
-            .events
-            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        n += 1;
-    }
-    if let Some(o) = &osc {
-        tracing::info!(sent = o.sent, failed = o.failed, "OSC out");
-    }
-    if let Some(m) = mqtt {
-        m.finish(std::time::Duration::from_secs(2));
-    }
-    Ok(n)
 }

@@ -87,7 +87,7 @@ fn pcc(
     channels: &[usize],
 ) -> Option<f64> {
     let cycles =
-        |m: &Motion| crate::restyle::additive::mean_cycle(skeleton, map, &[m], &[], channels, 64);
+        |m: &Motion| crate::restyle::cycle::mean_cycle(skeleton, map, &[m], &[], channels, 64);
     if let (Some((a, _, _)), Some((b, _, _))) = (cycles(output), cycles(sample)) {
         let w = channels.len();
         let values: Vec<f64> = (0..w)

@@ -3,3 +3,4 @@
 
 pub mod additive;
 pub mod align;
+pub mod cycle;

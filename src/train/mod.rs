@@ -7,22 +7,21 @@
 //! spread evenly; left-right: the rest to the next state). Then Baum-Welch.
 
 pub mod config;
+mod data;
 pub mod others;
 
-use std::collections::BTreeMap;
-use std::path::PathBuf;
+pub use data::{Selected, select, split};
 
-use rand::SeedableRng;
-use rand::seq::SliceRandom;
-use rand_chacha::ChaCha8Rng;
+use std::collections::BTreeMap;
+
 use rayon::prelude::*;
 
 pub use config::TrainConfig;
 use config::{EmissionConfig, Topology};
 
 use crate::clip::Clip;
-use crate::dataset::labels::{Label, LabelSchemes};
-use crate::dataset::{self, Entry};
+use crate::dataset;
+use crate::dataset::labels::LabelSchemes;
 use crate::model::hmm::train::BaumWelch;
 use crate::model::hmm::{Emission, Hmm};
 use crate::recognizer::params::Encoder;
@@ -51,76 +50,6 @@ pub enum TrainError {
     /// A trained model could not be extended (a bug if it happens).
     #[error(transparent)]
     Model(#[from] crate::model::hmm::HmmError),
-}
-
-/// A clip chosen for training or validation, with its class and style.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Selected {
-    /// The file.
-    pub path: PathBuf,
-    /// Its action class.
-    pub action: String,
-    /// Its style (thesis name).
-    pub style: String,
-}
-
-/// The labelled clips under `folders` whose action maps to a class and whose style is trained
-/// (`styles = None`: any style).
-pub fn select(
-    folders: &[PathBuf],
-    action_map: &BTreeMap<String, String>,
-    styles: Option<&[String]>,
-    schemes: &LabelSchemes,
-) -> Result<Vec<Selected>, TrainError> {
-    let mut chosen = Vec::new();
-    for folder in folders {
-        for Entry { path, label } in dataset::scan(folder, schemes)? {
-            let Some(Label {
-                action: Some(raw),
-                style: Some(style),
-                ..
-            }) = label
-            else {
-                continue;
-            };
-            if let Some(class) = action_map.get(&raw)
-                && styles.is_none_or(|s| s.contains(&style))
-            {
-                chosen.push(Selected {
-                    path,
-                    action: class.clone(),
-                    style,
-                });
-            }
-        }
-    }
-    Ok(chosen)
-}
-
-/// Splits clips into (training, validation): in each (action, style) cell, sorted by path and
-/// shuffled with `seed`, `round(fraction · n)` clips are held out (at least one when the
-/// fraction is positive and the cell has two or more).
-pub fn split(clips: Vec<Selected>, fraction: f64, seed: u64) -> (Vec<Selected>, Vec<Selected>) {
-    let mut cells: BTreeMap<(String, String), Vec<Selected>> = BTreeMap::new();
-    for clip in clips {
-        cells
-            .entry((clip.action.clone(), clip.style.clone()))
-            .or_default()
-            .push(clip);
-    }
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (mut train, mut hold) = (Vec::new(), Vec::new());
-    for (_, mut cell) in cells {
-        cell.sort_by(|a, b| a.path.cmp(&b.path));
-        cell.shuffle(&mut rng);
-        let mut n = (fraction * cell.len() as f64).round() as usize;
-        if fraction > 0.0 && n == 0 && cell.len() >= 2 {
-            n = 1;
-        }
-        hold.extend(cell.drain(..n));
-        train.extend(cell);
-    }
-    (train, hold)
 }
 
 /// A model's training outcome, for the summary table.

@@ -168,7 +168,7 @@ pub fn build_restyle(
                     (action, from, to),
                     &settings,
                 ),
-                Alignment::Cycle => additive::build_cycle(
+                Alignment::Cycle => crate::restyle::cycle::build_cycle(
                     &skeleton,
                     &map,
                     &joints,

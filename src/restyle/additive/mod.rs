@@ -12,6 +12,8 @@
 //! template frames. To apply it, Γ is warped back onto the new take's own timeline (cut at its
 //! own features), so the output keeps the input's length, rate and timing.
 //!
+//! Γ per gait cycle (the default) is built in [`super::cycle`].
+//!
 //! Two spaces:
 //! - **Euler** (the thesis's): Γ is the per-channel difference of the Euler angles (wrapped to
 //!   ±180°), added to the input's angles.
@@ -24,9 +26,9 @@ use serde::{Deserialize, Serialize};
 
 use super::align::{self, Critical};
 use crate::frame::Motion;
+use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMap;
 use crate::skeleton::euler::{from_matrix_near, quaternion, to_matrix};
-use crate::skeleton::{ChannelKind, Skeleton};
 use crate::transforms::filter::butterworth::Butterworth;
 
 /// How Γ is represented and applied.
@@ -85,51 +87,6 @@ fn one() -> f64 {
     1.0
 }
 
-/// The root's horizontal position channels `(joint's first two horizontal channels)` and the
-/// mean horizontal speed of `takes` in file units per second.
-fn root_speed(skeleton: &Skeleton, map: &CanonicalMap, takes: &[&Motion]) -> Option<f64> {
-    let horizontal = horizontal_channels(skeleton, map)?;
-    let (mut distance, mut time) = (0.0, 0.0);
-    for m in takes {
-        for w in 1..m.len() {
-            let (a, b) = (m.frame(w - 1), m.frame(w));
-            distance += horizontal
-                .iter()
-                .map(|&c| (b[c] - a[c]).powi(2))
-                .sum::<f64>()
-                .sqrt();
-        }
-        time += m.len().saturating_sub(1) as f64 / m.fps();
-    }
-    (time > 0.0).then(|| distance / time)
-}
-
-/// The hips' two horizontal position channels (the third axis is the map's up).
-fn horizontal_channels(skeleton: &Skeleton, map: &CanonicalMap) -> Option<Vec<usize>> {
-    let hips = map.get(crate::skeleton::canonical::CanonicalJoint::Hips)?;
-    let up = map.up.axis();
-    // The position channels may sit on the hips or on a dummy root above them.
-    let mut joint = Some(hips);
-    while let Some(j) = joint {
-        let found: Vec<usize> = skeleton.joints()[j]
-            .channels
-            .iter()
-            .enumerate()
-            .filter_map(|(i, c)| match c {
-                ChannelKind::Position(axis) if *axis != up => {
-                    Some(skeleton.joints()[j].first_channel + i)
-                }
-                _ => None,
-            })
-            .collect();
-        if found.len() == 2 {
-            return Some(found);
-        }
-        joint = skeleton.joints()[j].parent;
-    }
-    None
-}
-
 /// Why a take cannot be restyled.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RestyleError {
@@ -149,7 +106,7 @@ pub enum RestyleError {
     },
 }
 
-fn order_of(skeleton: &Skeleton, joint: usize) -> String {
+pub(super) fn order_of(skeleton: &Skeleton, joint: usize) -> String {
     skeleton.joints()[joint]
         .rotation_order()
         .iter()
@@ -180,14 +137,14 @@ fn channels_of(
         .collect()
 }
 
-fn rotation(skeleton: &Skeleton, joint: usize, frame: &[f64]) -> UnitQuaternion<f64> {
+pub(super) fn rotation(skeleton: &Skeleton, joint: usize, frame: &[f64]) -> UnitQuaternion<f64> {
     let j = &skeleton.joints()[joint];
     let (axes, channels): (Vec<_>, Vec<usize>) = j.rotation_channels().into_iter().unzip();
     let angles: Vec<f64> = channels.iter().map(|&c| frame[c]).collect();
     quaternion(&to_matrix(&axes, &angles))
 }
 
-fn low_pass(columns: &mut [f64], width: usize, cutoff_hz: f64, fps: f64) {
+pub(super) fn low_pass(columns: &mut [f64], width: usize, cutoff_hz: f64, fps: f64) {
     let Ok(filter) = Butterworth::new(2, cutoff_hz.min(0.45 * fps), fps) else {
         return;
     };
@@ -215,143 +172,6 @@ pub struct BuildSettings {
     pub cutoff_hz: f64,
     /// Most pairs of takes averaged.
     pub max_pairs: usize,
-}
-
-/// The mean gait cycle of `takes` in `bins` phase bins: per rotation channel of `channels`
-/// (degrees, wrapped around the first cycle's values) and per joint of `joints` (unit
-/// quaternions, sign-aligned). With the number of cycles.
-pub(crate) fn mean_cycle(
-    skeleton: &Skeleton,
-    map: &CanonicalMap,
-    takes: &[&Motion],
-    joints: &[usize],
-    channels: &[usize],
-    bins: usize,
-) -> Option<(Vec<f64>, Vec<UnitQuaternion<f64>>, usize)> {
-    let width = channels.len();
-    let mut euler = vec![0.0; bins * width];
-    let mut reference: Option<Vec<f64>> = None;
-    let mut quats = vec![nalgebra::Vector4::zeros(); bins * joints.len()];
-    let mut count = 0;
-    for m in takes {
-        let contacts = align::foot_contacts(skeleton, m, map);
-        for w in contacts.windows(2) {
-            let piece = Motion::new(
-                m.frame_time(),
-                m.channels(),
-                m.values()[w[0] * m.channels()..(w[1] + 1) * m.channels()].to_vec(),
-            )
-            .expect("whole frames");
-            let cycle = align::warp_to_length(skeleton, &piece, bins + 1);
-            let first = reference.get_or_insert_with(|| {
-                (0..bins)
-                    .flat_map(|k| channels.iter().map(move |&c| (k, c)))
-                    .map(|(k, c)| cycle.frame(k)[c])
-                    .collect()
-            });
-            for k in 0..bins {
-                let f = cycle.frame(k);
-                for (i, &c) in channels.iter().enumerate() {
-                    let r = first[k * width + i];
-                    euler[k * width + i] += r + (f[c] - r + 180.0).rem_euclid(360.0) - 180.0;
-                }
-                for (jn, &j) in joints.iter().enumerate() {
-                    let v = rotation(skeleton, j, f).as_ref().coords;
-                    let acc = &mut quats[k * joints.len() + jn];
-                    *acc += if acc.dot(&v) < 0.0 { -v } else { v };
-                }
-            }
-            count += 1;
-        }
-    }
-    if count == 0 {
-        return None;
-    }
-    euler.iter_mut().for_each(|v| *v /= count as f64);
-    let quats = quats
-        .into_iter()
-        .map(|v| UnitQuaternion::from_quaternion(nalgebra::Quaternion::from(v)))
-        .collect();
-    Some((euler, quats, count))
-}
-
-/// A periodic low-pass: the filter over three periods, the middle one kept.
-fn low_pass_periodic(columns: &mut [f64], width: usize, cutoff_hz: f64, fps: f64) {
-    let frames = columns.len() / width.max(1);
-    let mut tiled: Vec<f64> = Vec::with_capacity(3 * columns.len());
-    for _ in 0..3 {
-        tiled.extend_from_slice(columns);
-    }
-    low_pass(&mut tiled, width, cutoff_hz, fps);
-    columns.copy_from_slice(&tiled[frames * width..2 * frames * width]);
-}
-
-/// Builds Γ(from, to) for one action as a function of gait phase: the difference between the
-/// two styles' mean gait cycles (`bins` phase bins; the low-pass treats one cycle as one
-/// second). `None` without a complete cycle in each style.
-#[allow(clippy::too_many_arguments)]
-pub fn build_cycle(
-    skeleton: &Skeleton,
-    map: &CanonicalMap,
-    joints: &[usize],
-    from: &[&Motion],
-    to: &[&Motion],
-    names: (&str, &str, &str),
-    bins: usize,
-    cutoff_hz: f64,
-) -> Option<StyleDelta> {
-    let channels: Vec<usize> = joints
-        .iter()
-        .flat_map(|&j| {
-            skeleton.joints()[j]
-                .rotation_channels()
-                .into_iter()
-                .map(|(_, c)| c)
-        })
-        .collect();
-    let (ea, qa, na) = mean_cycle(skeleton, map, from, joints, &channels, bins)?;
-    let (eb, qb, nb) = mean_cycle(skeleton, map, to, joints, &channels, bins)?;
-    let mut euler: Vec<f64> = ea
-        .iter()
-        .zip(&eb)
-        .map(|(a, b)| (b - a + 180.0).rem_euclid(360.0) - 180.0)
-        .collect();
-    let mut rotation: Vec<f64> = qa
-        .iter()
-        .zip(&qb)
-        .flat_map(|(a, b)| {
-            let v = (a.inverse() * b).scaled_axis();
-            [v.x, v.y, v.z]
-        })
-        .collect();
-    let rate = bins as f64;
-    low_pass_periodic(&mut euler, channels.len(), cutoff_hz, rate);
-    low_pass_periodic(&mut rotation, 3 * joints.len(), cutoff_hz, rate);
-    Some(StyleDelta {
-        action: names.0.into(),
-        from: names.1.into(),
-        to: names.2.into(),
-        critical: Critical::None,
-        pieces: vec![bins - 1],
-        joints: joints
-            .iter()
-            .map(|&j| DeltaJoint {
-                name: skeleton.joints()[j].name.clone(),
-                order: order_of(skeleton, j),
-            })
-            .collect(),
-        euler: euler.iter().map(|v| *v as f32).collect(),
-        rotation: rotation.iter().map(|v| *v as f32).collect(),
-        pairs: na.min(nb),
-        cycle_bins: Some(bins),
-        speed_ratio: match (
-            root_speed(skeleton, map, from),
-            root_speed(skeleton, map, to),
-        ) {
-            (Some(a), Some(b)) if a > 1e-9 => b / a,
-            _ => 1.0,
-        },
-    })
 }
 
 /// Builds Γ(from, to) for one action from takes in each style (all on `skeleton`), changing
@@ -624,7 +444,7 @@ impl StyleDelta {
         }
         let scale = 1.0 + weight * (self.speed_ratio - 1.0);
         if (scale - 1.0).abs() > 1e-12
-            && let Some(horizontal) = horizontal_channels(skeleton, map)
+            && let Some(horizontal) = super::cycle::horizontal_channels(skeleton, map)
         {
             // Scale each frame's horizontal travel, from the first frame's place.
             let original = motion.values();
@@ -698,155 +518,5 @@ pub const DEFAULT_JOINTS: [&str; 14] = [
     "right_foot",
 ];
 
-/// Whether a channel kind is a rotation (for callers that filter channels).
-pub fn is_rotation(kind: ChannelKind) -> bool {
-    matches!(kind, ChannelKind::Rotation(_))
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::clip::Clip;
-
-    fn clip(name: &str) -> Clip {
-        Clip::read(
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("replay/bandai")
-                .join(name),
-        )
-        .unwrap()
-    }
-
-    /// Γ from a take to itself is zero, and so changes nothing; Γ from a take to a copy with
-    /// every changed channel offset by 10° is 10° (Euler) and applies exactly.
-    #[test]
-    fn a_known_offset_is_recovered_and_applied() {
-        let walk = clip("dataset-2_walk_masculine_002.bvh.gz");
-        let sk = &walk.skeleton;
-        let map = crate::skeleton::canonical::CanonicalMaps::builtin()
-            .resolve(sk)
-            .unwrap();
-        let joints: Vec<usize> = [1, 2].into();
-        let settings = BuildSettings {
-            critical: Critical::Minimum,
-            cutoff_hz: 3.0,
-            max_pairs: 4,
-        };
-        let zero = build(
-            sk,
-            &joints,
-            &[&walk.motion],
-            &[&walk.motion],
-            ("walk", "a", "a"),
-            &settings,
-        )
-        .unwrap();
-        assert!(zero.euler.iter().all(|v| v.abs() < 1e-4));
-        assert!(zero.rotation.iter().all(|v| v.abs() < 1e-5));
-        let same = zero
-            .apply(sk, &map, &walk.motion, 1.0, Space::Euler)
-            .unwrap();
-        assert!(
-            same.values()
-                .iter()
-                .zip(walk.motion.values())
-                .all(|(a, b)| (a - b).abs() < 1e-3)
-        );
-
-        let mut shifted = walk.motion.values().to_vec();
-        let width = walk.motion.channels();
-        let changed: Vec<usize> = joints
-            .iter()
-            .flat_map(|&j| {
-                sk.joints()[j]
-                    .rotation_channels()
-                    .into_iter()
-                    .map(|(_, c)| c)
-            })
-            .collect();
-        for t in 0..walk.motion.len() {
-            for &c in &changed {
-                shifted[t * width + c] += 10.0;
-            }
-        }
-        let shifted = Motion::new(walk.motion.frame_time(), width, shifted).unwrap();
-        let delta = build(
-            sk,
-            &joints,
-            &[&walk.motion],
-            &[&shifted],
-            ("walk", "a", "b"),
-            &settings,
-        )
-        .unwrap();
-        assert!(
-            delta.euler.iter().all(|v| (v - 10.0).abs() < 1e-3),
-            "{:?}",
-            &delta.euler[..6]
-        );
-        let out = delta
-            .apply(sk, &map, &walk.motion, 1.0, Space::Euler)
-            .unwrap();
-        for t in 0..out.len() {
-            for c in 0..width {
-                let want = shifted.frame(t)[c];
-                assert!(
-                    (out.frame(t)[c] - want).abs() < 1e-2,
-                    "frame {t} channel {c}"
-                );
-            }
-        }
-        // In rotation space: a copy with every changed joint turned by a constant local
-        // rotation gives that rotation as Γ, which lands on the copy.
-        let turn = UnitQuaternion::from_scaled_axis(Vector3::new(0.2, -0.1, 0.15));
-        let mut turned = walk.motion.values().to_vec();
-        for t in 0..walk.motion.len() {
-            let frame = &mut turned[t * width..(t + 1) * width];
-            for &j in &joints {
-                let q = rotation(sk, j, frame) * turn;
-                let (axes, ch): (Vec<_>, Vec<usize>) =
-                    sk.joints()[j].rotation_channels().into_iter().unzip();
-                let reference: Vec<f64> = ch.iter().map(|&c| frame[c]).collect();
-                let e = from_matrix_near(&axes, q.to_rotation_matrix().matrix(), &reference);
-                for (k, &c) in ch.iter().enumerate() {
-                    frame[c] = e[k];
-                }
-            }
-        }
-        let turned = Motion::new(walk.motion.frame_time(), width, turned).unwrap();
-        let delta = build(
-            sk,
-            &joints,
-            &[&walk.motion],
-            &[&turned],
-            ("walk", "a", "c"),
-            &settings,
-        )
-        .unwrap();
-        let out = delta
-            .apply(sk, &map, &walk.motion, 1.0, Space::Rotation)
-            .unwrap();
-        for t in (0..out.len()).step_by(17) {
-            for &j in &joints {
-                let got = rotation(sk, j, out.frame(t));
-                let want = rotation(sk, j, turned.frame(t));
-                assert!(got.angle_to(&want) < 1e-4, "frame {t} joint {j}");
-            }
-        }
-        let delta = build(
-            sk,
-            &joints,
-            &[&walk.motion],
-            &[&shifted],
-            ("walk", "a", "b"),
-            &settings,
-        )
-        .unwrap();
-        // Half the weight, half the Euler offset.
-        let half = delta
-            .apply(sk, &map, &walk.motion, 0.5, Space::Euler)
-            .unwrap();
-        let c = changed[0];
-        assert!((half.frame(3)[c] - walk.motion.frame(3)[c] - 5.0).abs() < 1e-2);
-    }
-}
+mod tests;
