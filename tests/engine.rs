@@ -531,17 +531,7 @@ fn python_websockets_subscribers_get_hello_and_the_segment() {
     };
     let (mut filtered, mut filtered_out) = client("?performers=alice&types=segment", "segment");
     let (mut everything, mut everything_out) = client("", "segment");
-    let get = |path: &str| {
-        let mut stream = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
-        std::io::Write::write_all(
-            &mut stream,
-            format!("GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").as_bytes(),
-        )
-        .unwrap();
-        let mut text = String::new();
-        std::io::Read::read_to_string(&mut stream, &mut text).unwrap();
-        text
-    };
+    let get = |path: &str| common::engine::http_get(port, path);
     let walk = common::repo().join(WALK);
     // Another performer first: the filtered subscriber must not see it.
     replay(engine.port, &walk, &["--speed", "8", "--performer", "bob"]);

@@ -100,15 +100,9 @@ fn parse_osc_line(line: &str) -> (String, Vec<Value>) {
     (address.to_string(), args)
 }
 
+/// The body of a GET.
 fn http_get(port: u16, path: &str) -> String {
-    let mut stream = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
-    std::io::Write::write_all(
-        &mut stream,
-        format!("GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").as_bytes(),
-    )
-    .unwrap();
-    let mut text = String::new();
-    std::io::Read::read_to_string(&mut stream, &mut text).unwrap();
+    let text = common::engine::http_get(port, path);
     text.split_once("\r\n\r\n").unwrap().1.to_string()
 }
 

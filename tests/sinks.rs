@@ -9,7 +9,7 @@ use std::net::TcpListener;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::engine::{WALK, of, one_masculine_walk, replay, start};
+use common::engine::{WALK, http_get, of, one_masculine_walk, replay, start};
 use serde_json::Value;
 
 /// `mosquitto_sub` subscribed to `motif/alice/segment` receives exactly the segment the
@@ -134,18 +134,6 @@ fn read_all(client: &mut Client) -> Vec<(std::time::SystemTime, Value)> {
         }
     }
     got
-}
-
-fn http_get(port: u16, path: &str) -> String {
-    let mut stream = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
-    std::io::Write::write_all(
-        &mut stream,
-        format!("GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").as_bytes(),
-    )
-    .unwrap();
-    let mut text = String::new();
-    std::io::Read::read_to_string(&mut stream, &mut text).unwrap();
-    text
 }
 
 /// A `/metrics` counter's value.

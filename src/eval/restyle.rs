@@ -177,17 +177,12 @@ pub fn evaluate(
             let motion = d
                 .apply(&clip.skeleton, &map, &clip.motion, weight, space)
                 .ok()?;
-            let channels: Vec<usize> = d
+            let joints: Vec<usize> = d
                 .joints
                 .iter()
                 .filter_map(|j| clip.skeleton.find(&j.name))
-                .flat_map(|j| {
-                    clip.skeleton.joints()[j]
-                        .rotation_channels()
-                        .into_iter()
-                        .map(|(_, c)| c)
-                })
                 .collect();
+            let channels = clip.skeleton.rotation_channels_of(&joints);
             let mean = |style: &str| -> f64 {
                 let samples = reference
                     .get(&(d.action.clone(), style.to_string()))

@@ -144,15 +144,7 @@ pub fn build_cycle(
     bins: usize,
     cutoff_hz: f64,
 ) -> Option<StyleDelta> {
-    let channels: Vec<usize> = joints
-        .iter()
-        .flat_map(|&j| {
-            skeleton.joints()[j]
-                .rotation_channels()
-                .into_iter()
-                .map(|(_, c)| c)
-        })
-        .collect();
+    let channels = skeleton.rotation_channels_of(joints);
     let (ea, qa, na) = mean_cycle(skeleton, map, from, joints, &channels, bins)?;
     let (eb, qb, nb) = mean_cycle(skeleton, map, to, joints, &channels, bins)?;
     let mut euler: Vec<f64> = ea

@@ -278,6 +278,19 @@ impl Skeleton {
                 .all(|(a, b)| a.name == b.name && a.parent == b.parent && a.channels == b.channels)
     }
 
+    /// The frame indices of the rotation channels of `joints`, joint by joint in channel order.
+    pub fn rotation_channels_of(&self, joints: &[usize]) -> Vec<usize> {
+        joints
+            .iter()
+            .flat_map(|&j| {
+                self.joints[j]
+                    .rotation_channels()
+                    .into_iter()
+                    .map(|(_, c)| c)
+            })
+            .collect()
+    }
+
     /// Number of values in one frame.
     pub fn channel_count(&self) -> usize {
         self.channel_count

@@ -220,15 +220,7 @@ pub fn build(
             order: order_of(skeleton, j),
         })
         .collect();
-    let channels: Vec<usize> = joints
-        .iter()
-        .flat_map(|&j| {
-            skeleton.joints()[j]
-                .rotation_channels()
-                .into_iter()
-                .map(|(_, c)| c)
-        })
-        .collect();
+    let channels = skeleton.rotation_channels_of(joints);
     let pairs: Vec<(usize, usize)> = (0..a.len())
         .flat_map(|i| (0..b.len()).map(move |k| (i, k)))
         .take(settings.max_pairs.max(1))
