@@ -169,6 +169,52 @@ fn manual_offsets_and_interpolation_work_and_bad_requests_say_why() {
             .len(),
         input.motion.len()
     );
+    // Styles combine: a second difference added on top changes the output again, and a
+    // malformed one is refused.
+    let single = dir.path().join("single.bvh");
+    let both = dir.path().join("both.bvh");
+    assert!(
+        restyle(&["--from", "masculine", "--to", "feminine"], &single)
+            .status
+            .success()
+    );
+    let out = restyle(
+        &[
+            "--from",
+            "masculine",
+            "--to",
+            "feminine",
+            "--add",
+            "young:old:0.5",
+        ],
+        &both,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (a, b) = (Clip::read(&single).unwrap(), Clip::read(&both).unwrap());
+    assert_eq!(a.motion.len(), b.motion.len());
+    let differ = a
+        .motion
+        .values()
+        .iter()
+        .zip(b.motion.values())
+        .filter(|(x, y)| (*x - *y).abs() > 0.1)
+        .count();
+    assert!(differ > 1000, "{differ} values differ");
+    for bad in ["young", "young:old:lots", "a:b:c:d"] {
+        let out = restyle(
+            &["--from", "masculine", "--to", "feminine", "--add", bad],
+            &both,
+        );
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains("--add"),
+            "{bad}"
+        );
+    }
     // A pair the model does not have, and a joint the skeleton does not have.
     let out = restyle(
         &["--from", "masculine", "--to", "robotic"],

@@ -40,6 +40,10 @@ pub struct RestyleArgs {
     /// How far: 0 leaves the take, 1 is the full difference (any value; beyond 1 exaggerates).
     #[arg(long, default_value_t = 1.0)]
     weight: f64,
+    /// Another style difference to add, `FROM:TO` or `FROM:TO:WEIGHT` (repeatable; model
+    /// method): styles combine, e.g. `--from old --to young --add masculine:feminine:0.5`.
+    #[arg(long, value_name = "FROM:TO[:W]")]
+    add: Vec<String>,
     /// The action, if not the one the model's HMMs recognise in the take.
     #[arg(long)]
     action: Option<String>,
@@ -109,37 +113,66 @@ pub fn run(args: &RestyleArgs) -> anyhow::Result<()> {
                 Some(a) => a.clone(),
                 None => recognizer.classify(&clip, &maps)?.action,
             };
-            let delta = recognizer
-                .restyle
-                .iter()
-                .find(|d| d.action == action && d.from == args.from && d.to == args.to)
-                .ok_or_else(|| {
-                    let have: Vec<String> = recognizer
-                        .restyle
-                        .iter()
-                        .filter(|d| d.action == action)
-                        .map(|d| format!("{} → {}", d.from, d.to))
-                        .collect();
-                    Reported(format!(
-                        "{}: no style difference {} → {} for {action} (it has: {})",
-                        args.model.display(),
-                        args.from,
-                        args.to,
-                        if have.is_empty() {
-                            "none".into()
-                        } else {
-                            have.join(", ")
-                        }
-                    ))
-                })?;
+            let mut steps = vec![(args.from.clone(), args.to.clone(), args.weight)];
+            for extra in &args.add {
+                let parts: Vec<&str> = extra.split(':').collect();
+                if parts.len() < 2 || parts.len() > 3 {
+                    return Err(
+                        Reported(format!("--add {extra}: give FROM:TO or FROM:TO:WEIGHT")).into(),
+                    );
+                }
+                let weight = match parts.get(2).map(|w| w.parse::<f64>()) {
+                    None => 1.0,
+                    Some(Ok(w)) if w.is_finite() => w,
+                    Some(_) => {
+                        return Err(
+                            Reported(format!("--add {extra}: the weight is not a number")).into(),
+                        );
+                    }
+                };
+                steps.push((parts[0].to_string(), parts[1].to_string(), weight));
+            }
             let map = maps
                 .resolve(&clip.skeleton)
                 .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?;
-            delta
-                .apply(&clip.skeleton, &map, &clip.motion, args.weight, args.space)
-                .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?
+            let mut motion = clip.motion.clone();
+            for (from, to, weight) in &steps {
+                let delta = recognizer
+                    .restyle
+                    .iter()
+                    .find(|d| d.action == action && &d.from == from && &d.to == to)
+                    .ok_or_else(|| {
+                        let have: Vec<String> = recognizer
+                            .restyle
+                            .iter()
+                            .filter(|d| d.action == action)
+                            .map(|d| format!("{} → {}", d.from, d.to))
+                            .collect();
+                        Reported(format!(
+                            "{}: no style difference {} → {} for {action} (it has: {})",
+                            args.model.display(),
+                            from,
+                            to,
+                            if have.is_empty() {
+                                "none".into()
+                            } else {
+                                have.join(", ")
+                            }
+                        ))
+                    })?;
+                motion = delta
+                    .apply(&clip.skeleton, &map, &motion, *weight, args.space)
+                    .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?;
+            }
+            motion
         }
         RestyleMethod::Interp => {
+            if !args.add.is_empty() {
+                return Err(Reported(
+                    "--add combines style differences: use it with --method model".into(),
+                )
+                .into());
+            }
             let path = args
                 .target
                 .as_ref()
