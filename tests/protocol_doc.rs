@@ -7,7 +7,6 @@ mod common;
 
 use std::io::BufRead;
 use std::net::UdpSocket;
-use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use common::engine::{replay, start_with};
@@ -142,35 +141,9 @@ fn every_example_in_the_protocol_page_is_what_the_engine_sends() {
     let mqtt = broker.as_ref().map_or(String::new(), |b| {
         format!("[mqtt]\nbroker = \"127.0.0.1:{}\"\n", b.port)
     });
-    let mut sub = broker.as_ref().map(|b| {
-        let port = b.port.to_string();
-        let status = Command::new("mosquitto_pub")
-            .args([
-                "-h",
-                "127.0.0.1",
-                "-p",
-                &port,
-                "-t",
-                "test/ready",
-                "-r",
-                "-m",
-                "ready",
-            ])
-            .status()
-            .unwrap();
-        assert!(status.success());
-        let mut child = Command::new("mosquitto_sub")
-            .args(["-h", "127.0.0.1", "-p", &port, "-v", "-W", "60"])
-            .args(["-t", "test/ready", "-t", "motif/#"])
-            .stdout(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let mut out = std::io::BufReader::new(child.stdout.take().unwrap());
-        let mut line = String::new();
-        out.read_line(&mut line).unwrap();
-        assert_eq!(line.trim(), "test/ready ready");
-        (child, out)
-    });
+    let mut sub = broker
+        .as_ref()
+        .map(|b| common::broker::subscribe(b, "motif/#", None));
     let engine = start_with(
         &format!(
             "likelihoods_every = 30\nosc = [\"{}\"]\n",

@@ -107,22 +107,19 @@ fn manual_offsets_and_interpolation_work_and_bad_requests_say_why() {
         &path,
     );
     assert!(!out.status.success(), "--offsets needs its file");
-    let out = Command::new(env!("CARGO_BIN_EXE_motif"))
-        .args([
-            "restyle",
-            "--model",
-            "models/default.motif",
-            WALK,
+    let out = restyle(
+        &[
             "--from",
             "masculine",
-        ])
-        .args(["--to", "feminine", "--weight", "0", "--offsets"])
-        .arg(&offsets)
-        .arg("-o")
-        .arg(&path)
-        .current_dir(common::repo())
-        .output()
-        .unwrap();
+            "--to",
+            "feminine",
+            "--weight",
+            "0",
+            "--offsets",
+            offsets.to_str().unwrap(),
+        ],
+        &path,
+    );
     assert!(
         out.status.success(),
         "{}",
@@ -139,24 +136,21 @@ fn manual_offsets_and_interpolation_work_and_bad_requests_say_why() {
         }
     }
     // Interpolation halfway to a feminine take of another action keeps the length.
-    let out = Command::new(env!("CARGO_BIN_EXE_motif"))
-        .args([
-            "restyle",
-            "--model",
-            "models/default.motif",
-            WALK,
+    let out = restyle(
+        &[
             "--from",
             "masculine",
-        ])
-        .args([
-            "--to", "feminine", "--method", "interp", "--weight", "0.5", "--target",
-        ])
-        .arg("replay/bandai/dataset-2_run_feminine_002.bvh.gz")
-        .arg("-o")
-        .arg(dir.path().join("interp.bvh"))
-        .current_dir(common::repo())
-        .output()
-        .unwrap();
+            "--to",
+            "feminine",
+            "--method",
+            "interp",
+            "--weight",
+            "0.5",
+            "--target",
+            "replay/bandai/dataset-2_run_feminine_002.bvh.gz",
+        ],
+        &dir.path().join("interp.bvh"),
+    );
     assert!(
         out.status.success(),
         "{}",
@@ -228,22 +222,17 @@ fn manual_offsets_and_interpolation_work_and_bad_requests_say_why() {
     );
     assert!(stderr.contains("masculine → feminine"), "{stderr}");
     std::fs::write(&offsets, "Tail = [1.0, 2.0, 3.0]\n").unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_motif"))
-        .args([
-            "restyle",
-            "--model",
-            "models/default.motif",
-            WALK,
+    let out = restyle(
+        &[
             "--from",
             "masculine",
-        ])
-        .args(["--to", "feminine", "--offsets"])
-        .arg(&offsets)
-        .arg("-o")
-        .arg(dir.path().join("y.bvh"))
-        .current_dir(common::repo())
-        .output()
-        .unwrap();
+            "--to",
+            "feminine",
+            "--offsets",
+            offsets.to_str().unwrap(),
+        ],
+        &dir.path().join("y.bvh"),
+    );
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no joint \"Tail\""));
 }

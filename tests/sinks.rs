@@ -21,28 +21,10 @@ fn mosquitto_sub_receives_the_segment_through_a_broker() {
         return;
     };
     let port = broker.port.to_string();
-    // A retained message tells us when the subscriptions are in place.
-    let status = Command::new("mosquitto_pub")
-        .args(["-h", "127.0.0.1", "-p", &port, "-t", "test/ready", "-r"])
-        .args(["-m", "ready"])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let subscribe = |topic: &str, count: &str| {
-        let mut child = Command::new("mosquitto_sub")
-            .args(["-h", "127.0.0.1", "-p", &port, "-v", "-W", "60"])
-            .args(["-t", "test/ready", "-t", topic, "-C", count])
-            .stdout(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let mut out = std::io::BufReader::new(child.stdout.take().unwrap());
-        let mut line = String::new();
-        out.read_line(&mut line).unwrap();
-        assert_eq!(line.trim(), "test/ready ready");
-        (child, out)
-    };
-    let (mut segments, mut segments_out) = subscribe("motif/alice/segment", "2");
-    let (mut all, mut all_out) = subscribe("motif/#", "1000");
+    let subscribe =
+        |topic: &str, count: usize| common::broker::subscribe(&broker, topic, Some(count));
+    let (mut segments, mut segments_out) = subscribe("motif/alice/segment", 2);
+    let (mut all, mut all_out) = subscribe("motif/#", 1000);
     let engine = start(&format!(
         "[mqtt]\nbroker = \"127.0.0.1:{port}\"\nclient_id = \"motif-test\"\n"
     ));

@@ -156,6 +156,9 @@ pub fn piecewise(
 ) -> Motion {
     let n = motion.len();
     assert_eq!(cuts.len() + 1, targets.len(), "one target per piece");
+    if n < 2 {
+        return motion.clone();
+    }
     let mut bounds = vec![0];
     bounds.extend(cuts.iter().map(|&c| c.min(n.saturating_sub(1))));
     bounds.push(n.saturating_sub(1));

@@ -61,9 +61,49 @@ pub fn start() -> Option<Broker> {
         assert!(Instant::now() < deadline, "mosquitto did not start");
         std::thread::sleep(Duration::from_millis(20));
     }
+    // Retained once: every subscriber gets it first, so it shows when a subscription is live.
+    let status = Command::new("mosquitto_pub")
+        .args([
+            "-h",
+            "127.0.0.1",
+            "-p",
+            &port.to_string(),
+            "-t",
+            "test/ready",
+            "-r",
+        ])
+        .args(["-m", "ready"])
+        .status()
+        .unwrap();
+    assert!(status.success());
     Some(Broker {
         child,
         port,
         _dir: dir,
     })
+}
+
+/// A `mosquitto_sub -v` on `topic` (stopping after `count` messages, the readiness one
+/// included, when given), returned once its subscription is in place: the retained
+/// `test/ready` message [`start`] published is the first line it prints.
+pub fn subscribe(
+    broker: &Broker,
+    topic: &str,
+    count: Option<usize>,
+) -> (Child, std::io::BufReader<std::process::ChildStdout>) {
+    use std::io::BufRead;
+    let port = broker.port.to_string();
+    let mut command = Command::new("mosquitto_sub");
+    command
+        .args(["-h", "127.0.0.1", "-p", &port, "-v", "-W", "60"])
+        .args(["-t", "test/ready", "-t", topic]);
+    if let Some(n) = count {
+        command.args(["-C", &n.to_string()]);
+    }
+    let mut child = command.stdout(Stdio::piped()).spawn().unwrap();
+    let mut out = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    out.read_line(&mut line).unwrap();
+    assert_eq!(line.trim(), "test/ready ready");
+    (child, out)
 }

@@ -462,6 +462,11 @@ pub fn interpolate(
     weight: f64,
     critical: Critical,
 ) -> Result<Motion, RestyleError> {
+    for m in [take, target] {
+        if m.len() < 10 {
+            return Err(RestyleError::TooShort(m.len()));
+        }
+    }
     let cut = |m: &Motion| align::cuts(&align::net_angular_velocity(skeleton, m), critical);
     let (ct, cg) = (cut(take), cut(target));
     if ct.len() != cg.len() {

@@ -143,3 +143,22 @@ fn a_known_offset_is_recovered_and_applied() {
     let c = changed[0];
     assert!((half.frame(3)[c] - walk.motion.frame(3)[c] - 5.0).abs() < 1e-2);
 }
+
+/// Takes too short to align are refused, not sliced out of range.
+#[test]
+fn interpolating_a_take_too_short_to_align_is_an_error() {
+    let walk = clip("dataset-2_walk_masculine_002.bvh.gz");
+    let width = walk.motion.channels();
+    for n in [0, 1, 5] {
+        let short = Motion::new(
+            walk.motion.frame_time(),
+            width,
+            walk.motion.values()[..n * width].to_vec(),
+        )
+        .unwrap();
+        for (a, b) in [(&short, &walk.motion), (&walk.motion, &short)] {
+            let got = interpolate(&walk.skeleton, a, b, 0.5, Critical::Minimum);
+            assert!(matches!(got, Err(RestyleError::TooShort(_))), "{n} frames");
+        }
+    }
+}
