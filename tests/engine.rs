@@ -226,7 +226,7 @@ fn shipped_configs_load_and_a_bad_one_lists_every_problem() {
     std::fs::write(
         &bad,
         "[osc]\nbind = \"nowhere\"\n[defaults]\nmodel = \"none.motif\"\nskeleton = \"none.bvh\"\nfps = 0\n\
-         [limits]\nqueue = 2\n",
+         [limits]\nqueue = 2\n[restyle]\ntarget = \"here\"\nrecord = true\nramp_s = -1\nfrom = \"masculine\"\n",
     )
     .unwrap();
     for verb in ["check-config", "run"] {
@@ -244,6 +244,10 @@ fn shipped_configs_load_and_a_bad_one_lists_every_problem() {
             "defaults.skeleton",
             "defaults.fps",
             "limits.queue",
+            "restyle.target",
+            "restyle.record needs a [record] section",
+            "restyle.ramp_s",
+            "restyle.from and restyle.to go together",
         ] {
             assert!(text.contains(key), "{verb}: {key} missing from {text}");
         }

@@ -237,25 +237,19 @@ fn manual_offsets_and_interpolation_work_and_bad_requests_say_why() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("no joint \"Tail\""));
 }
 
-/// On the default model's held-out takes: the PCC criterion succeeds for at least 90% of
-/// transformations and every action is kept; the style classifier's agreement is what
-/// `docs/RESULTS.md` reports (it falls short of 80%: see there).
-#[test]
-fn held_out_restyling_meets_the_pcc_target_and_keeps_the_action() {
-    let Some(data) = common::shared_data() else {
-        return;
-    };
+/// `motif eval restyle` on the default model's held-out takes with `extra` arguments: the
+/// shares of PCC successes, style agreement and actions kept, and the number of trials.
+fn held_out(data: &std::path::Path, extra: &[&str]) -> (f64, f64, f64, usize) {
     let out = Command::new(env!("CARGO_BIN_EXE_motif"))
         .args([
             "eval",
             "restyle",
             "--model",
             "models/default.motif",
-            "--space",
-            "rotation",
             "--json",
-            "--data",
         ])
+        .args(extra)
+        .arg("--data")
         .arg(data.join("bandai-namco-research-motiondataset"))
         .current_dir(common::repo())
         .output()
@@ -267,7 +261,6 @@ fn held_out_restyling_meets_the_pcc_target_and_keeps_the_action() {
     );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let trials = report["trials"].as_array().unwrap();
-    assert!(trials.len() >= 50, "{} trials", trials.len());
     let share = |f: &dyn Fn(&serde_json::Value) -> bool| {
         trials.iter().filter(|t| f(t)).count() as f64 / trials.len() as f64
     };
@@ -275,10 +268,130 @@ fn held_out_restyling_meets_the_pcc_target_and_keeps_the_action() {
     let style = share(&|t| t["classified_style"] == t["to"]);
     let action = share(&|t| t["classified_action"] == t["action"]);
     println!(
-        "{} trials: PCC {pcc:.3}, style {style:.3}, action {action:.3}",
+        "{extra:?}: {} trials: PCC {pcc:.3}, style {style:.3}, action {action:.3}",
         trials.len()
     );
-    assert!(pcc >= 0.9, "PCC success {pcc}");
-    assert_eq!(action, 1.0);
-    assert!(style >= 0.25, "style agreement {style}");
+    (pcc, style, action, trials.len())
+}
+
+/// On the default model's held-out takes: the PCC criterion succeeds for at least 90% of
+/// transformations and every action is kept; the style classifier's agreement is what
+/// `docs/RESULTS.md` reports (it falls short of 80%: see there). Retimed, the same holds. The
+/// ANN transfer moves the takes towards the target style far more often than leaving them
+/// does (0%), if less often than the additive model (as in the thesis).
+#[test]
+fn held_out_restyling_meets_the_pcc_target_and_keeps_the_action() {
+    let Some(data) = common::shared_data() else {
+        return;
+    };
+    for extra in [
+        &["--space", "rotation"][..],
+        &["--space", "rotation", "--retime"],
+    ] {
+        let (pcc, style, action, trials) = held_out(&data, extra);
+        assert!(trials >= 50, "{trials} trials");
+        assert!(pcc >= 0.9, "PCC success {pcc}");
+        assert_eq!(action, 1.0);
+        assert!(style >= 0.25, "style agreement {style}");
+    }
+    let (pcc, _, action, trials) = held_out(&data, &["--method", "forest"]);
+    assert!(trials >= 50, "{trials} trials");
+    assert!(pcc >= 0.4, "ANN transfer PCC success {pcc}");
+    assert!(action >= 0.5, "ANN transfer keeps the action for {action}");
+}
+
+/// The ANN transfer on the shipped walk: the model file's networks (one per action and style
+/// of the pairs) turn it into a BVH of the same skeleton and length whose changed joints moved,
+/// weight 0 gives the input, and a model without networks says how to get them.
+#[test]
+fn forest_transfer_restyles_the_walk_and_a_model_without_networks_says_why() {
+    use motif::recognizer::Recognizer;
+    let model = Recognizer::load(&common::repo().join("models/default.motif")).unwrap();
+    let forest = model.restyle_forest.as_ref().expect("transfer networks");
+    assert_eq!(
+        forest.styles("walk").len(),
+        6,
+        "{:?}",
+        forest.styles("walk")
+    );
+    let clip = Clip::read(common::repo().join(WALK)).unwrap();
+    let same = forest
+        .transfer(&clip.skeleton, &clip.motion, "walk", "feminine", 0.0)
+        .unwrap();
+    for (a, b) in same.values().iter().zip(clip.motion.values()) {
+        assert!(
+            (a - b).abs() < 1e-6 || ((a - b).abs() - 360.0).abs() < 1e-6,
+            "{a} {b}"
+        );
+    }
+    let e = forest
+        .transfer(&clip.skeleton, &clip.motion, "walk", "zombie", 1.0)
+        .unwrap_err();
+    assert!(e.to_string().contains("walk zombie"), "{e}");
+
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("feminine.bvh");
+    let run = restyle(
+        &[
+            "--from",
+            "masculine",
+            "--to",
+            "feminine",
+            "--method",
+            "forest",
+        ],
+        &out,
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let written = Clip::read(&out).unwrap();
+    assert!(written.skeleton.same_layout(&clip.skeleton));
+    assert_eq!(written.motion.len(), clip.motion.len());
+    let joints: Vec<usize> = forest
+        .joints
+        .iter()
+        .map(|j| clip.skeleton.find(&j.name).unwrap())
+        .collect();
+    let moved = clip
+        .skeleton
+        .rotation_channels_of(&joints)
+        .iter()
+        .map(|&c| {
+            (1..clip.motion.len())
+                .map(|t| (written.motion.frame(t)[c] - clip.motion.frame(t)[c]).abs())
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max);
+    assert!(moved > 1.0, "the changed joints moved at most {moved}°");
+
+    let mut bare = model.clone();
+    bare.restyle_forest = None;
+    let path = dir.path().join("bare.motif");
+    bare.write_to(std::fs::File::create(&path).unwrap())
+        .unwrap();
+    let run = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args(["restyle", "--model"])
+        .arg(&path)
+        .args([
+            "--from",
+            "masculine",
+            "--to",
+            "feminine",
+            "--method",
+            "forest",
+            "-o",
+        ])
+        .arg(dir.path().join("x.bvh"))
+        .arg(common::repo().join(WALK))
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&run.stderr).contains("forest = true"),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
 }

@@ -165,6 +165,12 @@ pub struct EvalRestyleArgs {
     /// The weight of Γ.
     #[arg(long, default_value_t = 1.0)]
     weight: f64,
+    /// Also retime each gait cycle to the target style's cadence (`restyle --retime`).
+    #[arg(long)]
+    retime: bool,
+    /// How: the additive model, or the ANN transfer networks (`restyle --method forest`).
+    #[arg(long, value_enum, default_value = "model")]
+    method: eval::restyle::Transform,
     /// Training takes per style used as PCC references.
     #[arg(long, default_value_t = 10)]
     references: usize,
@@ -213,10 +219,15 @@ fn eval_restyle(args: &EvalRestyleArgs) -> anyhow::Result<()> {
         &held,
         &training,
         &maps,
-        args.space,
+        match (args.method, args.retime) {
+            (eval::restyle::Transform::Model, true) => eval::restyle::How::Retimed(args.space),
+            (eval::restyle::Transform::Model, false) => eval::restyle::How::Additive(args.space),
+            (eval::restyle::Transform::Forest, _) => eval::restyle::How::Forest,
+        },
         args.weight,
         args.references,
-    );
+    )
+    .map_err(|e| Reported(format!("{}: {e}", args.model.display())))?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -562,6 +573,20 @@ pub fn model(command: &ModelCommand) -> anyhow::Result<()> {
                     .map(|d| format!("{} {}→{}", d.action, d.from, d.to))
                     .collect();
                 println!("restyle:    {}", pairs.join(", "));
+            }
+            if let Some(f) = &r.restyle_forest {
+                let cells: Vec<String> = f
+                    .forest
+                    .styles
+                    .iter()
+                    .flat_map(|(a, nets)| nets.iter().map(move |n| format!("{a} {}", n.name)))
+                    .collect();
+                println!(
+                    "transfer:   {} networks over {} joints ({})",
+                    cells.len(),
+                    f.joints.len(),
+                    cells.join(", ")
+                );
             }
             if let Some(k) = &r.knn {
                 println!(

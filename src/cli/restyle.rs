@@ -20,6 +20,8 @@ pub enum RestyleMethod {
     Model,
     /// Interpolation with a take of the target style (`--target`), eq. 6.10.
     Interp,
+    /// ANN transfer: the target style's next-frame network fed the take (§6.2).
+    Forest,
 }
 
 /// Arguments of `motif restyle`.
@@ -53,6 +55,10 @@ pub struct RestyleArgs {
     /// Where Γ is added (model method).
     #[arg(long, value_enum, default_value = "euler")]
     space: Space,
+    /// Also step at the target style's cadence (model method): each gait cycle is stretched
+    /// by the styles' cycle-duration ratio, so the output is longer or shorter than the input.
+    #[arg(long)]
+    retime: bool,
     /// A take of the target style (interp method).
     #[arg(long, value_name = "FILE")]
     target: Option<PathBuf>,
@@ -136,7 +142,7 @@ pub fn run(args: &RestyleArgs) -> anyhow::Result<()> {
                 .resolve(&clip.skeleton)
                 .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?;
             let mut motion = clip.motion.clone();
-            for (from, to, weight) in &steps {
+            for (step, (from, to, weight)) in steps.iter().enumerate() {
                 let delta = recognizer
                     .restyle
                     .iter()
@@ -160,11 +166,36 @@ pub fn run(args: &RestyleArgs) -> anyhow::Result<()> {
                             }
                         ))
                     })?;
-                motion = delta
-                    .apply(&clip.skeleton, &map, &motion, *weight, args.space)
-                    .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?;
+                // The first pair sets the cadence.
+                motion = if args.retime && step == 0 {
+                    delta.apply_retimed(&clip.skeleton, &map, &motion, *weight, args.space)
+                } else {
+                    delta.apply(&clip.skeleton, &map, &motion, *weight, args.space)
+                }
+                .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?;
             }
             motion
+        }
+        RestyleMethod::Forest => {
+            if !args.add.is_empty() || args.retime {
+                return Err(Reported(
+                    "--add and --retime are for the additive model: use --method model".into(),
+                )
+                .into());
+            }
+            let forest = recognizer.restyle_forest.as_ref().ok_or_else(|| {
+                Reported(format!(
+                    "{}: the model has no transfer networks (train it with [restyle] forest = true)",
+                    args.model.display()
+                ))
+            })?;
+            let action = match &args.action {
+                Some(a) => a.clone(),
+                None => recognizer.classify(&clip, &maps)?.action,
+            };
+            forest
+                .transfer(&clip.skeleton, &clip.motion, &action, &args.to, args.weight)
+                .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?
         }
         RestyleMethod::Interp => {
             if !args.add.is_empty() {

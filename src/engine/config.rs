@@ -335,6 +335,9 @@ pub struct EngineConfig {
     /// Recording (omit: none).
     #[serde(default)]
     pub record: Option<RecordConfig>,
+    /// Live re-stylisation (omit: none).
+    #[serde(default)]
+    pub restyle: Option<super::restyle::LiveRestyleConfig>,
     /// Limits.
     #[serde(default)]
     pub limits: Limits,
@@ -446,6 +449,9 @@ impl EngineConfig {
             if !(v.units_per_mm > 0.0 && v.units_per_mm.is_finite()) {
                 problems.push("vicon.units_per_mm must be positive".into());
             }
+        }
+        if let Some(r) = &self.restyle {
+            problems.extend(r.problems(self.record.is_some()));
         }
         let mut check = |ok: bool, what: String| {
             if !ok {

@@ -26,6 +26,7 @@ pub mod osc;
 pub mod osc_out;
 pub mod performer;
 pub mod record;
+pub mod restyle;
 mod sink;
 pub mod vicon;
 pub mod ws;
@@ -127,6 +128,8 @@ pub struct Engine {
     hub: Option<Arc<ws::Hub>>,
     /// The Vicon source's mapper, scratch frame and whether its performer takes markers.
     vicon: Option<(vicon::ViconMapper, Vec<f64>, bool)>,
+    /// Where style requests go.
+    controls: Arc<restyle::Controls>,
 }
 
 fn load_model(path: &Path) -> Result<Arc<Recognizer>, EngineError> {
@@ -198,6 +201,7 @@ impl Engine {
             mqtt: mqtt_stats,
             ..ws::Metrics::default()
         });
+        let controls = Arc::new(restyle::Controls::default());
         let hub = config.websocket.as_ref().map(|w| {
             let model = &models[&config.defaults.model];
             let classes: serde_json::Map<String, Value> = model
@@ -219,7 +223,8 @@ impl Engine {
                     serde_json::json!({ "actions": classes }),
                     metrics.clone(),
                 )
-                .with_send_timeout(Duration::from_secs_f64(w.send_timeout_s)),
+                .with_send_timeout(Duration::from_secs_f64(w.send_timeout_s))
+                .with_controls(controls.clone()),
             )
         });
         let sink_hub = hub.clone();
@@ -245,6 +250,7 @@ impl Engine {
             metrics,
             hub,
             vicon: None,
+            controls,
         };
         if let Some(v) = engine.config.vicon.clone() {
             let entry = engine.config.performer(&v.performer).cloned();
@@ -329,7 +335,13 @@ impl Engine {
         };
         let mut pipeline = Pipeline::new(name, model, skeleton.clone(), rate, segmenter, maps)
             .map_err(|e| failed(e.to_string()))?;
+        if let Some(r) = &self.config.restyle {
+            let dir = self.config.record.as_ref().map(|r| r.dir.clone());
+            pipeline = pipeline.with_restyle(r.clone(), dir);
+        }
         let (tx, rx) = bounded::<Input>(self.config.limits.queue);
+        let (control_tx, mut control_rx) = bounded(restyle::CONTROL_QUEUE);
+        self.controls.register(name, control_tx);
         let events = self
             .events
             .clone()
@@ -368,9 +380,20 @@ impl Engine {
                     }
                 };
                 loop {
-                    let input = match rx.recv_timeout(Duration::from_millis(250)) {
-                        Ok(input) => input,
-                        Err(crossbeam_channel::RecvTimeoutError::Timeout) => {
+                    let input = crossbeam_channel::select! {
+                        recv(rx) -> input => match input {
+                            Ok(input) => input,
+                            Err(_) => break,
+                        },
+                        recv(control_rx) -> command => {
+                            match command {
+                                Ok(command) => pipeline.command(command, &mut emit),
+                                // No one can send requests any more.
+                                Err(_) => control_rx = crossbeam_channel::never(),
+                            }
+                            continue;
+                        }
+                        default(Duration::from_millis(250)) => {
                             // Idle: bring /metrics up to date with the last frames.
                             if stale {
                                 refresh(&pipeline);
@@ -378,7 +401,6 @@ impl Engine {
                             }
                             continue;
                         }
-                        Err(crossbeam_channel::RecvTimeoutError::Disconnected) => break,
                     };
                     taken += 1;
                     if let Some(r) = &mut recorder
@@ -492,12 +514,21 @@ impl Engine {
         self.metrics
             .datagrams
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let (frames, rejected) = osc::decode(bytes, self.config.limits.max_datagram);
-        for r in rejected {
+        let decoded = osc::decode(bytes, self.config.limits.max_datagram);
+        for r in decoded.rejected {
             self.reject(r);
         }
-        for f in frames {
+        for f in decoded.frames {
             self.push(f);
+        }
+        for s in decoded.styles {
+            if let Err(e) = self.controls.send(s) {
+                tracing::warn!("style request: {e}");
+                self.count_rejection(match e {
+                    restyle::ControlError::UnknownPerformer(_) => "style_unknown_performer",
+                    restyle::ControlError::Busy(_) => "style_queue_full",
+                });
+            }
         }
     }
 

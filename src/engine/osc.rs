@@ -8,10 +8,14 @@
 
 use rosc::{OscBundle, OscMessage, OscPacket, OscTime, OscType};
 
+use super::restyle::StyleCommand;
+
 /// The address of joint frames.
 pub const FRAME_ADDRESS: &str = "/motif/frame";
 /// The address of marker frames: performer, frame number, then x, y, z per marker.
 pub const MARKERS_ADDRESS: &str = "/motif/markers";
+/// The address of style requests: performer, from, to, weight.
+pub const STYLE_ADDRESS: &str = "/motif/style";
 
 /// One joint frame as received.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,6 +52,8 @@ pub enum Rejection {
     BadValue,
     /// A negative frame number.
     NegativeNumber,
+    /// `/motif/style` that is not `s performer s from s to f weight`.
+    BadStyle,
 }
 
 impl Rejection {
@@ -62,6 +68,7 @@ impl Rejection {
             Rejection::BadHeader => "bad_header",
             Rejection::BadValue => "bad_value",
             Rejection::NegativeNumber => "negative_frame_number",
+            Rejection::BadStyle => "bad_style_request",
         }
     }
 }
@@ -87,40 +94,84 @@ pub fn seconds_timetag(unix: f64) -> OscTime {
     }
 }
 
-/// Decodes one datagram: the frames it holds and a rejection for each part that was not taken.
-pub fn decode(bytes: &[u8], max_datagram: usize) -> (Vec<FrameMessage>, Vec<Rejection>) {
-    let (mut frames, mut rejected) = (Vec::new(), Vec::new());
-    if bytes.len() > max_datagram {
-        rejected.push(Rejection::Oversize);
-        return (frames, rejected);
-    }
-    match rosc::decoder::decode_udp(bytes) {
-        Ok(([], packet)) => {
-            walk(&packet, None, &mut frames, &mut rejected);
-        }
-        _ => rejected.push(Rejection::NotOsc),
-    }
-    (frames, rejected)
+/// What one datagram held.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Decoded {
+    /// Frames, in order.
+    pub frames: Vec<FrameMessage>,
+    /// Style requests, in order.
+    pub styles: Vec<StyleCommand>,
+    /// A rejection for each part that was not taken.
+    pub rejected: Vec<Rejection>,
 }
 
-fn walk(
-    packet: &OscPacket,
-    time: Option<f64>,
-    frames: &mut Vec<FrameMessage>,
-    rejected: &mut Vec<Rejection>,
-) {
+/// Decodes one datagram: the frames and style requests it holds, and a rejection for each part
+/// that was not taken.
+pub fn decode(bytes: &[u8], max_datagram: usize) -> Decoded {
+    let mut out = Decoded::default();
+    if bytes.len() > max_datagram {
+        out.rejected.push(Rejection::Oversize);
+        return out;
+    }
+    match rosc::decoder::decode_udp(bytes) {
+        Ok(([], packet)) => walk(&packet, None, &mut out),
+        _ => out.rejected.push(Rejection::NotOsc),
+    }
+    out
+}
+
+fn walk(packet: &OscPacket, time: Option<f64>, out: &mut Decoded) {
     match packet {
+        OscPacket::Message(m) if m.addr == STYLE_ADDRESS => match style(m) {
+            Some(s) => out.styles.push(s),
+            None => out.rejected.push(Rejection::BadStyle),
+        },
         OscPacket::Message(m) => match message(m, time) {
-            Ok(f) => frames.push(f),
-            Err(r) => rejected.push(r),
+            Ok(f) => out.frames.push(f),
+            Err(r) => out.rejected.push(r),
         },
         OscPacket::Bundle(OscBundle { timetag, content }) => {
             let time = timetag_seconds(*timetag).or(time);
             for p in content {
-                walk(p, time, frames, rejected);
+                walk(p, time, out);
             }
         }
     }
+}
+
+/// `/motif/style ,sssf`: performer, from, to, weight (a float, double or integer).
+fn style(m: &OscMessage) -> Option<StyleCommand> {
+    let text = |i: usize| match m.args.get(i) {
+        Some(OscType::String(s)) if !s.is_empty() => Some(s.clone()),
+        _ => None,
+    };
+    let weight = match m.args.get(3) {
+        Some(OscType::Float(f)) => f64::from(*f),
+        Some(OscType::Double(f)) => *f,
+        Some(OscType::Int(i)) => f64::from(*i),
+        _ => return None,
+    };
+    (m.args.len() == 4 && weight.is_finite()).then_some(())?;
+    Some(StyleCommand {
+        performer: text(0)?,
+        from: text(1)?,
+        to: text(2)?,
+        weight,
+    })
+}
+
+/// Encodes a style request (what a controller sends).
+pub fn encode_style(command: &StyleCommand) -> Vec<u8> {
+    let packet = OscPacket::Message(OscMessage {
+        addr: STYLE_ADDRESS.into(),
+        args: vec![
+            OscType::String(command.performer.clone()),
+            OscType::String(command.from.clone()),
+            OscType::String(command.to.clone()),
+            OscType::Float(command.weight as f32),
+        ],
+    });
+    rosc::encoder::encode(&packet).unwrap_or_default()
 }
 
 fn message(m: &OscMessage, capture_time: Option<f64>) -> Result<FrameMessage, Rejection> {
@@ -214,7 +265,9 @@ mod tests {
     #[test]
     fn frames_round_trip_and_bad_parts_are_rejected_with_reasons() {
         let bytes = encode_frame("alice", 42, &[1.5, -2.0, 3.25], Some(1_700_000_000.25));
-        let (frames, rejected) = decode(&bytes, 65_507);
+        let Decoded {
+            frames, rejected, ..
+        } = decode(&bytes, 65_507);
         assert!(rejected.is_empty());
         assert_eq!(frames.len(), 1);
         let f = &frames[0];
@@ -258,7 +311,9 @@ mod tests {
                 .collect(),
         });
         let bytes = rosc::encoder::encode(&bundle).unwrap();
-        let (frames, rejected) = decode(&bytes, 65_507);
+        let Decoded {
+            frames, rejected, ..
+        } = decode(&bytes, 65_507);
         assert_eq!(frames.len(), 1);
         assert_eq!(frames[0].capture_time, None);
         assert_eq!(
@@ -271,13 +326,66 @@ mod tests {
         );
         // Truncated, random and oversize datagrams.
         assert_eq!(
-            decode(&bytes[..bytes.len() - 3], 65_507).1,
+            decode(&bytes[..bytes.len() - 3], 65_507).rejected,
             vec![Rejection::NotOsc]
         );
         assert_eq!(
-            decode(b"\x01\x02garbage", 65_507).1,
+            decode(b"\x01\x02garbage", 65_507).rejected,
             vec![Rejection::NotOsc]
         );
-        assert_eq!(decode(&bytes, 16).1, vec![Rejection::Oversize]);
+        assert_eq!(decode(&bytes, 16).rejected, vec![Rejection::Oversize]);
+    }
+
+    #[test]
+    fn style_requests_round_trip_and_malformed_ones_are_rejected() {
+        let command = StyleCommand {
+            performer: "alice".into(),
+            from: "masculine".into(),
+            to: "feminine".into(),
+            weight: 0.75,
+        };
+        let d = decode(&encode_style(&command), 65_507);
+        assert_eq!(
+            (d.styles, d.frames.len(), d.rejected.len()),
+            (vec![command], 0, 0)
+        );
+        let bad = |args: Vec<OscType>| {
+            let packet = OscPacket::Message(OscMessage {
+                addr: STYLE_ADDRESS.into(),
+                args,
+            });
+            decode(&rosc::encoder::encode(&packet).unwrap(), 65_507).rejected
+        };
+        let s = |t: &str| OscType::String(t.into());
+        for args in [
+            vec![s("alice"), s("masculine"), s("feminine")],
+            vec![s("alice"), s("masculine"), s("feminine"), s("1")],
+            vec![s(""), s("masculine"), s("feminine"), OscType::Float(1.0)],
+            vec![
+                s("alice"),
+                s("masculine"),
+                s("feminine"),
+                OscType::Float(f32::NAN),
+            ],
+            vec![
+                s("a"),
+                s("b"),
+                s("c"),
+                OscType::Float(1.0),
+                OscType::Float(1.0),
+            ],
+        ] {
+            assert_eq!(bad(args.clone()), vec![Rejection::BadStyle], "{args:?}");
+        }
+        // An integer weight is a weight.
+        let d = decode(
+            &rosc::encoder::encode(&OscPacket::Message(OscMessage {
+                addr: STYLE_ADDRESS.into(),
+                args: vec![s("a"), s("b"), s("c"), OscType::Int(1)],
+            }))
+            .unwrap(),
+            65_507,
+        );
+        assert_eq!(d.styles[0].weight, 1.0);
     }
 }

@@ -10,8 +10,11 @@ use std::sync::Arc;
 use serde::Serialize;
 use serde_json::Value;
 
+use std::path::PathBuf;
+
 use super::config::{Rate, SNAP_RATES};
 use super::events::event_json;
+use super::restyle::{self, LiveRestyleConfig, Stage, StyleCommand};
 use crate::recognizer::Recognizer;
 use crate::segment::{SegmentError, Segmenter, SegmenterConfig};
 use crate::skeleton::canonical::CanonicalMaps;
@@ -66,6 +69,8 @@ pub enum PipelineError {
 /// The part that runs once the rate is known.
 struct Running {
     fps_in: f64,
+    /// Live re-stylisation, when configured.
+    stage: Option<Stage>,
     resampler: Option<StreamResampler>,
     segmenter: Segmenter,
     last: Option<u64>,
@@ -90,6 +95,10 @@ pub struct Pipeline {
     /// Microseconds from each frame's arrival to the end of its processing (the first
     /// [`LATENCY_SAMPLES`]).
     latencies: Vec<u32>,
+    /// `[restyle]` and the recording folder, when re-stylisation is on.
+    restyle: Option<(LiveRestyleConfig, Option<PathBuf>)>,
+    /// The latest style request taken before the rate was known.
+    style: Option<StyleCommand>,
 }
 
 /// Latency samples kept per performer (4 MB; about 2.3 hours at 120 fps).
@@ -154,7 +163,46 @@ impl Pipeline {
             running: None,
             counts: PerformerCounts::default(),
             latencies: Vec::new(),
+            restyle: None,
+            style: None,
         })
+    }
+
+    /// Turns live re-stylisation on (`record_dir`: where the input is recorded, if it is).
+    pub fn with_restyle(mut self, config: LiveRestyleConfig, record_dir: Option<PathBuf>) -> Self {
+        if let (Some(from), Some(to)) = (&config.from, &config.to) {
+            self.style = Some(StyleCommand {
+                performer: self.name.clone(),
+                from: from.clone(),
+                to: to.clone(),
+                weight: config.weight,
+            });
+        }
+        self.restyle = Some((config, record_dir));
+        self
+    }
+
+    /// Takes a style request; answers it with a `style` or `style_refused` event.
+    pub fn command(&mut self, command: StyleCommand, emit: &mut dyn FnMut(Value)) {
+        let stage = self.running.as_mut().and_then(|r| r.stage.as_mut());
+        let answer = match (stage, &self.restyle) {
+            (Some(stage), _) => stage.command(&self.recognizer, &command),
+            (None, None) => restyle::answer(
+                &self.name,
+                &command,
+                Err("live re-stylisation is off (the config has no [restyle])".into()),
+            ),
+            (None, Some(_)) => {
+                // Checked now, applied once the rate is known.
+                let found = restyle::deltas_for(&self.recognizer, &command.from, &command.to);
+                let answer = restyle::answer(&self.name, &command, found.map(|_| ()));
+                if answer["event"] == "style" {
+                    self.style = Some(command);
+                }
+                answer
+            }
+        };
+        emit(answer);
     }
 
     /// The counters so far (`dropped` is kept by the caller).
@@ -202,8 +250,43 @@ impl Pipeline {
         };
         let segmenter = Segmenter::new(&self.recognizer, &self.skeleton, &self.maps, self.config)?;
         let channels = self.skeleton.channel_count();
+        let stage = match &self.restyle {
+            Some((config, dir)) => {
+                let made = self
+                    .maps
+                    .resolve(&self.skeleton)
+                    .map_err(|e| e.to_string())
+                    .and_then(|map| {
+                        Stage::new(
+                            config,
+                            &self.name,
+                            &self.skeleton,
+                            &map,
+                            fps_in,
+                            dir.as_deref(),
+                        )
+                    });
+                match made {
+                    Ok(mut stage) => {
+                        if let Some(command) = self.style.take() {
+                            let answer = stage.command(&self.recognizer, &command);
+                            if answer["event"] != "style" {
+                                tracing::warn!(performer = %self.name, "{}", answer["reason"]);
+                            }
+                        }
+                        Some(stage)
+                    }
+                    Err(e) => {
+                        tracing::error!(performer = %self.name, "no live re-stylisation: {e}");
+                        None
+                    }
+                }
+            }
+            None => None,
+        };
         self.running = Some(Running {
             fps_in,
+            stage,
             resampler,
             segmenter,
             last: None,
@@ -291,8 +374,17 @@ impl Pipeline {
             previous,
             scratch,
             out_next,
+            stage,
             ..
         } = run;
+        if let Some(stage) = stage {
+            if last
+                .is_some_and(|l| (input.number - l - 1) as f64 > self.config.bridge_gap_s * fps_in)
+            {
+                stage.reset();
+            }
+            stage.frame(&input, segmenter.current_action());
+        }
         let Some(resampler) = resampler else {
             // Same rate: the segmenter handles numbering, gaps and bad values itself.
             segmenter.process_numbered(input.number, &input.values, &mut out);
@@ -357,6 +449,9 @@ impl Pipeline {
         if let Some(run) = self.running.as_mut() {
             let model_fps = self.recognizer.preprocess.fps;
             let fps_in = run.fps_in;
+            if let Some(stage) = &mut run.stage {
+                stage.finish(fps_in);
+            }
             let to_input = |f: u64| (f as f64 * fps_in / model_fps).round() as u64;
             run.segmenter.flush(|s, e| {
                 let mut v = event_json(s, &e, &to_input, fps_in);

@@ -53,8 +53,12 @@ pub struct Recorder {
 impl Recorder {
     /// Starts recording `performer` into `dir` (created if needed).
     pub fn new(dir: &Path, performer: &str, skeleton: &Skeleton) -> io::Result<Recorder> {
+        Recorder::named(dir, &file_stem(performer), skeleton)
+    }
+
+    /// Starts recording into `dir/{stem}.bvh` (and its sidecar).
+    pub fn named(dir: &Path, stem: &str, skeleton: &Skeleton) -> io::Result<Recorder> {
         std::fs::create_dir_all(dir)?;
-        let stem = file_stem(performer);
         let bvh = dir.join(format!("{stem}.bvh"));
         let rows_path = dir.join(format!("{stem}.rows.tmp"));
         let rows = BufWriter::new(File::create(&rows_path)?);

@@ -200,6 +200,8 @@ pub struct Hub {
     performers: Mutex<BTreeSet<String>>,
     /// The shared counters.
     pub metrics: Arc<Metrics>,
+    /// Where style requests from subscribers go.
+    controls: Option<Arc<super::restyle::Controls>>,
 }
 
 impl Hub {
@@ -213,6 +215,31 @@ impl Hub {
             classes,
             performers: Mutex::new(BTreeSet::new()),
             metrics,
+            controls: None,
+        }
+    }
+
+    /// Takes style requests from subscribers and passes them to `controls`.
+    pub fn with_controls(mut self, controls: Arc<super::restyle::Controls>) -> Hub {
+        self.controls = Some(controls);
+        self
+    }
+
+    /// Passes on a subscriber's request; the error to answer it with, if any (an accepted
+    /// request is answered by the performer's `style` or `style_refused` event).
+    fn request(&self, text: &str) -> Option<Value> {
+        let refused = |message: String| {
+            Some(serde_json::json!({ "event": "error", "message": message, "request": text }))
+        };
+        let Some(controls) = &self.controls else {
+            return refused("this engine takes no requests".into());
+        };
+        match super::restyle::StyleCommand::from_json(text) {
+            Ok(command) => controls
+                .send(command)
+                .err()
+                .and_then(|e| refused(e.to_string())),
+            Err(e) => refused(e),
         }
     }
 
@@ -391,6 +418,15 @@ async fn serve(hub: Arc<Hub>, filter: Filter, mut socket: WebSocket) {
             _ = me.notify.notified() => {}
             incoming = socket.recv() => match incoming {
                 Some(Ok(Message::Close(_))) | None | Some(Err(_)) => break 'connection,
+                Some(Ok(Message::Text(text))) => {
+                    // A request: an error goes back to this subscriber alone.
+                    if let Some(answer) = hub.request(text.as_str())
+                        && let Ok(mut q) = me.queue.lock()
+                        && q.len() < hub.limit
+                    {
+                        q.push_back((false, answer.to_string().into()));
+                    }
+                }
                 Some(Ok(_)) => continue,
             },
         }

@@ -58,10 +58,31 @@ pub struct RestyleTrial {
 pub struct RestyleReport {
     /// Every trial.
     pub trials: Vec<RestyleTrial>,
-    /// The space Γ was applied in.
-    pub space: Space,
+    /// How the takes were restyled.
+    pub how: How,
     /// The weight.
     pub weight: f64,
+}
+
+/// How the held-out takes are restyled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum How {
+    /// The additive model, Γ added in this space.
+    Additive(Space),
+    /// The additive model with each cycle retimed to the target's cadence.
+    Retimed(Space),
+    /// The ANN transfer networks.
+    Forest,
+}
+
+/// The method named on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Transform {
+    /// The additive model.
+    Model,
+    /// The ANN transfer networks.
+    Forest,
 }
 
 fn pearson(a: &[f64], b: &[f64]) -> Option<f64> {
@@ -143,10 +164,17 @@ pub fn evaluate(
     held_out: &[Selected],
     training: &[Selected],
     maps: &CanonicalMaps,
-    space: Space,
+    how: How,
     weight: f64,
     references: usize,
-) -> RestyleReport {
+) -> Result<RestyleReport, String> {
+    let forest =
+        match how {
+            How::Forest => Some(recognizer.restyle_forest.as_ref().ok_or(
+                "the model has no transfer networks (train it with [restyle] forest = true)",
+            )?),
+            _ => None,
+        };
     let read = |s: &Selected| Clip::read(&s.path).ok();
     let mut reference: BTreeMap<(String, String), Vec<Clip>> = BTreeMap::new();
     for s in training {
@@ -174,9 +202,19 @@ pub fn evaluate(
         .filter_map(|(d, s)| {
             let clip = read(s)?;
             let map = maps.resolve(&clip.skeleton).ok()?;
-            let motion = d
-                .apply(&clip.skeleton, &map, &clip.motion, weight, space)
-                .ok()?;
+            let motion = match (how, forest) {
+                (How::Additive(space), _) => {
+                    d.apply(&clip.skeleton, &map, &clip.motion, weight, space)
+                }
+                (How::Retimed(space), _) => {
+                    d.apply_retimed(&clip.skeleton, &map, &clip.motion, weight, space)
+                }
+                (How::Forest, Some(f)) => {
+                    f.transfer(&clip.skeleton, &clip.motion, &d.action, &d.to, weight)
+                }
+                (How::Forest, None) => return None,
+            }
+            .ok()?;
             let joints: Vec<usize> = d
                 .joints
                 .iter()
@@ -217,11 +255,11 @@ pub fn evaluate(
             })
         })
         .collect();
-    RestyleReport {
+    Ok(RestyleReport {
         trials,
-        space,
+        how,
         weight,
-    }
+    })
 }
 
 impl RestyleReport {
@@ -247,7 +285,7 @@ impl RestyleReport {
         let mut out = String::new();
         let _ = writeln!(
             out,
-            "{:<6} {:<22} {:>5} {:>8} {:>8} {:>8} {:>9} {:>9}   (weight {}, {:?} space)",
+            "{:<6} {:<22} {:>5} {:>8} {:>8} {:>8} {:>9} {:>9}   (weight {}, {})",
             "action",
             "transformation",
             "takes",
@@ -257,7 +295,11 @@ impl RestyleReport {
             "skate in",
             "skate out",
             self.weight,
-            self.space
+            match self.how {
+                How::Additive(s) => format!("additive, {s:?} space"),
+                How::Retimed(s) => format!("additive, {s:?} space, retimed"),
+                How::Forest => "ANN transfer".into(),
+            }
         );
         let mut groups: BTreeMap<(String, String, String), Vec<&RestyleTrial>> = BTreeMap::new();
         for t in &self.trials {

@@ -19,8 +19,9 @@ use crate::restyle::additive::StyleDelta;
 
 const MAGIC: &[u8; 8] = b"MOTIFMDL";
 /// The model file format this build writes. Version 2 added the optional nearest-neighbour
-/// references and neural forest; version 1 files (HMMs only) still load.
-pub const FORMAT_VERSION: u32 = 2;
+/// references and neural forest, version 3 the optional style transfer networks; version 1
+/// files (HMMs only) and version 2 files still load.
+pub const FORMAT_VERSION: u32 = 3;
 /// The oldest format this build reads.
 pub const OLDEST_VERSION: u32 = 1;
 const HEADER: usize = 8 + 4 + 8 + 4;
@@ -97,6 +98,9 @@ pub struct ModelDocument {
     /// Style differences Γ (see [`crate::restyle::additive`]), if trained.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub restyle: Vec<StyleDelta>,
+    /// The ANN transfer networks (see [`crate::restyle::forest`]), if trained.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restyle_forest: Option<crate::restyle::forest::PoseForestParams>,
 }
 
 /// The forest's stored form: per action and per (action, style) a network, and the
@@ -115,7 +119,7 @@ pub struct ForestParams {
 }
 
 impl ForestParams {
-    fn from_forest(f: &Forest) -> ForestParams {
+    pub(crate) fn from_forest(f: &Forest) -> ForestParams {
         ForestParams {
             mean: f.mean.clone(),
             std: f.std.clone(),
@@ -140,6 +144,16 @@ impl ForestParams {
     }
 
     fn to_forest(&self, columns: usize) -> Result<Forest, String> {
+        self.to_forest_of(columns, true)
+    }
+
+    /// The networks, checked to take `columns` inputs (and, if `actions`, to have action
+    /// networks).
+    pub(crate) fn to_forest_of(
+        &self,
+        columns: usize,
+        need_actions: bool,
+    ) -> Result<Forest, String> {
         if self.mean.len() != columns
             || self.std.len() != columns
             || self.std.iter().any(|s| !(*s > 0.0 && s.is_finite()))
@@ -170,7 +184,7 @@ impl ForestParams {
                 .collect::<Result<Vec<_>, _>>()?;
             styles.insert(a.clone(), list);
         }
-        if actions.is_empty() {
+        if actions.is_empty() && need_actions {
             return Err("forest: no action networks".into());
         }
         Ok(Forest {
@@ -216,6 +230,7 @@ impl Recognizer {
             knn: self.knn.clone(),
             forest: self.forest.as_ref().map(ForestParams::from_forest),
             restyle: self.restyle.clone(),
+            restyle_forest: self.restyle_forest.as_ref().map(|f| f.to_params()),
         }
     }
 
@@ -286,8 +301,15 @@ impl Recognizer {
         for d in &doc.restyle {
             d.validate().map_err(invalid)?;
         }
+        let restyle_forest = doc
+            .restyle_forest
+            .as_ref()
+            .map(|f| f.to_pose_forest())
+            .transpose()
+            .map_err(invalid)?;
         Ok(Recognizer {
             restyle: doc.restyle,
+            restyle_forest,
             knn: doc.knn,
             forest,
             info: doc.info,
@@ -460,6 +482,7 @@ mod tests {
                 std: vec![1.0, 2.0],
             }),
             restyle: Vec::new(),
+            restyle_forest: None,
         }
     }
 
@@ -523,7 +546,7 @@ mod tests {
             err,
             ModelFileError::Version {
                 found: 7,
-                supported: 2
+                supported: FORMAT_VERSION
             }
         ));
         assert!(err.to_string().contains("version 7"));

@@ -188,6 +188,8 @@ pub struct Recognizer {
     pub forest: Option<Forest>,
     /// Style differences Γ for re-stylisation, per action and style pair.
     pub restyle: Vec<crate::restyle::additive::StyleDelta>,
+    /// The ANN transfer networks, when trained.
+    pub restyle_forest: Option<crate::restyle::forest::PoseForest>,
 }
 
 /// Which classifier decides.

@@ -259,9 +259,15 @@ mod tests {
     }
 }
 
-/// Gait cycles: the frames where the left foot comes down (local minima of its height, in the
-/// lower third of its range, at least 0.35 s apart), in time order. Consecutive contacts bound
-/// one cycle. Empty when the skeleton has no mapped left foot.
+/// Gait cycles: the frames where the left foot comes down, in time order. Consecutive
+/// contacts bound one cycle. Empty when the skeleton has no mapped left foot.
+///
+/// A contact is the first frame at which the foot's height (smoothed over three frames) is
+/// down in the lowest third of its range, after it was up in the highest third (so a foot that
+/// rests, or rocks heel to toe, gives one contact per step), at least 0.35 s after the last.
+/// The foot comes down fast, so this instant is sharp to the frame, where the lowest point of a
+/// flat stance is not: on the shipped walk the cycles it gives are 33–35 frames long where the
+/// lowest points gave 29–38.
 pub fn foot_contacts(
     skeleton: &Skeleton,
     motion: &Motion,
@@ -296,22 +302,52 @@ pub fn contacts_of_height(raw: &[f64], fps: f64) -> Vec<usize> {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
             (a.min(x), b.max(x))
         });
-    let limit = lo + (hi - lo) / 3.0;
-    let gap = (0.35 * fps).round() as usize;
-    let mut out: Vec<usize> = Vec::new();
-    for i in 1..n - 1 {
-        if h[i] <= h[i - 1] && h[i] < h[i + 1] && h[i] <= limit {
-            match out.last() {
-                Some(&last) if i - last < gap => {
-                    if h[i] < h[last] {
-                        *out.last_mut().expect("non-empty") = i;
-                    }
-                }
-                _ => out.push(i),
-            }
+    let mut stepper = ContactRule::new(fps);
+    (0..n)
+        .filter(|&i| stepper.step(i as u64, h[i], lo, hi))
+        .collect()
+}
+
+/// The contact rule of [`foot_contacts`], one smoothed height at a time (shared with the live
+/// stage's tracker, which gives it the range of the last seconds instead of the whole take's).
+#[derive(Debug, Clone)]
+pub(crate) struct ContactRule {
+    gap: u64,
+    armed: Option<bool>,
+    last: Option<u64>,
+}
+
+impl ContactRule {
+    pub(crate) fn new(fps: f64) -> ContactRule {
+        ContactRule {
+            gap: (0.35 * fps).round() as u64,
+            armed: None,
+            last: None,
         }
     }
-    out
+
+    /// Whether frame `at`, at smoothed height `h` in the range `lo..hi`, is a contact.
+    pub(crate) fn step(&mut self, at: u64, h: f64, lo: f64, hi: f64) -> bool {
+        let (down, up) = (lo + (hi - lo) / 3.0, lo + 2.0 * (hi - lo) / 3.0);
+        // A take that starts with the foot on the ground has its first contact later.
+        let armed = self.armed.get_or_insert(h > down);
+        if h >= up {
+            *armed = true;
+        }
+        let due = self.last.is_none_or(|l| at - l >= self.gap);
+        if *armed && h <= down && due {
+            *armed = false;
+            self.last = Some(at);
+            return true;
+        }
+        false
+    }
+
+    /// Forgets the stream.
+    pub(crate) fn reset(&mut self) {
+        self.armed = None;
+        self.last = None;
+    }
 }
 
 /// The gait phase (0..1) of every frame from its contacts: linear within each cycle, and
@@ -345,11 +381,19 @@ mod cycle_tests {
             .map(|i| (1.0 - (i as f64 * std::f64::consts::TAU / 30.0).cos()) * 10.0)
             .collect();
         let c = contacts_of_height(&h, 30.0);
-        assert_eq!(c, vec![30, 60, 90, 120]);
+        // Down through a third of the range: cos = 1/3 a little before each low point.
+        assert_eq!(c, vec![25, 55, 85, 115, 145]);
         let p = phases(150, &c).unwrap();
-        assert_eq!(p[30], 0.0);
-        assert!((p[45] - 0.5).abs() < 1e-12);
-        assert!((p[15] - 0.5).abs() < 1e-12);
-        assert!((p[135] - 0.5).abs() < 1e-12);
+        assert_eq!(p[25], 0.0);
+        assert!((p[40] - 0.5).abs() < 1e-12);
+        assert!((p[10] - 0.5).abs() < 1e-12);
+        // A foot resting on the ground between steps, with a wobble, still gives one contact
+        // per step.
+        let mut h = vec![10.0; 20];
+        h.extend([
+            5.0, 0.0, 0.5, 0.0, 0.4, 0.0, 0.0, 0.0, 5.0, 10.0, 10.0, 5.0, 0.0, 0.3, 0.0,
+        ]);
+        h.extend(vec![0.0; 10]);
+        assert_eq!(contacts_of_height(&h, 30.0), vec![21, 32]);
     }
 }

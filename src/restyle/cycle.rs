@@ -35,6 +35,23 @@ pub(crate) fn root_speed(
     (time > 0.0).then(|| distance / time)
 }
 
+/// The mean gait cycle of `takes` (contact to contact of the left foot), in seconds.
+pub(crate) fn cycle_seconds(
+    skeleton: &Skeleton,
+    map: &CanonicalMap,
+    takes: &[&Motion],
+) -> Option<f64> {
+    let (mut total, mut count) = (0.0, 0usize);
+    for m in takes {
+        let contacts = align::foot_contacts(skeleton, m, map);
+        for w in contacts.windows(2) {
+            total += (w[1] - w[0]) as f64 / m.fps();
+            count += 1;
+        }
+    }
+    (count > 0).then(|| total / count as f64)
+}
+
 /// The hips' two horizontal position channels (the third axis is the map's up).
 pub(crate) fn horizontal_channels(skeleton: &Skeleton, map: &CanonicalMap) -> Option<Vec<usize>> {
     let hips = map.get(crate::skeleton::canonical::CanonicalJoint::Hips)?;
@@ -183,6 +200,13 @@ pub fn build_cycle(
         speed_ratio: match (
             root_speed(skeleton, map, from),
             root_speed(skeleton, map, to),
+        ) {
+            (Some(a), Some(b)) if a > 1e-9 => b / a,
+            _ => 1.0,
+        },
+        cadence_ratio: match (
+            cycle_seconds(skeleton, map, from),
+            cycle_seconds(skeleton, map, to),
         ) {
             (Some(a), Some(b)) if a > 1e-9 => b / a,
             _ => 1.0,

@@ -1,6 +1,8 @@
-//! Re-stylisation (METHOD.md §3–4, thesis ch. 5–6): temporal alignment and the additive style
-//! model.
+//! Re-stylisation (METHOD.md §3–4, thesis ch. 5–6): temporal alignment, the additive style
+//! model (offline and live) and the ANN transfer.
 
 pub mod additive;
 pub mod align;
 pub mod cycle;
+pub mod forest;
+pub mod live;

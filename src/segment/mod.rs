@@ -313,6 +313,16 @@ impl Segmenter {
         &self.style_scores[..self.styles[action].len()]
     }
 
+    /// The action under way at the last frame: the one on the best path, once its `onset`
+    /// has been emitted (`None` in the background, or before that).
+    pub fn current_action(&self) -> Option<&str> {
+        if self.decoder.frame() == 0 {
+            return None;
+        }
+        let (model, start, _) = self.decoder.best_path();
+        (model > 0 && self.onset == Some((model, start))).then(|| self.names[model].as_str())
+    }
+
     /// Forgets the stream (after a gap): filters, features and decoder start afresh.
     pub fn reset(&mut self) {
         self.last_number = None;

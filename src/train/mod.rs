@@ -471,16 +471,21 @@ pub fn train(
         )
     });
     let forest_seconds = started.elapsed().as_secs_f64();
+    let started = std::time::Instant::now();
     let restyle = match &config.restyle {
         Some(r) => {
             let clips: Vec<&Selected> = rows.iter().map(|r| &r.0).collect();
-            others::build_restyle(r, &clips, maps).map_err(|message| TrainError::Clip {
-                path: "restyle".into(),
-                message,
+            let settings = config.forest.clone().unwrap_or_default();
+            others::build_restyle(r, &settings, &clips, maps, &|_, _| {}).map_err(|message| {
+                TrainError::Clip {
+                    path: "restyle".into(),
+                    message,
+                }
             })?
         }
-        None => Vec::new(),
+        None => others::Restyle::default(),
     };
+    let restyle_seconds = started.elapsed().as_secs_f64();
     let file_names = |list: &[Selected]| {
         let mut v: Vec<String> = list
             .iter()
@@ -520,6 +525,20 @@ pub fn train(
             }),
         ),
         ("seed", config.data.seed.to_string()),
+        (
+            "restyle",
+            config.restyle.as_ref().map_or("none".into(), |r| {
+                format!(
+                    "{} style differences{}, built in {restyle_seconds:.1} s",
+                    restyle.deltas.len(),
+                    if r.forest {
+                        " and the transfer networks"
+                    } else {
+                        ""
+                    }
+                )
+            }),
+        ),
     ]
     .into_iter()
     .map(|(k, v)| (k.to_string(), v))
@@ -562,7 +581,8 @@ pub fn train(
         background,
         knn,
         forest,
-        restyle,
+        restyle: restyle.deltas,
+        restyle_forest: restyle.forest,
     };
     Ok((recognizer, summaries))
 }

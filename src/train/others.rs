@@ -42,6 +42,10 @@ pub struct RestyleConfig {
     /// Most pairs of takes averaged per Γ.
     #[serde(default = "restyle_pairs_max")]
     pub max_pairs: usize,
+    /// Also train the ANN transfer networks (one next-frame network over the changed joints'
+    /// poses per action and style of the pairs; with `[forest]`'s settings, or its defaults).
+    #[serde(default)]
+    pub forest: bool,
 }
 
 /// How Γ's takes are aligned.
@@ -111,9 +115,11 @@ impl RestyleConfig {
 /// path)`); pairs without takes on both sides are skipped.
 pub fn build_restyle(
     config: &RestyleConfig,
+    forest: &ForestConfig,
     clips: &[&Selected],
     maps: &crate::skeleton::canonical::CanonicalMaps,
-) -> Result<Vec<crate::restyle::additive::StyleDelta>, String> {
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Restyle, String> {
     use crate::clip::Clip;
     use crate::restyle::additive::{self, BuildSettings};
     let read: Vec<(&Selected, Clip)> = clips
@@ -121,7 +127,7 @@ pub fn build_restyle(
         .filter_map(|s| Clip::read(&s.path).ok().map(|c| (*s, c)))
         .collect();
     let Some((_, first)) = read.first() else {
-        return Ok(Vec::new());
+        return Ok(Restyle::default());
     };
     let skeleton = first.skeleton.clone();
     let map = maps.resolve(&skeleton).map_err(|e| e.to_string())?;
@@ -184,7 +190,30 @@ pub fn build_restyle(
             }
         }
     }
-    Ok(out)
+    let pose_forest = if config.forest {
+        let styles: Vec<&String> = pairs.iter().flat_map(|(a, b)| [a, b]).collect();
+        let takes: Vec<(&str, &str, &crate::frame::Motion)> = read
+            .iter()
+            .filter(|(s, c)| styles.contains(&&s.style) && same_layout(&c.skeleton))
+            .map(|(s, c)| (s.action.as_str(), s.style.as_str(), &c.motion))
+            .collect();
+        crate::restyle::forest::PoseForest::train(forest, &skeleton, &joints, &takes, progress)
+    } else {
+        None
+    };
+    Ok(Restyle {
+        deltas: out,
+        forest: pose_forest,
+    })
+}
+
+/// What `[restyle]` trains.
+#[derive(Debug, Default)]
+pub struct Restyle {
+    /// Γ per action and pair.
+    pub deltas: Vec<crate::restyle::additive::StyleDelta>,
+    /// The ANN transfer networks, when asked for.
+    pub forest: Option<crate::restyle::forest::PoseForest>,
 }
 
 /// Which joints the nearest-neighbour references keep.

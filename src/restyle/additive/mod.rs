@@ -81,6 +81,10 @@ pub struct StyleDelta {
     /// horizontal travel is scaled by `1 + w·(ratio − 1)` so that stride and travel agree.
     #[serde(default = "one")]
     pub speed_ratio: f64,
+    /// Target over source mean gait cycle duration (1 when not measured): what
+    /// [`StyleDelta::apply_retimed`] stretches each cycle by at full weight.
+    #[serde(default = "one")]
+    pub cadence_ratio: f64,
 }
 
 fn one() -> f64 {
@@ -93,6 +97,15 @@ pub enum RestyleError {
     /// A changed joint is not in the take's skeleton (or has other rotation channels).
     #[error("the skeleton has no joint {0:?} with the rotation channels the style model changes")]
     Joint(String),
+    /// The live stage needs Γ by gait phase.
+    #[error("live re-stylisation needs a cycle-aligned style difference (alignment = \"cycle\")")]
+    NotCycle,
+    /// The model has no transfer network for this action and style.
+    #[error("the model has no transfer network for {0} (train it with [restyle] forest = true)")]
+    NoNetwork(String),
+    /// A weight that is not a number.
+    #[error("the weight {0} is not a finite number")]
+    Weight(f64),
     /// Not enough frames to cut.
     #[error("the take has {0} frames; too short to align")]
     TooShort(usize),
@@ -265,6 +278,7 @@ pub fn build(
         pairs: pairs.len(),
         cycle_bins: None,
         speed_ratio: 1.0,
+        cadence_ratio: 1.0,
     })
 }
 
@@ -301,6 +315,12 @@ impl StyleDelta {
             return Err(format!(
                 "{what}: speed ratio {} is out of range",
                 self.speed_ratio
+            ));
+        }
+        if !(self.cadence_ratio > 0.2 && self.cadence_ratio < 5.0) {
+            return Err(format!(
+                "{what}: cadence ratio {} is not in (0.2, 5)",
+                self.cadence_ratio
             ));
         }
         if self.cycle_bins.is_some_and(|b| b != frames) {
@@ -348,19 +368,25 @@ impl StyleDelta {
 
     /// Γ at each of `phases` (circular linear interpolation between bins).
     fn on_phases(&self, values: &[f32], width: usize, phases: &[f64]) -> Vec<f64> {
-        let bins = self.frames();
-        let mut out = Vec::with_capacity(phases.len() * width);
-        for &p in phases {
-            let x = p.rem_euclid(1.0) * bins as f64;
-            let i = (x.floor() as usize) % bins;
-            let j = (i + 1) % bins;
-            let f = x - x.floor();
-            for c in 0..width {
-                let (a, b) = (values[i * width + c] as f64, values[j * width + c] as f64);
-                out.push(a + (b - a) * f);
-            }
+        let mut out = vec![0.0; phases.len() * width];
+        for (t, &p) in phases.iter().enumerate() {
+            self.at_phase(values, width, p, &mut out[t * width..(t + 1) * width]);
         }
         out
+    }
+
+    /// Γ (`values`, `width` columns per bin) at gait phase `phase`, linear between bins and
+    /// round the cycle, into `out` (`width` long).
+    pub(crate) fn at_phase(&self, values: &[f32], width: usize, phase: f64, out: &mut [f64]) {
+        let bins = self.frames();
+        let x = phase.rem_euclid(1.0) * bins as f64;
+        let i = (x.floor() as usize) % bins;
+        let j = (i + 1) % bins;
+        let f = x - x.floor();
+        for (c, o) in out.iter_mut().enumerate().take(width) {
+            let (a, b) = (values[i * width + c] as f64, values[j * width + c] as f64);
+            *o = a + (b - a) * f;
+        }
     }
 
     /// `motion` (on `skeleton`, mapped by `map`) restyled by `weight`·Γ in `space`; same length
@@ -377,16 +403,16 @@ impl StyleDelta {
         if n < 10 {
             return Err(RestyleError::TooShort(n));
         }
-        let channels = channels_of(skeleton, &self.joints)?;
+        let weights = vec![weight; n];
+        if self.cycle_bins.is_some() {
+            let contacts = align::foot_contacts(skeleton, motion, map);
+            let phases = align::phases(n, &contacts).ok_or(RestyleError::Cuts {
+                expected: 2,
+                found: contacts.len(),
+            })?;
+            return self.apply_at(skeleton, map, motion, space, &phases, &weights);
+        }
         let gamma_at = |values: &[f32], width: usize| -> Result<Vec<f64>, RestyleError> {
-            if self.cycle_bins.is_some() {
-                let contacts = align::foot_contacts(skeleton, motion, map);
-                let phases = align::phases(n, &contacts).ok_or(RestyleError::Cuts {
-                    expected: 2,
-                    found: contacts.len(),
-                })?;
-                return Ok(self.on_phases(values, width, &phases));
-            }
             let cuts = align::cuts(
                 &align::net_angular_velocity(skeleton, motion),
                 self.critical,
@@ -399,7 +425,77 @@ impl StyleDelta {
             }
             Ok(self.on_timeline(values, width, n, &cuts))
         };
+        self.add(skeleton, map, motion, space, gamma_at, &weights)
+    }
 
+    /// [`Self::apply`] with the target style's cadence: each gait cycle of the take (cut at
+    /// its left foot's contacts) is also stretched by `1 + w·(cadence_ratio − 1)`, so the
+    /// output steps as often as the target style does, and the root's travel per frame is
+    /// scaled so that its speed is still `1 + w·(speed_ratio − 1)` times the input's. The
+    /// output is longer or shorter than the input (same rate); cycle-aligned Γ only.
+    pub fn apply_retimed(
+        &self,
+        skeleton: &Skeleton,
+        map: &CanonicalMap,
+        motion: &Motion,
+        weight: f64,
+        space: Space,
+    ) -> Result<Motion, RestyleError> {
+        if self.cycle_bins.is_none() {
+            return Err(RestyleError::NotCycle);
+        }
+        let stretch = 1.0 + weight * (self.cadence_ratio - 1.0);
+        if !(stretch > 0.1 && stretch < 10.0) {
+            return Err(RestyleError::Weight(weight));
+        }
+        if weight == 0.0 {
+            return self.apply(skeleton, map, motion, weight, space);
+        }
+        // Stretched cycles carry the same travel over more frames: travel more per frame.
+        let speed = 1.0 + weight * (self.speed_ratio - 1.0);
+        let mut travel = self.clone();
+        travel.speed_ratio = (speed * stretch - 1.0) / weight + 1.0;
+        let restyled = travel.apply(skeleton, map, motion, weight, space)?;
+        let contacts = align::foot_contacts(skeleton, motion, map);
+        let targets: Vec<usize> = align::piece_lengths(motion.len(), &contacts)
+            .iter()
+            .map(|&l| (l as f64 * stretch).round() as usize)
+            .collect();
+        Ok(align::piecewise(skeleton, &restyled, &contacts, &targets))
+    }
+
+    /// `motion` restyled by a cycle-aligned Γ at the given gait phase and weight of each frame
+    /// (what the live stage does frame by frame).
+    pub fn apply_at(
+        &self,
+        skeleton: &Skeleton,
+        map: &CanonicalMap,
+        motion: &Motion,
+        space: Space,
+        phases: &[f64],
+        weights: &[f64],
+    ) -> Result<Motion, RestyleError> {
+        if self.cycle_bins.is_none() {
+            return Err(RestyleError::NotCycle);
+        }
+        let n = motion.len().min(phases.len()).min(weights.len());
+        let gamma_at =
+            |values: &[f32], width: usize| Ok(self.on_phases(values, width, &phases[..n]));
+        self.add(skeleton, map, motion, space, gamma_at, weights)
+    }
+
+    /// `motion` plus `weights[t]`·Γ, with Γ per frame from `gamma_at(values, width)`.
+    fn add(
+        &self,
+        skeleton: &Skeleton,
+        map: &CanonicalMap,
+        motion: &Motion,
+        space: Space,
+        gamma_at: impl Fn(&[f32], usize) -> Result<Vec<f64>, RestyleError>,
+        weights: &[f64],
+    ) -> Result<Motion, RestyleError> {
+        let channels = channels_of(skeleton, &self.joints)?;
+        let n = motion.len().min(weights.len());
         let mut values = motion.values().to_vec();
         let width = motion.channels();
         match space {
@@ -408,7 +504,7 @@ impl StyleDelta {
                 let gamma = gamma_at(&self.euler, flat.len())?;
                 for t in 0..n {
                     for (c, &ch) in flat.iter().enumerate() {
-                        values[t * width + ch] += weight * gamma[t * flat.len() + c];
+                        values[t * width + ch] += weights[t] * gamma[t * flat.len() + c];
                     }
                 }
             }
@@ -420,7 +516,7 @@ impl StyleDelta {
                         let index = skeleton.find(&self.joints[jn].name).expect("checked");
                         let g = &gamma[(t * self.joints.len() + jn) * 3..][..3];
                         let offset = UnitQuaternion::from_scaled_axis(
-                            Vector3::new(g[0], g[1], g[2]) * weight,
+                            Vector3::new(g[0], g[1], g[2]) * weights[t],
                         );
                         let q = rotation(skeleton, index, frame) * offset;
                         let axes = skeleton.joints()[index].rotation_order();
@@ -434,8 +530,8 @@ impl StyleDelta {
                 }
             }
         }
-        let scale = 1.0 + weight * (self.speed_ratio - 1.0);
-        if (scale - 1.0).abs() > 1e-12
+        let scale = |t: usize| 1.0 + weights[t] * (self.speed_ratio - 1.0);
+        if (self.speed_ratio - 1.0).abs() > 1e-12
             && let Some(horizontal) = super::cycle::horizontal_channels(skeleton, map)
         {
             // Scale each frame's horizontal travel, from the first frame's place.
@@ -443,7 +539,7 @@ impl StyleDelta {
             for &c in &horizontal {
                 let mut at = original[c];
                 for t in 1..n {
-                    at += scale * (original[t * width + c] - original[(t - 1) * width + c]);
+                    at += scale(t) * (original[t * width + c] - original[(t - 1) * width + c]);
                     values[t * width + c] = at;
                 }
             }

@@ -1,0 +1,501 @@
+//! The live re-stylisation stage on the shipped masculine walk: the same arithmetic as the
+//! offline transform, a phase that follows the offline one, and no pops.
+
+mod common;
+
+use motif::clip::Clip;
+use motif::recognizer::Recognizer;
+use motif::restyle::additive::{Space, StyleDelta};
+use motif::restyle::live::LiveRestyler;
+use motif::skeleton::canonical::{CanonicalMap, CanonicalMaps};
+
+type Quat = nalgebra::UnitQuaternion<f64>;
+
+const WALK: &str = "replay/bandai/dataset-2_walk_masculine_002.bvh.gz";
+
+fn setup() -> (Recognizer, Clip, CanonicalMap) {
+    let model = Recognizer::load(&common::repo().join("models/default.motif")).unwrap();
+    let clip = Clip::read(common::repo().join(WALK)).unwrap();
+    let map = CanonicalMaps::builtin().resolve(&clip.skeleton).unwrap();
+    (model, clip, map)
+}
+
+fn pair(model: &Recognizer, from: &str, to: &str) -> Vec<StyleDelta> {
+    let found: Vec<StyleDelta> = model
+        .restyle
+        .iter()
+        .filter(|d| d.from == from && d.to == to)
+        .cloned()
+        .collect();
+    assert!(!found.is_empty(), "no {from} → {to} in the default model");
+    found
+}
+
+/// Degrees between two angles, wrapped.
+fn angle(a: f64, b: f64) -> f64 {
+    ((a - b + 180.0).rem_euclid(360.0) - 180.0).abs()
+}
+
+/// Each frame's output equals the offline transform at the live stage's own phase and weight
+/// (so the arithmetic is the offline one), and the live phase follows the offline phase (cut at
+/// contacts the offline transform finds knowing the whole take) within the stated bounds once
+/// locked: it runs on the last cycles' length, where the offline one knows the next contact.
+#[test]
+fn live_restyling_is_the_offline_transform_at_a_phase_that_follows_the_offline_one() {
+    let (model, clip, map) = setup();
+    let deltas = pair(&model, "masculine", "feminine");
+    for space in [Space::Rotation, Space::Euler] {
+        let mut live = LiveRestyler::new(&clip.skeleton, &map, 30.0, space, 0.25).unwrap();
+        live.set_style(&deltas, 1.0).unwrap();
+        let width = clip.motion.channels();
+        let mut out = vec![0.0; width];
+        let (mut frames, mut phases, mut weights) = (Vec::new(), Vec::new(), Vec::new());
+        for f in clip.motion.frames() {
+            live.observe_action(Some("walk"));
+            live.process(f, &mut out);
+            frames.push(out.clone());
+            phases.push(live.phase().unwrap_or(0.0));
+            weights.push(live.effective_weight());
+        }
+        assert!(weights.contains(&1.0), "never at full weight: {weights:?}");
+        let walk = deltas.iter().find(|d| d.action == "walk").unwrap();
+        let offline = walk
+            .apply_at(&clip.skeleton, &map, &clip.motion, space, &phases, &weights)
+            .unwrap();
+        let worst = (0..clip.motion.len())
+            .flat_map(|t| (0..width).map(move |c| (t, c)))
+            .map(|(t, c)| angle(frames[t][c], offline.frame(t)[c]))
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 1e-9,
+            "{space:?}: live differs from offline by {worst}"
+        );
+
+        let contacts = motif::restyle::align::foot_contacts(&clip.skeleton, &clip.motion, &map);
+        assert!(contacts.len() >= 4, "{contacts:?}");
+        let truth = motif::restyle::align::phases(clip.motion.len(), &contacts).unwrap();
+        // Locked from the second contact's confirmation; compared up to the last contact.
+        let locked: Vec<usize> = (contacts[1]..contacts[contacts.len() - 1])
+            .filter(|&t| weights[t] > 0.0)
+            .collect();
+        let error = |t: usize| {
+            let d = (phases[t] - truth[t]).rem_euclid(1.0);
+            d.min(1.0 - d)
+        };
+        let mean = locked.iter().map(|&t| error(t)).sum::<f64>() / locked.len() as f64;
+        let max = locked.iter().map(|&t| error(t)).fold(0.0, f64::max);
+        println!(
+            "{space:?}: {} locked frames, phase error mean {mean:.3}, max {max:.3} cycles",
+            locked.len()
+        );
+        assert!(locked.len() > 60, "{}", locked.len());
+        assert!(
+            mean < 0.02 && max < 0.08,
+            "phase error mean {mean}, max {max}"
+        );
+    }
+}
+
+/// Each joint's rotation in `frame`.
+fn rotations(clip: &Clip, frame: &[f64]) -> Vec<nalgebra::UnitQuaternion<f64>> {
+    clip.skeleton
+        .joints()
+        .iter()
+        .filter(|j| !j.rotation_channels().is_empty())
+        .map(|j| {
+            let (axes, channels): (Vec<_>, Vec<usize>) = j.rotation_channels().into_iter().unzip();
+            let angles: Vec<f64> = channels.iter().map(|&c| frame[c]).collect();
+            motif::skeleton::euler::quaternion(&motif::skeleton::euler::to_matrix(&axes, &angles))
+        })
+        .collect()
+}
+
+/// The largest frame-to-frame turn of any joint beyond the input's own turn at the same
+/// frame (degrees), over a run of `frames` with `control` called before each frame; and the
+/// effective weight of each frame.
+fn worst_extra_step(
+    clip: &Clip,
+    live: &mut LiveRestyler,
+    frames: &[Vec<f64>],
+    mut control: impl FnMut(usize, &mut LiveRestyler),
+) -> (f64, Vec<f64>) {
+    let mut out = vec![0.0; clip.motion.channels()];
+    let mut previous: Option<(Vec<Quat>, Vec<Quat>)> = None;
+    let mut worst = 0.0f64;
+    let mut weights = Vec::new();
+    for f in frames {
+        control(weights.len(), live);
+        live.process(f, &mut out);
+        weights.push(live.effective_weight());
+        let now = (rotations(clip, &out), rotations(clip, f));
+        if let Some((p_out, p_in)) = &previous {
+            for j in 0..now.0.len() {
+                let turned = p_out[j].angle_to(&now.0[j]) - p_in[j].angle_to(&now.1[j]);
+                worst = worst.max(turned.to_degrees());
+            }
+        }
+        previous = Some(now);
+    }
+    (worst, weights)
+}
+
+/// Sliding the weight, switching the pair and the action, and the walk ending (the take's last
+/// frame held for three seconds) never make a step larger than the input's own plus a few
+/// degrees; once the walk has ended Γ is off and the output is the input.
+#[test]
+fn weight_changes_switches_and_the_end_of_the_walk_do_not_pop() {
+    let (model, clip, map) = setup();
+    let mf = pair(&model, "masculine", "feminine");
+    let yo = pair(&model, "young", "old");
+    let mut frames: Vec<Vec<f64>> = clip.motion.frames().map(|f| f.to_vec()).collect();
+    let last = frames[frames.len() - 1].clone();
+    let walked = frames.len();
+    frames.extend(std::iter::repeat_n(last.clone(), 90));
+
+    // Without Γ changes the largest step is bounded by Γ's own change per frame: the baseline.
+    let mut live = LiveRestyler::new(&clip.skeleton, &map, 30.0, Space::Rotation, 0.25).unwrap();
+    live.set_style(&mf, 1.0).unwrap();
+    let (steady, _) = worst_extra_step(&clip, &mut live, &frames, |_, l| {
+        l.observe_action(Some("walk"))
+    });
+
+    // The same changes with a ramp of one frame (no ramp) pop; the ramp takes most of it away.
+    let changes = |t: usize, l: &mut LiveRestyler| match t {
+        110 => l.set_weight(0.0),
+        125 => l.set_weight(1.5),
+        140 => l.set_style(&yo, 1.0).unwrap(),
+        170 => l.observe_action(Some("run")),
+        _ => l.observe_action(Some("walk")),
+    };
+    let mut instant = LiveRestyler::new(&clip.skeleton, &map, 30.0, Space::Rotation, 0.0).unwrap();
+    instant.set_style(&mf, 1.0).unwrap();
+    let (pop, _) = worst_extra_step(&clip, &mut instant, &frames, changes);
+    let mut live = LiveRestyler::new(&clip.skeleton, &map, 30.0, Space::Rotation, 0.25).unwrap();
+    live.set_style(&mf, 1.0).unwrap();
+    let (worst, weights) = worst_extra_step(&clip, &mut live, &frames, changes);
+    let allowed = steady + (pop - steady) / 5.0;
+    println!(
+        "largest turn beyond the input's: {worst:.2}° ramped, {pop:.2}° unramped, \
+         {steady:.2}° without changes; allowed {allowed:.2}°"
+    );
+    assert!(worst < allowed, "{worst} vs {allowed}");
+    // The weight ramped (0.25 s = 7.5 frames at 30 fps), not jumped.
+    assert!(
+        weights[110] > 0.8 && weights[117] == 0.0,
+        "{:?}",
+        &weights[108..120]
+    );
+    assert_eq!(live.style(), Some(("young", "old")));
+    // The walk ended: Γ faded out, and the held pose comes through unchanged (the root's
+    // travel scaled up to there, so only rotations compare).
+    assert_eq!(weights[weights.len() - 1], 0.0);
+    assert!(weights[walked..].windows(2).all(|w| w[1] <= w[0]));
+    let mut out = vec![0.0; last.len()];
+    live.process(&last, &mut out);
+    let rotations = clip
+        .skeleton
+        .rotation_channels_of(&(0..clip.skeleton.len()).collect::<Vec<_>>());
+    for c in rotations {
+        assert!(angle(out[c], last[c]) < 1e-9, "channel {c}");
+    }
+}
+
+/// Bad requests are refused with a reason: a weight that is not a number, a Γ that is not by
+/// gait phase, a skeleton without the changed joints.
+#[test]
+fn bad_live_requests_are_refused() {
+    let (model, clip, map) = setup();
+    let mut live = LiveRestyler::new(&clip.skeleton, &map, 30.0, Space::Euler, 0.25).unwrap();
+    let mf = pair(&model, "masculine", "feminine");
+    let e = live.set_style(&mf, f64::NAN).unwrap_err();
+    assert!(e.to_string().contains("not a finite number"), "{e}");
+    let mut piecewise = mf[0].clone();
+    piecewise.cycle_bins = None;
+    let e = live.set_style(&[piecewise], 1.0).unwrap_err();
+    assert!(e.to_string().contains("cycle"), "{e}");
+    let mut renamed = mf[0].clone();
+    renamed.joints[0].name = "NoSuchJoint".into();
+    let e = live.set_style(&[renamed], 1.0).unwrap_err();
+    assert!(e.to_string().contains("NoSuchJoint"), "{e}");
+    // Nothing was set: frames pass through.
+    let f = clip.motion.frame(0).to_vec();
+    let mut out = vec![0.0; f.len()];
+    live.process(&f, &mut out);
+    assert_eq!(out, f);
+}
+
+/// Where the engine sends restyled frames: a UDP socket on loopback.
+struct Target {
+    socket: std::net::UdpSocket,
+}
+
+impl Target {
+    fn bind() -> Target {
+        let socket = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+        socket
+            .set_read_timeout(Some(std::time::Duration::from_secs(5)))
+            .unwrap();
+        Target { socket }
+    }
+
+    fn port(&self) -> u16 {
+        self.socket.local_addr().unwrap().port()
+    }
+
+    /// The next restyled frame: (performer, number, values).
+    fn next(&self) -> (String, u64, Vec<f64>) {
+        let mut buf = vec![0u8; 65_536];
+        let n = self
+            .socket
+            .recv(&mut buf)
+            .expect("no restyled frame within 5 s");
+        let mut d = motif::engine::osc::decode(&buf[..n], 65_536);
+        assert_eq!(d.frames.len(), 1, "{:?}", d.rejected);
+        let f = d.frames.remove(0);
+        (f.performer, f.number, f.values)
+    }
+}
+
+/// Sends frame `number` of `values` for `performer` and waits for its restyled frame: a stage
+/// that held a frame back for a later one would stall here.
+fn lock_step(
+    engine: &std::net::UdpSocket,
+    port: u16,
+    target: &Target,
+    performer: &str,
+    number: u64,
+    values: &[f64],
+) -> Vec<f64> {
+    let bytes = motif::engine::osc::encode_frame(performer, number, values, None);
+    engine.send_to(&bytes, ("127.0.0.1", port)).unwrap();
+    let (who, got, out) = target.next();
+    assert_eq!((who.as_str(), got), (performer, number));
+    out
+}
+
+/// The engine restyles each frame before the next one arrives (lock-step over real sockets),
+/// sends it as `/motif/frame` to the target and records it; the frames are exactly what the
+/// stage gives on the same frames with the segmenter's action (computed here), to the OSC
+/// float's precision; and they carry Γ (the changed joints moved by degrees).
+#[test]
+fn the_engine_restyles_frame_by_frame_to_the_target_and_the_recording() {
+    let (model, clip, map) = setup();
+    let target = Target::bind();
+    let record = tempfile::tempdir().unwrap();
+    let engine = common::engine::start(&format!(
+        "[[performers]]\nname = \"p1\"\nfps = 30\n\n[record]\ndir = {:?}\n\n\
+         [restyle]\ntarget = \"127.0.0.1:{}\"\nrecord = true\nfrom = \"masculine\"\n\
+         to = \"feminine\"\nweight = 1.0\n",
+        record.path(),
+        target.port()
+    ));
+    let socket = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    let mut received = Vec::new();
+    let started = std::time::Instant::now();
+    for (t, f) in clip.motion.frames().enumerate() {
+        received.push(lock_step(&socket, engine.port, &target, "p1", t as u64, f));
+    }
+    let per_frame = started.elapsed().as_secs_f64() / clip.motion.len() as f64;
+    let events = engine.stop();
+    common::engine::one_masculine_walk(&events, "p1", clip.motion.len());
+    println!("lock-step round trip {:.3} ms per frame", per_frame * 1e3);
+
+    // The same frames through the stage here, with the action the segmenter sees.
+    let maps = CanonicalMaps::builtin();
+    let mut segmenter = motif::segment::Segmenter::new(
+        &model,
+        &clip.skeleton,
+        &maps,
+        motif::segment::SegmenterConfig::default(),
+    )
+    .unwrap();
+    let mut live = LiveRestyler::new(&clip.skeleton, &map, 30.0, Space::Rotation, 0.25).unwrap();
+    live.set_style(&pair(&model, "masculine", "feminine"), 1.0)
+        .unwrap();
+    let mut out = vec![0.0; clip.motion.channels()];
+    let mut moved = 0.0f64;
+    for (t, f) in clip.motion.frames().enumerate() {
+        // What the engine got: OSC floats.
+        let f: Vec<f64> = f.iter().map(|&v| v as f32 as f64).collect();
+        let f = f.as_slice();
+        live.observe_action(segmenter.current_action());
+        live.process(f, &mut out);
+        segmenter.process_numbered(t as u64, f, |_, _| {});
+        for c in 0..out.len() {
+            let tolerance = 1e-6 * out[c].abs().max(1.0) * 8.0;
+            assert!(
+                (received[t][c] - out[c]).abs() <= tolerance,
+                "frame {t} channel {c}: {} vs {}",
+                received[t][c],
+                out[c]
+            );
+            moved = moved.max(angle(out[c], f[c]));
+        }
+    }
+    assert!(moved > 5.0, "Γ moved nothing: {moved}°");
+
+    // The recording holds the same frames.
+    let recorded = Clip::read(record.path().join("p1.restyled.bvh")).unwrap();
+    assert_eq!(recorded.motion.len(), clip.motion.len());
+    assert!(recorded.skeleton.same_layout(&clip.skeleton));
+    for (t, f) in recorded.motion.frames().enumerate() {
+        for c in 0..f.len() {
+            assert!(
+                (f[c] - received[t][c]).abs() <= 1e-4 * f[c].abs().max(1.0),
+                "{t} {c}"
+            );
+        }
+    }
+}
+
+/// Style requests over OSC and the WebSocket take effect and are answered; bad ones are
+/// answered with the reason (or counted, for a malformed OSC message), and none stops the
+/// stream.
+#[test]
+fn style_requests_over_osc_and_the_websocket_are_applied_or_refused_with_a_reason() {
+    let (_, clip, _) = setup();
+    let target = Target::bind();
+    let engine = common::engine::start(&format!(
+        "[[performers]]\nname = \"p1\"\nfps = 30\n\n[websocket]\nbind = \"127.0.0.1:0\"\n\n\
+         [restyle]\ntarget = \"127.0.0.1:{}\"\n",
+        target.port()
+    ));
+    let port = engine.websocket.unwrap();
+    let (mut ws, _) = tungstenite::connect(format!("ws://127.0.0.1:{port}/events")).unwrap();
+    let next_event = |ws: &mut tungstenite::WebSocket<_>, kind: &str| loop {
+        if let tungstenite::Message::Text(t) = ws.read().unwrap() {
+            let v: serde_json::Value = serde_json::from_str(t.as_str()).unwrap();
+            if v["event"] == kind {
+                return v;
+            }
+        }
+    };
+    next_event(&mut ws, "hello");
+    let socket = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    let osc_style = |from: &str, to: &str, weight: f64| {
+        let command = motif::engine::restyle::StyleCommand {
+            performer: "p1".into(),
+            from: from.into(),
+            to: to.into(),
+            weight,
+        };
+        let bytes = motif::engine::osc::encode_style(&command);
+        socket.send_to(&bytes, ("127.0.0.1", engine.port)).unwrap();
+    };
+    let frames: Vec<Vec<f64>> = clip.motion.frames().map(|f| f.to_vec()).collect();
+    let rotations = clip
+        .skeleton
+        .rotation_channels_of(&(0..clip.skeleton.len()).collect::<Vec<_>>());
+    let unchanged = |out: &[f64], f: &[f64]| rotations.iter().all(|&c| angle(out[c], f[c]) < 1e-3);
+    let mut number = 0u64;
+    let run = |from: usize, to: usize, number: &mut u64| -> Vec<Vec<f64>> {
+        (from..to)
+            .map(|t| {
+                *number += 1;
+                lock_step(&socket, engine.port, &target, "p1", *number, &frames[t])
+            })
+            .collect()
+    };
+    // No style yet: frames pass through.
+    let out = run(0, 40, &mut number);
+    assert!(out.iter().zip(&frames).all(|(o, f)| unchanged(o, f)));
+
+    // Over OSC: masculine → feminine at full weight, answered by a `style` event.
+    osc_style("masculine", "feminine", 1.0);
+    let answer = next_event(&mut ws, "style");
+    let mut answers = vec![answer.clone()];
+    assert_eq!(
+        (&answer["performer"], &answer["to"], &answer["weight"]),
+        (&"p1".into(), &"feminine".into(), &1.0.into())
+    );
+    let out = run(40, 170, &mut number);
+    let changed = out
+        .iter()
+        .zip(&frames[40..170])
+        .filter(|(o, f)| !unchanged(o, f))
+        .count();
+    assert!(changed > 60, "{changed} frames restyled");
+
+    // Over the WebSocket: the weight to 0; after the ramp, frames pass through again.
+    ws.send(tungstenite::Message::Text(
+        r#"{"command":"style","performer":"p1","from":"masculine","to":"feminine","weight":0}"#
+            .into(),
+    ))
+    .unwrap();
+    assert_eq!(next_event(&mut ws, "style")["weight"], 0.0);
+    let out = run(170, frames.len(), &mut number);
+    assert!(
+        out[10..]
+            .iter()
+            .zip(&frames[180..])
+            .all(|(o, f)| unchanged(o, f))
+    );
+
+    // Refusals, each with its reason.
+    osc_style("masculine", "zombie", 1.0);
+    let refused = next_event(&mut ws, "style_refused");
+    answers.push(refused.clone());
+    assert!(
+        refused["reason"]
+            .as_str()
+            .unwrap()
+            .contains("masculine → feminine"),
+        "{refused}"
+    );
+    for (request, reason) in [
+        (r#"{"command":"dance"}"#, "bad request"),
+        (
+            r#"{"command":"style","performer":"nobody","from":"a","to":"b","weight":1}"#,
+            "no performer named \"nobody\"",
+        ),
+        (r#"not json"#, "bad request"),
+    ] {
+        ws.send(tungstenite::Message::Text(request.into())).unwrap();
+        let e = next_event(&mut ws, "error");
+        assert!(e["message"].as_str().unwrap().contains(reason), "{e}");
+        assert_eq!(e["request"], request);
+        answers.push(e);
+    }
+    socket
+        .send_to(
+            &rosc::encoder::encode(&rosc::OscPacket::Message(rosc::OscMessage {
+                addr: "/motif/style".into(),
+                args: vec![rosc::OscType::String("p1".into())],
+            }))
+            .unwrap(),
+            ("127.0.0.1", engine.port),
+        )
+        .unwrap();
+    // The stream goes on.
+    run(0, 5, &mut number);
+    drop(ws);
+    let events = engine.stop();
+    assert_eq!(common::engine::rejected(&events, "bad_style_request"), 1);
+    // The answers on every sink: the JSON lines hold the performer's too.
+    assert!(common::engine::of(&events, "style", "p1").len() == 2);
+    assert!(common::engine::of(&events, "style_refused", "p1").len() == 1);
+
+    // The examples of docs/PROTOCOL.md's re-stylisation section are these answers.
+    let page = std::fs::read_to_string(common::repo().join("docs/PROTOCOL.md")).unwrap();
+    let section = page
+        .split("```json restyle")
+        .nth(1)
+        .expect("the section's examples");
+    let examples: Vec<serde_json::Value> = section
+        .split("```")
+        .next()
+        .unwrap()
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{l}: {e}")))
+        .collect();
+    assert_eq!(examples.len(), 3);
+    for example in &examples {
+        assert!(
+            answers.iter().any(|a| a == example),
+            "no answer like {example} in {answers:?}"
+        );
+    }
+    let c = common::engine::of(&events, "counters", "p1")[0];
+    assert_eq!(c["received"].as_u64(), Some(number), "{c}");
+}
