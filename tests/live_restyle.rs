@@ -314,6 +314,7 @@ fn the_engine_restyles_frame_by_frame_to_the_target_and_the_recording() {
         .unwrap();
     let mut out = vec![0.0; clip.motion.channels()];
     let mut moved = 0.0f64;
+    let mut full = Vec::new();
     for (t, f) in clip.motion.frames().enumerate() {
         // What the engine got: OSC floats.
         let f: Vec<f64> = f.iter().map(|&v| v as f32 as f64).collect();
@@ -331,8 +332,72 @@ fn the_engine_restyles_frame_by_frame_to_the_target_and_the_recording() {
             );
             moved = moved.max(angle(out[c], f[c]));
         }
+        full.push(live.effective_weight() == 1.0);
     }
     assert!(moved > 5.0, "Γ moved nothing: {moved}°");
+
+    // Once at full weight (phase locked, the walk's onset seen, faded in), what came back is
+    // the offline `restyle` of the same clip within the stated tolerance: each changed joint
+    // within 1.5° on average, and at worst within what Γ's steepest change does over the
+    // largest live phase error the phase test allows (0.08 of a cycle): the live phase runs
+    // on at the last cycles' length, the offline one knows where the next contact is.
+    let walk = pair(&model, "masculine", "feminine")
+        .into_iter()
+        .find(|d| d.action == "walk")
+        .unwrap();
+    let offline = walk
+        .apply(&clip.skeleton, &map, &clip.motion, 1.0, Space::Rotation)
+        .unwrap();
+    let changed: Vec<usize> = walk
+        .joints
+        .iter()
+        .map(|j| clip.skeleton.find(&j.name).unwrap())
+        .collect();
+    let locked: Vec<usize> = (0..clip.motion.len()).filter(|&t| full[t]).collect();
+    assert!(locked.len() > 100, "{} frames at full weight", locked.len());
+    let (mut sum, mut worst, mut count) = (0.0, 0.0f64, 0);
+    for &t in &locked {
+        let (a, b) = (
+            rotations(&clip, &received[t]),
+            rotations(&clip, offline.frame(t)),
+        );
+        let index = |j: usize| {
+            clip.skeleton.joints()[..j]
+                .iter()
+                .filter(|x| !x.rotation_channels().is_empty())
+                .count()
+        };
+        for &j in &changed {
+            let d = a[index(j)].angle_to(&b[index(j)]).to_degrees();
+            sum += d;
+            worst = worst.max(d);
+            count += 1;
+        }
+    }
+    let mean = sum / count as f64;
+    let bins = walk.cycle_bins.unwrap();
+    let gamma = |b: usize, j: usize| {
+        let v = &walk.rotation[(b % bins * walk.joints.len() + j) * 3..][..3];
+        nalgebra::UnitQuaternion::from_scaled_axis(nalgebra::Vector3::new(
+            v[0] as f64,
+            v[1] as f64,
+            v[2] as f64,
+        ))
+    };
+    let steepest = (0..bins)
+        .flat_map(|b| (0..walk.joints.len()).map(move |j| (b, j)))
+        .map(|(b, j)| gamma(b, j).angle_to(&gamma(b + 1, j)).to_degrees() * bins as f64)
+        .fold(0.0, f64::max);
+    let allowed = steepest * 0.08;
+    println!(
+        "live replay against offline restyle, {} frames at full weight: mean {mean:.2}°, \
+         worst {worst:.2}° (Γ's steepest {steepest:.0}° per cycle: allowed {allowed:.1}°)",
+        locked.len()
+    );
+    assert!(
+        mean < 1.5 && worst < allowed,
+        "mean {mean}°, worst {worst}°"
+    );
 
     // The recording holds the same frames.
     let recorded = Clip::read(record.path().join("p1.restyled.bvh")).unwrap();

@@ -30,7 +30,7 @@ pub struct TrainArgs {
     extra: ConfigArgs,
 }
 
-fn load(path: &std::path::Path) -> anyhow::Result<Recognizer> {
+pub(super) fn load(path: &std::path::Path) -> anyhow::Result<Recognizer> {
     Recognizer::load(path).map_err(|e| Reported(format!("{}: {e}", path.display())).into())
 }
 
@@ -147,93 +147,7 @@ pub enum EvalCommand {
     /// Segment padded streams of the model's held-out clips and print the Table 7.3 layout.
     Segment(EvalSegmentArgs),
     /// Restyle the model's held-out takes with its style differences; Tables 7.7–7.8.
-    Restyle(EvalRestyleArgs),
-}
-
-/// Arguments of `motif eval restyle`.
-#[derive(Args)]
-pub struct EvalRestyleArgs {
-    /// The model file (trained with `[restyle]`).
-    #[arg(long, value_name = "FILE")]
-    model: PathBuf,
-    /// A folder holding the model's clips (scanned recursively).
-    #[arg(long, value_name = "DIR")]
-    data: PathBuf,
-    /// Where Γ is added.
-    #[arg(long, value_enum, default_value = "euler")]
-    space: motif::restyle::additive::Space,
-    /// The weight of Γ.
-    #[arg(long, default_value_t = 1.0)]
-    weight: f64,
-    /// Also retime each gait cycle to the target style's cadence (`restyle --retime`).
-    #[arg(long)]
-    retime: bool,
-    /// How: the additive model, or the ANN transfer networks (`restyle --method forest`).
-    #[arg(long, value_enum, default_value = "model")]
-    method: eval::restyle::Transform,
-    /// Training takes per style used as PCC references.
-    #[arg(long, default_value_t = 10)]
-    references: usize,
-    /// The full report as JSON.
-    #[arg(long)]
-    json: bool,
-    #[command(flatten)]
-    extra: ConfigArgs,
-}
-
-fn eval_restyle(args: &EvalRestyleArgs) -> anyhow::Result<()> {
-    let recognizer = load(&args.model)?;
-    if recognizer.restyle.is_empty() {
-        return Err(Reported(format!(
-            "{}: the model has no style differences (train it with a [restyle] section)",
-            args.model.display()
-        ))
-        .into());
-    }
-    let maps = args.extra.maps()?;
-    let schemes = args.extra.schemes()?;
-    let clips = model_clips(&recognizer, &args.data, &schemes)?;
-    let name = |c: &train::Selected| {
-        c.path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default()
-    };
-    let (held, training): (Vec<_>, Vec<_>) = clips
-        .into_iter()
-        .filter(|c| {
-            let n = name(c);
-            recognizer.info.validation_files.contains(&n)
-                || recognizer.info.training_files.contains(&n)
-        })
-        .partition(|c| recognizer.info.validation_files.contains(&name(c)));
-    if held.is_empty() {
-        return Err(Reported(format!(
-            "{}: none of the model's held-out takes are here",
-            args.data.display()
-        ))
-        .into());
-    }
-    let report = eval::restyle::evaluate(
-        &recognizer,
-        &held,
-        &training,
-        &maps,
-        match (args.method, args.retime) {
-            (eval::restyle::Transform::Model, true) => eval::restyle::How::Retimed(args.space),
-            (eval::restyle::Transform::Model, false) => eval::restyle::How::Additive(args.space),
-            (eval::restyle::Transform::Forest, _) => eval::restyle::How::Forest,
-        },
-        args.weight,
-        args.references,
-    )
-    .map_err(|e| Reported(format!("{}: {e}", args.model.display())))?;
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        print!("{}", report.to_text());
-    }
-    Ok(())
+    Restyle(super::restyle::EvalRestyleArgs),
 }
 
 /// Arguments of `motif eval segment`.
@@ -368,7 +282,7 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
 }
 
 /// The labelled clips under `data` of the model's action classes and styles.
-fn model_clips(
+pub(super) fn model_clips(
     recognizer: &Recognizer,
     data: &std::path::Path,
     schemes: &motif::dataset::labels::LabelSchemes,
@@ -424,7 +338,7 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
     let args = match command {
         EvalCommand::Classify(args) => args,
         EvalCommand::Segment(args) => return eval_segment(args),
-        EvalCommand::Restyle(args) => return eval_restyle(args),
+        EvalCommand::Restyle(args) => return super::restyle::eval_restyle(args),
     };
     let recognizer = load(&args.model)?;
     let maps = args.extra.maps()?;

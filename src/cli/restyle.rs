@@ -1,4 +1,5 @@
-//! `motif restyle`: turn a take of one style into another, offline (METHOD.md §4).
+//! `motif restyle`: turn a take of one style into another, offline (METHOD.md §4); and
+//! `motif eval restyle`, which scores the model's style differences on its held-out takes.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -6,12 +7,14 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 
+use super::models::{load, model_clips};
 use super::{ConfigArgs, Reported};
 use motif::clip::Clip;
 use motif::codec::bvh::WriteOptions;
 use motif::frame::Motion;
 use motif::recognizer::Recognizer;
 use motif::restyle::additive::{self, Space};
+use motif::{eval, train};
 
 /// How the style is changed.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -250,5 +253,91 @@ pub fn run(args: &RestyleArgs) -> anyhow::Result<()> {
         args.output.display(),
         out.motion.len()
     );
+    Ok(())
+}
+
+/// Arguments of `motif eval restyle`.
+#[derive(Args)]
+pub struct EvalRestyleArgs {
+    /// The model file (trained with `[restyle]`).
+    #[arg(long, value_name = "FILE")]
+    model: PathBuf,
+    /// A folder holding the model's clips (scanned recursively).
+    #[arg(long, value_name = "DIR")]
+    data: PathBuf,
+    /// Where Γ is added.
+    #[arg(long, value_enum, default_value = "euler")]
+    space: motif::restyle::additive::Space,
+    /// The weight of Γ.
+    #[arg(long, default_value_t = 1.0)]
+    weight: f64,
+    /// Also retime each gait cycle to the target style's cadence (`restyle --retime`).
+    #[arg(long)]
+    retime: bool,
+    /// How: the additive model, or the ANN transfer networks (`restyle --method forest`).
+    #[arg(long, value_enum, default_value = "model")]
+    method: eval::restyle::Transform,
+    /// Training takes per style used as PCC references.
+    #[arg(long, default_value_t = 10)]
+    references: usize,
+    /// The full report as JSON.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    extra: ConfigArgs,
+}
+
+pub fn eval_restyle(args: &EvalRestyleArgs) -> anyhow::Result<()> {
+    let recognizer = load(&args.model)?;
+    if recognizer.restyle.is_empty() {
+        return Err(Reported(format!(
+            "{}: the model has no style differences (train it with a [restyle] section)",
+            args.model.display()
+        ))
+        .into());
+    }
+    let maps = args.extra.maps()?;
+    let schemes = args.extra.schemes()?;
+    let clips = model_clips(&recognizer, &args.data, &schemes)?;
+    let name = |c: &train::Selected| {
+        c.path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    let (held, training): (Vec<_>, Vec<_>) = clips
+        .into_iter()
+        .filter(|c| {
+            let n = name(c);
+            recognizer.info.validation_files.contains(&n)
+                || recognizer.info.training_files.contains(&n)
+        })
+        .partition(|c| recognizer.info.validation_files.contains(&name(c)));
+    if held.is_empty() {
+        return Err(Reported(format!(
+            "{}: none of the model's held-out takes are here",
+            args.data.display()
+        ))
+        .into());
+    }
+    let report = eval::restyle::evaluate(
+        &recognizer,
+        &held,
+        &training,
+        &maps,
+        match (args.method, args.retime) {
+            (eval::restyle::Transform::Model, true) => eval::restyle::How::Retimed(args.space),
+            (eval::restyle::Transform::Model, false) => eval::restyle::How::Additive(args.space),
+            (eval::restyle::Transform::Forest, _) => eval::restyle::How::Forest,
+        },
+        args.weight,
+        args.references,
+    )
+    .map_err(|e| Reported(format!("{}: {e}", args.model.display())))?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", report.to_text());
+    }
     Ok(())
 }

@@ -29,6 +29,7 @@ pub mod record;
 pub mod restyle;
 mod sink;
 pub mod vicon;
+mod worker;
 pub mod ws;
 
 use std::collections::{BTreeMap, HashMap};
@@ -340,17 +341,14 @@ impl Engine {
             pipeline = pipeline.with_restyle(r.clone(), dir);
         }
         let (tx, rx) = bounded::<Input>(self.config.limits.queue);
-        let (control_tx, mut control_rx) = bounded(restyle::CONTROL_QUEUE);
+        let (control_tx, control_rx) = bounded(restyle::CONTROL_QUEUE);
         self.controls.register(name, control_tx);
         let events = self
             .events
             .clone()
             .ok_or_else(|| failed("the engine is stopping".into()))?;
         let dropped = Arc::new(std::sync::atomic::AtomicU64::new(0));
-        let counter = dropped.clone();
-        let every = self.config.limits.report_every_s;
-        let performer = name.to_string();
-        let mut recorder = match &self.config.record {
+        let recorder = match &self.config.record {
             Some(r) => Some(record::Recorder::new(&r.dir, name, &skeleton).map_err(|e| {
                 EngineError::Record {
                     performer: name.to_string(),
@@ -359,83 +357,22 @@ impl Engine {
             })?),
             None => None,
         };
-        let model_fps = self.models[&model_path].preprocess.fps;
-        let clock = self.clock;
-        let metrics = self.metrics.clone();
+        let worker = worker::Worker {
+            performer: name.to_string(),
+            pipeline,
+            frames: rx,
+            controls: control_rx,
+            events,
+            recorder,
+            dropped: dropped.clone(),
+            metrics: self.metrics.clone(),
+            clock: self.clock,
+            report_every_s: self.config.limits.report_every_s,
+            model_fps: self.models[&model_path].preprocess.fps,
+        };
         let thread = std::thread::Builder::new()
             .name(format!("motif-{name}"))
-            .spawn(move || {
-                let mut emit = |v: Value| {
-                    // Blocks when the sink is behind: events are never dropped.
-                    let _ = events.send(v);
-                };
-                let mut last_report = Instant::now();
-                let mut taken = 0u64;
-                let mut stale = false;
-                let refresh = |pipeline: &performer::Pipeline| {
-                    if let Ok(mut map) = metrics.performers.lock() {
-                        let mut c = pipeline.counts();
-                        c.dropped = counter.load(std::sync::atomic::Ordering::Relaxed);
-                        map.insert(performer.clone(), c);
-                    }
-                };
-                loop {
-                    let input = crossbeam_channel::select! {
-                        recv(rx) -> input => match input {
-                            Ok(input) => input,
-                            Err(_) => break,
-                        },
-                        recv(control_rx) -> command => {
-                            match command {
-                                Ok(command) => pipeline.command(command, &mut emit),
-                                // No one can send requests any more.
-                                Err(_) => control_rx = crossbeam_channel::never(),
-                            }
-                            continue;
-                        }
-                        default(Duration::from_millis(250)) => {
-                            // Idle: bring /metrics up to date with the last frames.
-                            if stale {
-                                refresh(&pipeline);
-                                stale = false;
-                            }
-                            continue;
-                        }
-                    };
-                    taken += 1;
-                    if let Some(r) = &mut recorder
-                        && let Err(e) = r.push(&input)
-                    {
-                        tracing::error!(performer = %performer, "recording stopped: {e}");
-                        recorder = None;
-                    }
-                    let arrival = input.arrival;
-                    pipeline.push(input, &mut emit);
-                    pipeline.note_latency(clock.elapsed().as_secs_f64() - arrival);
-                    // The live counters for /metrics, about once a second at 120 fps, and
-                    // when the stream goes quiet.
-                    stale = true;
-                    if taken % 128 == 1 {
-                        refresh(&pipeline);
-                        stale = false;
-                    }
-                    if every > 0.0 && last_report.elapsed().as_secs_f64() >= every {
-                        last_report = Instant::now();
-                        let c = pipeline.counts();
-                        tracing::info!(performer = %performer, ?c, "counters");
-                    }
-                }
-                let dropped = counter.load(std::sync::atomic::Ordering::Relaxed);
-                pipeline.finish(dropped, &mut emit);
-                if let Some(r) = recorder {
-                    match r.finish(pipeline.fps_in().unwrap_or(model_fps)) {
-                        Ok(path) => {
-                            tracing::info!(performer = %performer, "recorded {}", path.display())
-                        }
-                        Err(e) => tracing::error!(performer = %performer, "recording: {e}"),
-                    }
-                }
-            })
+            .spawn(move || worker.run())
             .map_err(|e| failed(format!("cannot start its thread: {e}")))?;
         self.performers.insert(
             name.to_string(),

@@ -204,6 +204,7 @@ pub fn build_cycle(
             (Some(a), Some(b)) if a > 1e-9 => b / a,
             _ => 1.0,
         },
+        dtw: None,
         cadence_ratio: match (
             cycle_seconds(skeleton, map, from),
             cycle_seconds(skeleton, map, to),

@@ -22,6 +22,8 @@ use crate::recognizer::file::ForestParams;
 use crate::skeleton::Skeleton;
 use crate::skeleton::euler::from_matrix_near;
 
+pub use super::dtw::pose_rows;
+
 /// The transfer networks with the joints they pose.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoseForest {
@@ -39,18 +41,6 @@ pub struct PoseForestParams {
     pub joints: Vec<DeltaJoint>,
     /// The networks and their input standardisation.
     pub forest: ForestParams,
-}
-
-/// Each frame's pose: per joint of `joints`, its local rotation as a rotation vector.
-pub fn pose_rows(skeleton: &Skeleton, joints: &[usize], motion: &Motion) -> Vec<f64> {
-    let mut out = Vec::with_capacity(motion.len() * joints.len() * 3);
-    for f in motion.frames() {
-        for &j in joints {
-            let v = rotation(skeleton, j, f).scaled_axis();
-            out.extend([v.x, v.y, v.z]);
-        }
-    }
-    out
 }
 
 impl PoseForest {

@@ -4,5 +4,6 @@
 pub mod additive;
 pub mod align;
 pub mod cycle;
+pub mod dtw;
 pub mod forest;
 pub mod live;

@@ -23,8 +23,9 @@ pub struct RestyleConfig {
     /// Also build each pair's reverse.
     #[serde(default = "yes")]
     pub both_directions: bool,
-    /// How takes are aligned: `cycle` (Γ per gait phase, from the left foot's contacts) or
-    /// `piecewise` (one template timeline cut at `critical`).
+    /// How takes are aligned: `cycle` (Γ per gait phase, from the left foot's contacts),
+    /// `piecewise` (one template timeline cut at `critical`) or `dtw` (matched frame by frame
+    /// to the first source take).
     #[serde(default)]
     pub alignment: Alignment,
     /// Phase bins per gait cycle (cycle alignment).
@@ -36,6 +37,9 @@ pub struct RestyleConfig {
     /// Low-pass cutoff for Γ, Hz.
     #[serde(default = "restyle_cutoff")]
     pub cutoff_hz: f64,
+    /// DTW alignment's Sakoe-Chiba band, as a fraction of the longer take.
+    #[serde(default = "dtw_band")]
+    pub dtw_band: f64,
     /// Canonical joints changed (default: spine, chest, arms, legs).
     #[serde(default = "restyle_joints")]
     pub joints: Vec<String>,
@@ -57,6 +61,12 @@ pub enum Alignment {
     Cycle,
     /// One template timeline, cut at critical features.
     Piecewise,
+    /// Dynamic time warping onto the first source take.
+    Dtw,
+}
+
+fn dtw_band() -> f64 {
+    0.2
 }
 
 fn bins() -> usize {
@@ -100,6 +110,9 @@ impl RestyleConfig {
         }
         if !(self.cutoff_hz > 0.0 && self.cutoff_hz.is_finite()) {
             p.push("restyle.cutoff_hz must be positive".into());
+        }
+        if !(0.0..=1.0).contains(&self.dtw_band) {
+            p.push("restyle.dtw_band must be in [0, 1]".into());
         }
         if !(8..=1024).contains(&self.bins) {
             p.push("restyle.bins must be in [8, 1024]".into());
@@ -173,6 +186,15 @@ pub fn build_restyle(
                     &of(to),
                     (action, from, to),
                     &settings,
+                ),
+                Alignment::Dtw => additive::build_dtw(
+                    &skeleton,
+                    &joints,
+                    &of(from),
+                    &of(to),
+                    (action, from, to),
+                    &settings,
+                    config.dtw_band,
                 ),
                 Alignment::Cycle => crate::restyle::cycle::build_cycle(
                     &skeleton,

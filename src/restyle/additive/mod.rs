@@ -21,6 +21,12 @@
 //!   quaternions, stored and filtered as rotation vectors), applied as
 //!   `q_out = q_in · exp(w · log Γ)`: no gimbal artefacts, and `w` scales the rotation angle.
 
+mod dtw;
+mod piecewise;
+
+pub use dtw::{DtwReference, build_dtw};
+pub use piecewise::{BuildSettings, build};
+
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -85,6 +91,9 @@ pub struct StyleDelta {
     /// [`StyleDelta::apply_retimed`] stretches each cycle by at full weight.
     #[serde(default = "one")]
     pub cadence_ratio: f64,
+    /// DTW alignment: what a take is matched to (`None`: cycle or piecewise alignment).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dtw: Option<DtwReference>,
 }
 
 fn one() -> f64 {
@@ -176,112 +185,6 @@ pub(super) fn low_pass(columns: &mut [f64], width: usize, cutoff_hz: f64, fps: f
     }
 }
 
-/// How Γ is built.
-#[derive(Debug, Clone, PartialEq)]
-pub struct BuildSettings {
-    /// Cuts.
-    pub critical: Critical,
-    /// Low-pass cutoff for Γ, Hz.
-    pub cutoff_hz: f64,
-    /// Most pairs of takes averaged.
-    pub max_pairs: usize,
-}
-
-/// Builds Γ(from, to) for one action from takes in each style (all on `skeleton`), changing
-/// `joints` (indices into the skeleton). `None` without a take on each side.
-pub fn build(
-    skeleton: &Skeleton,
-    joints: &[usize],
-    from: &[&Motion],
-    to: &[&Motion],
-    names: (&str, &str, &str),
-    settings: &BuildSettings,
-) -> Option<StyleDelta> {
-    let cut =
-        |m: &Motion| align::cuts(&align::net_angular_velocity(skeleton, m), settings.critical);
-    let expected = match settings.critical {
-        Critical::None => 0,
-        Critical::Minimum | Critical::Maximum => 1,
-        Critical::Minima(k) => k,
-    };
-    let takes: Vec<(&Motion, Vec<usize>, bool)> = from
-        .iter()
-        .map(|m| (*m, cut(m), false))
-        .chain(to.iter().map(|m| (*m, cut(m), true)))
-        .filter(|(m, c, _)| c.len() == expected && m.len() >= 10)
-        .collect();
-    let (a, b): (Vec<_>, Vec<_>) = takes.iter().partition(|t| !t.2);
-    if a.is_empty() || b.is_empty() {
-        return None;
-    }
-    // The template: mean piece lengths over every take.
-    let mut pieces = vec![0.0; expected + 1];
-    for (m, c, _) in &takes {
-        for (p, l) in align::piece_lengths(m.len(), c).into_iter().enumerate() {
-            pieces[p] += l as f64 / takes.len() as f64;
-        }
-    }
-    let pieces: Vec<usize> = pieces.iter().map(|l| (l.round() as usize).max(1)).collect();
-    let frames = pieces.iter().sum::<usize>() + 1;
-    let aligned = |t: &(&Motion, Vec<usize>, bool)| align::piecewise(skeleton, t.0, &t.1, &pieces);
-    let a: Vec<Motion> = a.iter().map(|t| aligned(t)).collect();
-    let b: Vec<Motion> = b.iter().map(|t| aligned(t)).collect();
-    let delta_joints: Vec<DeltaJoint> = joints
-        .iter()
-        .map(|&j| DeltaJoint {
-            name: skeleton.joints()[j].name.clone(),
-            order: order_of(skeleton, j),
-        })
-        .collect();
-    let channels = skeleton.rotation_channels_of(joints);
-    let pairs: Vec<(usize, usize)> = (0..a.len())
-        .flat_map(|i| (0..b.len()).map(move |k| (i, k)))
-        .take(settings.max_pairs.max(1))
-        .collect();
-    let width = channels.len();
-    let mut euler = vec![0.0; frames * width];
-    let mut quats = vec![Vector3::zeros(); frames * joints.len()];
-    let mut sums = vec![nalgebra::Vector4::zeros(); frames * joints.len()];
-    for &(i, k) in &pairs {
-        for t in 0..frames {
-            let (fa, fb) = (a[i].frame(t), b[k].frame(t));
-            for (c, &ch) in channels.iter().enumerate() {
-                let d = (fb[ch] - fa[ch] + 180.0).rem_euclid(360.0) - 180.0;
-                euler[t * width + c] += d / pairs.len() as f64;
-            }
-            for (jn, &j) in joints.iter().enumerate() {
-                let q = rotation(skeleton, j, fa).inverse() * rotation(skeleton, j, fb);
-                let v = q.as_ref().coords;
-                // Same hemisphere as the identity, so the sum averages.
-                let v = if v.w < 0.0 { -v } else { v };
-                sums[t * joints.len() + jn] += v;
-            }
-        }
-    }
-    for (q, s) in quats.iter_mut().zip(&sums) {
-        let unit = UnitQuaternion::from_quaternion(nalgebra::Quaternion::from(*s));
-        *q = unit.scaled_axis();
-    }
-    let fps = a[0].fps();
-    low_pass(&mut euler, width, settings.cutoff_hz, fps);
-    let mut rotation: Vec<f64> = quats.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
-    low_pass(&mut rotation, 3 * joints.len(), settings.cutoff_hz, fps);
-    Some(StyleDelta {
-        action: names.0.into(),
-        from: names.1.into(),
-        to: names.2.into(),
-        critical: settings.critical,
-        pieces,
-        joints: delta_joints,
-        euler: euler.iter().map(|v| *v as f32).collect(),
-        rotation: rotation.iter().map(|v| *v as f32).collect(),
-        pairs: pairs.len(),
-        cycle_bins: None,
-        speed_ratio: 1.0,
-        cadence_ratio: 1.0,
-    })
-}
-
 impl StyleDelta {
     /// Checks the stored form's shapes and values.
     pub fn validate(&self) -> Result<(), String> {
@@ -321,6 +224,15 @@ impl StyleDelta {
             return Err(format!(
                 "{what}: cadence ratio {} is not in (0.2, 5)",
                 self.cadence_ratio
+            ));
+        }
+        if self.dtw.as_ref().is_some_and(|d| {
+            d.pose.len() != frames * 3 * self.joints.len()
+                || !(0.0..=1.0).contains(&d.band)
+                || d.pose.iter().any(|v| !v.is_finite())
+        }) {
+            return Err(format!(
+                "{what}: the DTW reference has the wrong size, band or values"
             ));
         }
         if self.cycle_bins.is_some_and(|b| b != frames) {
@@ -411,6 +323,23 @@ impl StyleDelta {
                 found: contacts.len(),
             })?;
             return self.apply_at(skeleton, map, motion, space, &phases, &weights);
+        }
+        if let Some(reference) = &self.dtw {
+            // Checked by channels_of: every changed joint is there, with its channels.
+            channels_of(skeleton, &self.joints)?;
+            let joints: Vec<usize> = self
+                .joints
+                .iter()
+                .filter_map(|j| skeleton.find(&j.name))
+                .collect();
+            let frames = reference.template_frames(skeleton, &joints, motion);
+            let gamma_at = |values: &[f32], width: usize| {
+                Ok(frames
+                    .iter()
+                    .flat_map(|&k| values[k * width..(k + 1) * width].iter().map(|&v| v as f64))
+                    .collect())
+            };
+            return self.add(skeleton, map, motion, space, gamma_at, &weights);
         }
         let gamma_at = |values: &[f32], width: usize| -> Result<Vec<f64>, RestyleError> {
             let cuts = align::cuts(

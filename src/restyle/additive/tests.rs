@@ -162,3 +162,80 @@ fn interpolating_a_take_too_short_to_align_is_an_error() {
         }
     }
 }
+
+/// DTW alignment: Γ from the walk to a copy played twice as slowly with every changed channel
+/// (both legs) offset by 10° is 10° (the copy's frames are matched to the walk's whatever their
+/// timing), and applying it to the walk adds the 10°.
+#[test]
+fn dtw_alignment_recovers_an_offset_through_a_change_of_timing() {
+    let walk = clip("dataset-2_walk_masculine_002.bvh.gz");
+    let sk = &walk.skeleton;
+    let map = crate::skeleton::canonical::CanonicalMaps::builtin()
+        .resolve(sk)
+        .unwrap();
+    use crate::skeleton::canonical::CanonicalJoint as J;
+    let joints: Vec<usize> = [
+        J::LeftUpperLeg,
+        J::LeftLowerLeg,
+        J::RightUpperLeg,
+        J::RightLowerLeg,
+    ]
+    .iter()
+    .map(|&j| map.get(j).unwrap())
+    .collect();
+    let width = walk.motion.channels();
+    let changed = sk.rotation_channels_of(&joints);
+    // Twice as slow: frame t of the walk is frame 2t of the copy.
+    let slow = align::warp_to_length(sk, &walk.motion, 2 * walk.motion.len() - 1);
+    let mut values = slow.values().to_vec();
+    for t in 0..slow.len() {
+        for &c in &changed {
+            values[t * width + c] += 10.0;
+        }
+    }
+    let shifted = Motion::new(slow.frame_time(), width, values).unwrap();
+    let settings = BuildSettings {
+        critical: Critical::None,
+        cutoff_hz: 3.0,
+        max_pairs: 4,
+    };
+    let delta = build_dtw(
+        sk,
+        &joints,
+        &[&walk.motion],
+        &[&shifted],
+        ("walk", "a", "b"),
+        &settings,
+        0.3,
+    )
+    .unwrap();
+    assert_eq!(delta.frames(), walk.motion.len());
+    delta.validate().unwrap();
+    // Matched frame to frame, the slower copy's in-between frames may take the place of the
+    // walk's own (half a walk frame off, which in the legs' fastest swing is degrees): Γ is
+    // 10° at the median within a tenth of a degree, and on average within half a degree.
+    let mut errors: Vec<f64> = delta
+        .euler
+        .iter()
+        .map(|v| (*v as f64 - 10.0).abs())
+        .collect();
+    errors.sort_by(f64::total_cmp);
+    let median = errors[errors.len() / 2];
+    let mean = delta.euler.iter().map(|v| *v as f64).sum::<f64>() / delta.euler.len() as f64;
+    assert!(
+        median < 0.1 && (mean - 10.0).abs() < 0.5,
+        "median error {median}, mean {mean}"
+    );
+    let out = delta
+        .apply(sk, &map, &walk.motion, 1.0, Space::Euler)
+        .unwrap();
+    assert_eq!(out.len(), walk.motion.len());
+    let mut added = 0.0;
+    for t in 0..out.len() {
+        for &c in &changed {
+            added +=
+                (out.frame(t)[c] - walk.motion.frame(t)[c]) / (out.len() * changed.len()) as f64;
+        }
+    }
+    assert!((added - 10.0).abs() < 1.0, "{added}° added on average");
+}
