@@ -1,12 +1,13 @@
 //! Soak: N performers (default 16) streaming at 120 fps over loopback OSC into `motif run` for
-//! S seconds (default 60). Reports frames sent and received, dropped frames, the time from a
+//! S seconds (default 600: ten minutes). Reports frames sent and received, dropped frames, the time from a
 //! frame's arrival to the end of its processing (p50 / p99 / max, from the engine's own
 //! counters), the engine's CPU use, and its resident memory before any frame, every 10 s and at
 //! the end. Baseline in the same
 //! run: the one-way loopback UDP latency of a datagram of the same size (ping-pong / 2).
 //!
 //! `cargo bench --bench soak`; `MOTIF_SOAK_SECONDS` and `MOTIF_SOAK_PERFORMERS` change the
-//! defaults. Not part of the test suite (it takes a minute).
+//! defaults. Not part of the test suite (it takes ten minutes). Ends with a verdict: no frame
+//! dropped or lost, and resident memory flat after the first minute (exit status 1 if not).
 
 use std::net::UdpSocket;
 use std::path::Path;
@@ -75,7 +76,7 @@ fn loopback_baseline(size: usize) -> (f64, f64) {
 }
 
 fn main() {
-    let seconds = env("MOTIF_SOAK_SECONDS", 60);
+    let seconds = env("MOTIF_SOAK_SECONDS", 600);
     let performers = env("MOTIF_SOAK_PERFORMERS", 16);
     let fps = 120.0;
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -207,4 +208,19 @@ fn main() {
         100.0 * (cpu1 - cpu0) / wall
     );
     println!("  RSS (KiB): {rss0} before any frame, every 10 s {rss_series:?}, {rss1} at the end");
+    // The verdict: nothing dropped or lost, and memory flat once the rings have filled (after
+    // 60 s): growth beyond then at most the latency samples (4 bytes a frame) plus 8 MiB.
+    let settled = rss_series.get(5).copied().unwrap_or(rss1);
+    let samples_kib = (performers * fps as u64 * seconds.saturating_sub(60) * 4) / 1024;
+    let bound = settled + samples_kib + 8 * 1024;
+    let lost = sent.saturating_sub(sum("received"));
+    let ok = lost == 0 && rss1 <= bound;
+    println!(
+        "  verdict: {} (dropped or lost {lost}; RSS at the end {rss1} KiB, bound {bound} KiB = \
+         {settled} at 60 s + {samples_kib} latency samples + 8192)",
+        if ok { "held" } else { "FAILED" }
+    );
+    if !ok {
+        std::process::exit(1);
+    }
 }

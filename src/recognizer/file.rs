@@ -22,6 +22,8 @@ const MAGIC: &[u8; 8] = b"MOTIFMDL";
 /// references and neural forest, version 3 the optional style transfer networks; version 1
 /// files (HMMs only) and version 2 files still load.
 pub const FORMAT_VERSION: u32 = 3;
+/// The most a model file's body may expand to (the shipped default's is 8 MiB).
+pub const MAX_BODY: u64 = 512 << 20;
 /// The oldest format this build reads.
 pub const OLDEST_VERSION: u32 = 1;
 const HEADER: usize = 8 + 4 + 8 + 4;
@@ -350,6 +352,11 @@ impl Recognizer {
 
 /// The JSON body of a model file, checked (for `motif model export`).
 pub fn read_document(bytes: &[u8]) -> Result<ModelDocument, ModelFileError> {
+    read_document_within(bytes, MAX_BODY)
+}
+
+/// [`read_document`] with a body that may expand to at most `limit` bytes.
+pub fn read_document_within(bytes: &[u8], limit: u64) -> Result<ModelDocument, ModelFileError> {
     if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
         return Err(ModelFileError::NotAModel);
     }
@@ -387,10 +394,17 @@ pub fn read_document(bytes: &[u8]) -> Result<ModelDocument, ModelFileError> {
             found,
         });
     }
+    // A small body must not expand without bound (a gzip bomb from an untrusted file).
     let mut json = Vec::new();
     flate2::read::GzDecoder::new(body)
+        .take(limit + 1)
         .read_to_end(&mut json)
         .map_err(|e| ModelFileError::Invalid(e.to_string()))?;
+    if json.len() as u64 > limit {
+        return Err(ModelFileError::Invalid(format!(
+            "the body expands past {limit} bytes"
+        )));
+    }
     serde_json::from_slice(&json).map_err(|e| ModelFileError::Invalid(e.to_string()))
 }
 
@@ -550,6 +564,11 @@ mod tests {
             }
         ));
         assert!(err.to_string().contains("version 7"));
+        // A body that expands past the limit (a gzip bomb) is refused before it is all read.
+        let limit = 512;
+        let err = read_document_within(&good, limit).unwrap_err();
+        assert!(err.to_string().contains("expands past 512 bytes"), "{err}");
+        assert!(read_document_within(&good, 1 << 30).is_ok());
 
         let mut doc = serde_json::to_value(recognizer().document()).unwrap();
         doc["actions"]["walk"]["transitions"][0][0] = 2.0.into();
