@@ -306,3 +306,52 @@ fn a_skeleton_change_mid_session_is_counted_and_the_stream_goes_on() {
     assert_eq!(segments.len(), 1, "{segments:?}");
     assert_eq!(segments[0]["action"], "walk");
 }
+
+/// The MQTT broker goes away and a new one comes up on its port: the engine keeps scoring
+/// (every event in the JSON lines), reconnects within its one-second retry, and the segment
+/// decided after the restart reaches a subscriber of the new broker.
+#[test]
+fn a_broker_that_goes_away_and_comes_back_gets_the_later_segment() {
+    let Some(first) = common::broker::start() else {
+        return;
+    };
+    let port = first.port;
+    let clip = Clip::read(common::repo().join(WALK)).unwrap();
+    let n = clip.motion.len() as u64;
+    let engine = start(&format!(
+        "[[performers]]\nname = \"p\"\nfps = 30\n\n[mqtt]\nbroker = \"127.0.0.1:{port}\"\n"
+    ));
+    let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let send = |number: u64, t: u64| {
+        let bytes = encode_frame("p", number, clip.motion.frame(t as usize), None);
+        socket.send_to(&bytes, ("127.0.0.1", engine.port)).unwrap();
+        std::thread::sleep(Duration::from_micros(500));
+    };
+    // The first walk, then a frame far on: the gap decides the first walk's segment.
+    for t in 0..n {
+        send(t, t);
+    }
+    let later = n + 1_000;
+    send(later, 0);
+    std::thread::sleep(Duration::from_millis(500));
+    drop(first);
+    // A new broker on the same port, and a subscriber there for the next segment.
+    let second = common::broker::start_on(port).unwrap();
+    let (mut sub, mut out) = common::broker::subscribe(&second, "motif/p/segment", Some(2));
+    // The engine retries once a second.
+    std::thread::sleep(Duration::from_millis(2_500));
+    for t in 1..n {
+        send(later + t, t);
+    }
+    let events = engine.stop();
+    let segments = of(&events, "segment", "p");
+    assert_eq!(segments.len(), 2, "{segments:?}");
+    let mut line = String::new();
+    std::io::BufRead::read_line(&mut out, &mut line).unwrap();
+    assert!(sub.wait().unwrap().success());
+    let (topic, payload) = line.trim().split_once(' ').unwrap();
+    assert_eq!(topic, "motif/p/segment");
+    let got: Value = serde_json::from_str(payload).unwrap();
+    assert_eq!(&got, segments[1]);
+    assert!(count(&got, "start_frame") >= later, "{got}");
+}

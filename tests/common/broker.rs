@@ -36,12 +36,17 @@ fn mosquitto() -> Option<PathBuf> {
 
 /// A new broker, or `None` (skipped, with the reason printed) when mosquitto is not installed.
 pub fn start() -> Option<Broker> {
-    let binary = mosquitto()?;
     let port = TcpListener::bind("127.0.0.1:0")
         .unwrap()
         .local_addr()
         .unwrap()
         .port();
+    start_on(port)
+}
+
+/// [`start`] on `port` (a broker restarted where the last one was).
+pub fn start_on(port: u16) -> Option<Broker> {
+    let binary = mosquitto()?;
     let dir = tempfile::tempdir().unwrap();
     let conf = dir.path().join("mosquitto.conf");
     std::fs::write(
