@@ -21,14 +21,7 @@ fn setup() -> (Recognizer, Clip, CanonicalMap) {
 }
 
 fn pair(model: &Recognizer, from: &str, to: &str) -> Vec<StyleDelta> {
-    let found: Vec<StyleDelta> = model
-        .restyle
-        .iter()
-        .filter(|d| d.from == from && d.to == to)
-        .cloned()
-        .collect();
-    assert!(!found.is_empty(), "no {from} → {to} in the default model");
-    found
+    motif::engine::restyle::deltas_for(model, from, to).unwrap()
 }
 
 /// Degrees between two angles, wrapped.

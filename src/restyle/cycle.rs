@@ -6,7 +6,7 @@
 
 use nalgebra::UnitQuaternion;
 
-use super::additive::{DeltaJoint, StyleDelta, low_pass, order_of, rotation};
+use super::additive::{DeltaJoint, StyleDelta, low_pass, rotation};
 use super::align::{self, Critical};
 use crate::frame::Motion;
 use crate::skeleton::canonical::CanonicalMap;
@@ -186,13 +186,7 @@ pub fn build_cycle(
         to: names.2.into(),
         critical: Critical::None,
         pieces: vec![bins - 1],
-        joints: joints
-            .iter()
-            .map(|&j| DeltaJoint {
-                name: skeleton.joints()[j].name.clone(),
-                order: order_of(skeleton, j),
-            })
-            .collect(),
+        joints: DeltaJoint::of(skeleton, joints),
         euler: euler.iter().map(|v| *v as f32).collect(),
         rotation: rotation.iter().map(|v| *v as f32).collect(),
         pairs: na.min(nb),

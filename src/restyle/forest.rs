@@ -114,13 +114,7 @@ impl PoseForest {
         // Transfer needs no action networks; classification of the pose is not offered.
         trained.actions.clear();
         Some(PoseForest {
-            joints: joints
-                .iter()
-                .map(|&j| DeltaJoint {
-                    name: skeleton.joints()[j].name.clone(),
-                    order: order_of(skeleton, j),
-                })
-                .collect(),
+            joints: DeltaJoint::of(skeleton, joints),
             forest: trained,
         })
     }

@@ -100,6 +100,19 @@ fn one() -> f64 {
     1.0
 }
 
+impl DeltaJoint {
+    /// Joints `joints` of `skeleton`, by name and rotation order.
+    pub fn of(skeleton: &Skeleton, joints: &[usize]) -> Vec<DeltaJoint> {
+        joints
+            .iter()
+            .map(|&j| DeltaJoint {
+                name: skeleton.joints()[j].name.clone(),
+                order: order_of(skeleton, j),
+            })
+            .collect()
+    }
+}
+
 /// Why a take cannot be restyled.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RestyleError {

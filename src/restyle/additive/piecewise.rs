@@ -3,7 +3,7 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 
-use super::{DeltaJoint, StyleDelta, low_pass, order_of, rotation};
+use super::{DeltaJoint, StyleDelta, low_pass, rotation};
 use crate::frame::Motion;
 use crate::restyle::align::{self, Critical};
 use crate::skeleton::Skeleton;
@@ -75,13 +75,7 @@ pub(super) fn average(
     settings: &BuildSettings,
 ) -> StyleDelta {
     let frames = a[0].len();
-    let delta_joints: Vec<DeltaJoint> = joints
-        .iter()
-        .map(|&j| DeltaJoint {
-            name: skeleton.joints()[j].name.clone(),
-            order: order_of(skeleton, j),
-        })
-        .collect();
+    let delta_joints = DeltaJoint::of(skeleton, joints);
     let channels = skeleton.rotation_channels_of(joints);
     let pairs: Vec<(usize, usize)> = (0..a.len())
         .flat_map(|i| (0..b.len()).map(move |k| (i, k)))
