@@ -11,6 +11,7 @@
 //! the per-frame log-likelihoods, so 1/K means no preference among K classes.
 
 pub mod file;
+mod forest_params;
 pub mod params;
 
 use std::collections::BTreeMap;

@@ -423,7 +423,7 @@ impl StyleDelta {
         let n = motion.len().min(phases.len()).min(weights.len());
         let gamma_at =
             |values: &[f32], width: usize| Ok(self.on_phases(values, width, &phases[..n]));
-        self.add(skeleton, map, motion, space, gamma_at, weights)
+        self.add(skeleton, map, motion, space, gamma_at, &weights[..n])
     }
 
     /// `motion` plus `weights[t]`·Γ, with Γ per frame from `gamma_at(values, width)`.
