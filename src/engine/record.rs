@@ -77,7 +77,12 @@ impl Recorder {
 
     /// Appends one frame.
     pub fn push(&mut self, input: &Input) -> io::Result<()> {
-        for (i, v) in input.values.iter().enumerate() {
+        self.push_values(input, &input.values)
+    }
+
+    /// Appends one frame with `input`'s number and times but these `values` (a restyled frame).
+    pub fn push_values(&mut self, input: &Input, values: &[f64]) -> io::Result<()> {
+        for (i, v) in values.iter().enumerate() {
             if i > 0 {
                 self.rows.write_all(b" ")?;
             }

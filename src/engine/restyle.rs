@@ -296,11 +296,7 @@ impl Stage {
             }
         }
         if let Some(r) = &mut self.recorder {
-            let frame = Input {
-                values: self.out.clone(),
-                ..input.clone()
-            };
-            if let Err(e) = r.push(&frame) {
+            if let Err(e) = r.push_values(input, &self.out) {
                 tracing::error!(performer = %self.performer, "restyled recording stopped: {e}");
                 self.recorder = None;
             }
