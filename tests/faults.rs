@@ -1,6 +1,7 @@
 //! Faults on the running engine over loopback (each test well under a minute): lossy,
 //! reordered, duplicated and bursty streams; a performer that stops mid-walk and comes back
-//! later; SIGTERM while several performers stream.
+//! later; SIGTERM while several performers stream; a skeleton change; an MQTT broker that
+//! restarts; receive errors on the source socket.
 
 mod common;
 
@@ -354,4 +355,171 @@ fn a_broker_that_goes_away_and_comes_back_gets_the_later_segment() {
     let got: Value = serde_json::from_str(payload).unwrap();
     assert_eq!(&got, segments[1]);
     assert!(count(&got, "start_frame") >= later, "{got}");
+}
+
+/// Runs an in-process engine for `config` over `socket` on its own thread until `stop` fires;
+/// returns the thread, which gives the report and the events written.
+fn in_process(
+    config: &str,
+    socket: std::net::UdpSocket,
+    stop: tokio::sync::oneshot::Receiver<()>,
+) -> (
+    std::sync::Arc<motif::engine::ws::Metrics>,
+    std::thread::JoinHandle<(motif::engine::Report, Vec<Value>)>,
+) {
+    use motif::engine::listen::{Sockets, receive};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("engine.toml");
+    let events = dir.path().join("events.jsonl");
+    let root = common::repo();
+    let text = format!(
+        "[osc]\nbind = \"127.0.0.1:0\"\n\n[defaults]\nmodel = {:?}\nskeleton = {:?}\nfps = \"auto\"\n\n\
+         [output]\njsonl = {events:?}\n\n{config}",
+        root.join("models/default.motif"),
+        root.join(WALK),
+    );
+    std::fs::write(&path, text).unwrap();
+    let config = motif::engine::config::EngineConfig::load(&path).unwrap();
+    let out = std::io::BufWriter::new(std::fs::File::create(&events).unwrap());
+    let mut engine = motif::engine::Engine::new(config, Box::new(out)).unwrap();
+    let metrics = engine.metrics();
+    let thread = std::thread::spawn(move || {
+        let runtime = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .unwrap();
+        runtime.block_on(async {
+            socket.set_nonblocking(true).unwrap();
+            let sockets = Sockets {
+                osc: tokio::net::UdpSocket::from_std(socket).unwrap(),
+                vicon: None,
+            };
+            receive(&mut engine, &sockets, async {
+                let _ = stop.await;
+            })
+            .await;
+        });
+        let report = engine.finish().unwrap();
+        let lines = std::fs::read_to_string(&events).unwrap();
+        drop(dir);
+        let events = lines.lines().map(|l| serde_json::from_str(l).unwrap());
+        (report, events.collect())
+    });
+    (metrics, thread)
+}
+
+/// Waits up to 10 s for `counter` to reach `value`.
+fn wait_for(counter: &std::sync::atomic::AtomicU64, value: u64, what: &str) {
+    let deadline = std::time::Instant::now() + Duration::from_secs(10);
+    while counter.load(std::sync::atomic::Ordering::Relaxed) < value {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "{what}: {} of {value}",
+            counter.load(std::sync::atomic::Ordering::Relaxed)
+        );
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// The engine's OSC socket fails to receive, again and again, while a session streams: real
+/// kernel errors, not injected ones. With `IP_RECVERR` set, the ICMP "port unreachable" that
+/// comes back for a datagram sent from the socket to a closed port makes its next receive
+/// fail with `ECONNREFUSED`. Every error is counted, and the stream around them gives the
+/// same segments as the same datagrams handed straight to an engine: no frame is lost.
+#[cfg(target_os = "linux")]
+#[test]
+fn receive_errors_on_the_source_socket_are_counted_and_lose_no_frame() {
+    use std::os::fd::AsRawFd;
+    let clip = Clip::read(common::repo().join(SESSION)).unwrap();
+    let n = clip.motion.len();
+    let config = "[[performers]]\nname = \"p\"\nfps = 30\n";
+    let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let one: libc::c_int = 1;
+    // SAFETY: the descriptor is open for the call, and the option value is a live c_int of
+    // the length given.
+    let set = unsafe {
+        libc::setsockopt(
+            socket.as_raw_fd(),
+            libc::IPPROTO_IP,
+            libc::IP_RECVERR,
+            (&one as *const libc::c_int).cast(),
+            std::mem::size_of::<libc::c_int>() as libc::socklen_t,
+        )
+    };
+    assert_eq!(set, 0, "IP_RECVERR: {}", std::io::Error::last_os_error());
+    let address = socket.local_addr().unwrap();
+    let prober = socket.try_clone().unwrap();
+    let closed = UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap();
+    let (stop, stopped) = tokio::sync::oneshot::channel();
+    let (metrics, engine) = in_process(config, socket, stopped);
+    let sender = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let datagrams: Vec<Vec<u8>> = (0..n)
+        .map(|t| encode_frame("p", t as u64, clip.motion.frame(t), None))
+        .collect();
+    let mut probes = 0;
+    for (t, bytes) in datagrams.iter().enumerate() {
+        // Bursts of errors: one every 7 frames, and 100 in a row (past the back-off's
+        // threshold) a third of the way in.
+        let burst = if t == n / 3 {
+            100
+        } else {
+            usize::from(t % 7 == 3)
+        };
+        for _ in 0..burst {
+            prober.send_to(b"probe", closed).unwrap();
+            probes += 1;
+            // Each error is taken by the engine's next receive before the next probe, so
+            // none is folded into another (the socket holds one pending error).
+            wait_for(&metrics.source_errors, probes, "receive errors");
+        }
+        sender.send_to(bytes, address).unwrap();
+        std::thread::sleep(Duration::from_micros(300));
+    }
+    wait_for(&metrics.frames, n as u64, "frames routed");
+    stop.send(()).unwrap();
+    let (report, events) = engine.join().unwrap();
+    assert_eq!(report.source_errors, probes, "{report:?}");
+    assert_eq!((report.datagrams, report.frames), (n as u64, n as u64));
+    assert!(report.rejected.is_empty(), "{report:?}");
+    let source = events.iter().find(|e| e["event"] == "source").unwrap();
+    assert_eq!(source["source_errors"].as_u64(), Some(probes), "{source}");
+    let text = metrics.prometheus(0);
+    assert!(
+        text.contains(&format!("\nmotif_source_errors_total {probes}\n")),
+        "{text}"
+    );
+
+    // The same datagrams, straight into an engine with no socket in the way.
+    let quiet = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let quiet_address = quiet.local_addr().unwrap();
+    let (stop, stopped) = tokio::sync::oneshot::channel();
+    let (metrics, engine) = in_process(config, quiet, stopped);
+    for bytes in &datagrams {
+        sender.send_to(bytes, quiet_address).unwrap();
+        std::thread::sleep(Duration::from_micros(300));
+    }
+    wait_for(&metrics.frames, n as u64, "frames routed (no errors)");
+    stop.send(()).unwrap();
+    let (clean, clean_events) = engine.join().unwrap();
+    assert_eq!(clean.source_errors, 0);
+    let key = |events: &[Value]| -> Vec<String> {
+        of(events, "segment", "p")
+            .iter()
+            .map(|s| {
+                format!(
+                    "{} {} {}-{} {}",
+                    s["action"], s["style"], s["start_frame"], s["end_frame"], s["confidence"]
+                )
+            })
+            .collect()
+    };
+    let (found, expected) = (key(&events), key(&clean_events));
+    assert_eq!(expected.len(), 3, "{expected:?}");
+    assert_eq!(found, expected);
+    let c = of(&events, "counters", "p")[0];
+    assert_eq!(count(c, "received"), n as u64, "{c}");
+    assert_eq!(count(c, "dropped"), 0, "{c}");
 }

@@ -11,6 +11,7 @@ use super::Reported;
 use motif::clip::Clip;
 use motif::config::ConfigError;
 use motif::engine::config::EngineConfig;
+use motif::engine::listen::{Sockets, receive};
 use motif::engine::osc::{self, FrameMessage};
 use motif::engine::record::Stamp;
 use motif::engine::{Engine, Report};
@@ -53,8 +54,13 @@ fn engine(config: &EngineConfig) -> anyhow::Result<Engine> {
 fn summary(report: &Report) {
     let rejected: u64 = report.rejected.values().sum();
     eprintln!(
-        "motif: {} datagrams, {} frames routed, {} rejected {:?}, {} events",
-        report.datagrams, report.frames, rejected, report.rejected, report.events
+        "motif: {} datagrams, {} frames routed, {} rejected {:?}, {} events, {} receive errors",
+        report.datagrams,
+        report.frames,
+        rejected,
+        report.rejected,
+        report.events,
+        report.source_errors
     );
 }
 
@@ -134,17 +140,6 @@ pub fn record(args: &RecordArgs) -> anyhow::Result<()> {
     serve(&config, args.port_file.as_deref())
 }
 
-/// Receives from `socket`, or waits forever when there is none.
-async fn recv_maybe(
-    socket: Option<&tokio::net::UdpSocket>,
-    buffer: &mut [u8],
-) -> std::io::Result<usize> {
-    match socket {
-        Some(s) => s.recv_from(buffer).await.map(|(n, _)| n),
-        None => std::future::pending().await,
-    }
-}
-
 /// `motif run`: listen until Ctrl-C or SIGTERM, then score what was received and stop.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let config = load_config(&args.config)?;
@@ -156,7 +151,6 @@ fn serve(config: &EngineConfig, port_file: Option<&Path>) -> anyhow::Result<()> 
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()?;
-    let max = config.limits.max_datagram;
     let hub = engine.hub();
     let result: anyhow::Result<Report> = runtime.block_on(async move {
         let socket = udp_socket(&config.osc.bind)
@@ -200,35 +194,8 @@ fn serve(config: &EngineConfig, port_file: Option<&Path>) -> anyhow::Result<()> 
             }
             std::fs::write(path, text)?;
         }
-        let mut vicon_buffer = vec![0u8; 65_536];
-        // One byte more than the limit, so an oversize datagram shows as such.
-        let mut buffer = vec![0u8; max + 1];
-        let shutdown = shutdown_signal();
-        tokio::pin!(shutdown);
-        let mut errors = 0u64;
-        loop {
-            tokio::select! {
-                received = socket.recv_from(&mut buffer) => match received {
-                    Ok((n, _)) => engine.datagram(&buffer[..n]),
-                    Err(e) => {
-                        errors += 1;
-                        if errors.is_power_of_two() {
-                            tracing::warn!("receiving: {e} ({errors} so far)");
-                        }
-                    }
-                },
-                received = recv_maybe(vicon.as_ref(), &mut vicon_buffer) => match received {
-                    Ok(n) => engine.vicon_datagram(&vicon_buffer[..n]),
-                    Err(e) => {
-                        errors += 1;
-                        if errors.is_power_of_two() {
-                            tracing::warn!("receiving Vicon: {e} ({errors} so far)");
-                        }
-                    }
-                },
-                _ = &mut shutdown => break,
-            }
-        }
+        let sockets = Sockets { osc: socket, vicon };
+        receive(&mut engine, &sockets, shutdown_signal()).await;
         // Finish off the runtime's thread so the WebSocket tasks keep sending meanwhile: the
         // events of the last frames (open segments, counters) still reach subscribers.
         let report = tokio::task::spawn_blocking(move || engine.finish()).await??;

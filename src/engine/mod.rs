@@ -20,6 +20,7 @@
 
 pub mod config;
 pub mod events;
+pub mod listen;
 pub mod markers;
 pub mod mqtt;
 pub mod osc;
@@ -110,6 +111,8 @@ pub struct Report {
     pub rejected: BTreeMap<&'static str, u64>,
     /// Events written.
     pub events: u64,
+    /// Receive errors of the source sockets (each read again after it).
+    pub source_errors: u64,
 }
 
 /// The engine: routes frames to performer pipelines and their events to the sink.
@@ -406,11 +409,7 @@ impl Engine {
     pub fn push(&mut self, frame: FrameMessage) {
         if !self.performers.contains_key(&frame.performer) {
             if self.performers.len() >= self.config.limits.max_performers {
-                *self
-                    .report
-                    .rejected
-                    .entry("too_many_performers")
-                    .or_default() += 1;
+                self.count_rejection("too_many_performers");
                 return;
             }
             if let Err(e) = self.add_performer(&frame.performer) {
@@ -490,11 +489,7 @@ impl Engine {
             }
             Ok(packet) => {
                 if mapper.frame(&packet, &mut frame) == 0 {
-                    *self
-                        .report
-                        .rejected
-                        .entry("vicon_no_mapped_object")
-                        .or_default() += 1;
+                    self.count_rejection("vicon_no_mapped_object");
                 } else {
                     let performer = self
                         .config
@@ -514,9 +509,27 @@ impl Engine {
         self.vicon = Some((mapper, frame, is_markers));
     }
 
+    /// Counts a receive error of the `socket` source (`"osc"` or `"vicon"`); logs the 1st,
+    /// 2nd, 4th, 8th... so a storm of them does not flood the log.
+    pub fn source_error(&mut self, socket: &str, error: &std::io::Error) {
+        self.report.source_errors += 1;
+        self.metrics
+            .source_errors
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let n = self.report.source_errors;
+        if n.is_power_of_two() {
+            tracing::warn!("receiving on the {socket} socket: {error} ({n} errors so far)");
+        }
+    }
+
     /// The counters of sources and routing so far.
     pub fn report(&self) -> &Report {
         &self.report
+    }
+
+    /// The counters the HTTP endpoints report, updated as the engine runs.
+    pub fn metrics(&self) -> Arc<ws::Metrics> {
+        self.metrics.clone()
     }
 
     /// Stops: every queued frame is scored, open segments are emitted, each performer writes
@@ -534,7 +547,7 @@ impl Engine {
             let r = &self.report;
             let _ = events.send(serde_json::json!({
                 "event": "source", "datagrams": r.datagrams, "frames": r.frames,
-                "rejected": r.rejected,
+                "rejected": r.rejected, "source_errors": r.source_errors,
             }));
         }
         if let Some(sink) = self.sink.take() {

@@ -35,6 +35,8 @@ pub struct Metrics {
     pub frames: AtomicU64,
     /// Events written.
     pub events: AtomicU64,
+    /// Receive errors of the source sockets.
+    pub source_errors: AtomicU64,
     /// Rejections by reason.
     pub rejected: Mutex<BTreeMap<&'static str, u64>>,
     /// The latest counters of each performer.
@@ -70,6 +72,11 @@ impl Metrics {
             "motif_events_total",
             "Events written.",
             self.events.load(Ordering::Relaxed),
+        );
+        counter(
+            "motif_source_errors_total",
+            "Receive errors of the source sockets (each socket is read again after one).",
+            self.source_errors.load(Ordering::Relaxed),
         );
         counter(
             "motif_subscriber_dropped_likelihoods_total",

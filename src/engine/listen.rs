@@ -1,0 +1,101 @@
+//! The engine's receive loop: datagrams from the OSC socket (and the Vicon socket, when there
+//! is one) into the [`Engine`] until shutdown.
+//!
+//! A receive error (an ICMP error queued on the socket, a kernel out of buffers, ...) never
+//! stops the engine: it is counted ([`Engine::source_error`]: the `source` event's
+//! `source_errors`, `motif_source_errors_total` on `/metrics`), logged at the 1st, 2nd, 4th,
+//! 8th... occurrence, and the socket is read again. A socket whose errors keep coming (more
+//! than [`PERSISTENT`] in a row) is read at most once per [`BACKOFF`] until it gives a
+//! datagram, so it cannot spin a core; datagrams that arrive meanwhile wait in the socket's
+//! receive buffer and are read in order, not lost. One socket's errors never delay the other.
+
+use std::future::Future;
+use std::time::Duration;
+
+use tokio::net::UdpSocket;
+use tokio::time::Instant;
+
+use super::Engine;
+
+/// Errors in a row after which a socket is read at most once per [`BACKOFF`].
+pub const PERSISTENT: u32 = 64;
+
+/// The pause between reads of a socket whose errors persist.
+pub const BACKOFF: Duration = Duration::from_millis(1);
+
+/// The sockets the engine reads.
+pub struct Sockets {
+    /// `/motif/frame`, `/motif/markers` and `/motif/style` messages.
+    pub osc: UdpSocket,
+    /// Vicon Tracker datagrams, when configured.
+    pub vicon: Option<UdpSocket>,
+}
+
+/// One socket's buffer and error streak.
+struct Reader {
+    buffer: Vec<u8>,
+    /// Errors since the last datagram.
+    streak: u32,
+    /// When the socket may be read again (after a persistent streak).
+    resume: Option<Instant>,
+}
+
+impl Reader {
+    fn new(size: usize) -> Reader {
+        Reader {
+            buffer: vec![0; size],
+            streak: 0,
+            resume: None,
+        }
+    }
+
+    /// The next datagram's length, or the error; waits forever without a socket.
+    async fn next(&mut self, socket: Option<&UdpSocket>) -> std::io::Result<usize> {
+        let Some(socket) = socket else {
+            return std::future::pending().await;
+        };
+        if let Some(at) = self.resume {
+            tokio::time::sleep_until(at).await;
+        }
+        socket.recv_from(&mut self.buffer).await.map(|(n, _)| n)
+    }
+
+    /// Notes the outcome of [`Reader::next`].
+    fn outcome(&mut self, failed: bool) {
+        if failed {
+            self.streak = self.streak.saturating_add(1);
+            self.resume = (self.streak > PERSISTENT).then(|| Instant::now() + BACKOFF);
+        } else {
+            self.streak = 0;
+            self.resume = None;
+        }
+    }
+}
+
+/// Feeds every datagram of `sockets` to `engine` until `shutdown` completes. An OSC datagram
+/// longer than the engine's `limits.max_datagram` is passed on with one byte more than the
+/// limit, so the decoder rejects it as oversize. Must run inside a tokio runtime.
+pub async fn receive(engine: &mut Engine, sockets: &Sockets, shutdown: impl Future<Output = ()>) {
+    let mut osc = Reader::new(engine.config.limits.max_datagram + 1);
+    let mut vicon = Reader::new(65_536);
+    tokio::pin!(shutdown);
+    loop {
+        tokio::select! {
+            received = osc.next(Some(&sockets.osc)) => {
+                osc.outcome(received.is_err());
+                match received {
+                    Ok(n) => engine.datagram(&osc.buffer[..n]),
+                    Err(e) => engine.source_error("osc", &e),
+                }
+            }
+            received = vicon.next(sockets.vicon.as_ref()) => {
+                vicon.outcome(received.is_err());
+                match received {
+                    Ok(n) => engine.vicon_datagram(&vicon.buffer[..n]),
+                    Err(e) => engine.source_error("vicon", &e),
+                }
+            }
+            _ = &mut shutdown => break,
+        }
+    }
+}
