@@ -31,6 +31,8 @@ enum Command {
     /// Evaluate a model on labelled data.
     #[command(subcommand)]
     Eval(cli::models::EvalCommand),
+    /// Plot the online stage's likelihoods and segments over one file (SVG).
+    Plot(cli::plot::PlotArgs),
     /// Inspect or export a model file.
     #[command(subcommand)]
     Model(cli::models::ModelCommand),
@@ -40,8 +42,9 @@ enum Command {
     Record(cli::engine::RecordArgs),
     /// Send a BVH file as OSC frames in real time, or replay it into an in-process engine.
     Replay(cli::engine::ReplayArgs),
-    /// Replay the shipped session through the default model, printing events as they happen.
-    Demo(cli::engine::DemoArgs),
+    /// Replay the shipped session through the default model, printing events as they happen
+    /// (with --monitor, watch it in the browser).
+    Demo(cli::demo::DemoArgs),
     /// Check an engine config and every model and skeleton it names, without running.
     CheckConfig(cli::engine::CheckConfigArgs),
 }
@@ -69,11 +72,12 @@ fn main() -> ExitCode {
         Command::Segment(args) => cli::segment::run(args).map(|()| true),
         Command::Restyle(args) => cli::restyle::run(args).map(|()| true),
         Command::Eval(command) => cli::models::eval(command).map(|()| true),
+        Command::Plot(args) => cli::plot::run(args).map(|()| true),
         Command::Model(command) => cli::models::model(command).map(|()| true),
         Command::Run(args) => cli::engine::run(args).map(|()| true),
         Command::Record(args) => cli::engine::record(args).map(|()| true),
         Command::Replay(args) => cli::engine::replay(args).map(|()| true),
-        Command::Demo(args) => cli::engine::demo(args).map(|()| true),
+        Command::Demo(args) => cli::demo::run(args).map(|()| true),
         Command::CheckConfig(args) => cli::engine::check_config(args).map(|()| true),
     };
     match result {

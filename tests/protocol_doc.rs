@@ -70,6 +70,18 @@ fn same_but_latency(doc: &Value, real: &Value) -> Result<(), String> {
     same(&strip(doc), &strip(real))
 }
 
+/// [`same`] for an example whose `joints` and `parents` are the real ones' first few.
+fn same_shortened(doc: &Value, real: &Value) -> Result<(), String> {
+    let mut real = real.clone();
+    for key in ["joints", "parents"] {
+        let n = doc[key].as_array().map_or(0, Vec::len);
+        if let Some(list) = real[key].as_array_mut() {
+            list.truncate(n);
+        }
+    }
+    same(doc, &real)
+}
+
 /// An OSC argument as python-osc shows it in a tuple.
 fn python(arg: &rosc::OscType) -> Value {
     match arg {
@@ -163,6 +175,24 @@ fn every_example_in_the_protocol_page_is_what_the_engine_sends() {
         }
         got
     });
+    // The monitor's subscription: poses only.
+    let (mut poses_ws, _) =
+        tungstenite::connect(format!("ws://127.0.0.1:{port}/events?types=pose")).unwrap();
+    poses_ws.read().unwrap();
+    let poses_reader = std::thread::spawn(move || {
+        let mut got = Vec::new();
+        while let Ok(m) = poses_ws.read() {
+            if let tungstenite::Message::Text(t) = m {
+                let pose: Value = serde_json::from_str(&t).unwrap();
+                got.push(pose);
+                // Enough: the example's frame is 480 (4 s in).
+                if got.len() > 150 {
+                    let _ = poses_ws.close(None);
+                }
+            }
+        }
+        got
+    });
     let garbage = UdpSocket::bind("127.0.0.1:0").unwrap();
     for _ in 0..3 {
         garbage
@@ -174,8 +204,11 @@ fn every_example_in_the_protocol_page_is_what_the_engine_sends() {
         &common::repo().join(SESSION),
         &["--fps", "120", "--speed", "8", "--performer", "demo"],
     );
+    let poses = poses_reader.join().unwrap();
+    assert!(poses.iter().all(|p| p["event"] == "pose"));
     std::thread::sleep(Duration::from_millis(1200));
     let health: Value = serde_json::from_str(&http_get(port, "/health")).unwrap();
+    let status: Value = serde_json::from_str(&http_get(port, "/status")).unwrap();
     let metrics = http_get(port, "/metrics");
     let events = engine.stop();
     let sent_ws = reader.join().unwrap();
@@ -232,8 +265,16 @@ fn every_example_in_the_protocol_page_is_what_the_engine_sends() {
                             same(&doc, &motif::engine::ws::disconnect_notice(1024))
                         }
                         Some("counters") => same_but_latency(&doc, find(&doc)),
+                        Some("pose") => {
+                            let real = poses
+                                .iter()
+                                .find(|p| p["frame"] == doc["frame"])
+                                .unwrap_or_else(|| panic!("no pose of frame {}", doc["frame"]));
+                            same_shortened(&doc, real)
+                        }
                         Some(_) => same(&doc, find(&doc)),
-                        None => same(&doc, &health),
+                        None if doc["status"].is_string() => same(&doc, &health),
+                        None => same(&doc, &status),
                     };
                     outcome.unwrap_or_else(|e| panic!("{line}: {e}"));
                 }

@@ -19,8 +19,8 @@ use motif::frame::{Motion, nominal_fps};
 use motif::transforms::resample;
 
 /// The shipped engine config and demo session, relative to the repository root.
-const DEFAULT_CONFIG: &str = "config/default.toml";
-const DEMO_SESSION: &str = "replay/sessions/walk-run-dash-walk.bvh.gz";
+pub(super) const DEFAULT_CONFIG: &str = "config/default.toml";
+pub(super) const DEMO_SESSION: &str = "replay/sessions/walk-run-dash-walk.bvh.gz";
 
 /// A config error with one problem per line.
 fn config_error(e: ConfigError) -> Reported {
@@ -35,11 +35,11 @@ fn config_error(e: ConfigError) -> Reported {
     }
 }
 
-fn load_config(path: &Path) -> anyhow::Result<EngineConfig> {
+pub(super) fn load_config(path: &Path) -> anyhow::Result<EngineConfig> {
     Ok(EngineConfig::load(path).map_err(config_error)?)
 }
 
-fn engine(config: &EngineConfig) -> anyhow::Result<Engine> {
+pub(super) fn engine(config: &EngineConfig) -> anyhow::Result<Engine> {
     let out: Box<dyn Write + Send> = if config.output.jsonl == "-" {
         Box::new(std::io::stdout())
     } else {
@@ -51,7 +51,7 @@ fn engine(config: &EngineConfig) -> anyhow::Result<Engine> {
     Ok(Engine::new(config.clone(), out).map_err(|e| Reported(e.to_string()))?)
 }
 
-fn summary(report: &Report) {
+pub(super) fn summary(report: &Report) {
     let rejected: u64 = report.rejected.values().sum();
     eprintln!(
         "motif: {} datagrams, {} frames routed, {} rejected {:?}, {} events, {} receive errors",
@@ -75,7 +75,7 @@ pub struct RunArgs {
     port_file: Option<PathBuf>,
 }
 
-async fn shutdown_signal() {
+pub(super) async fn shutdown_signal() {
     let ctrl_c = tokio::signal::ctrl_c();
     #[cfg(unix)]
     {
@@ -240,7 +240,7 @@ pub struct ReplayArgs {
 }
 
 /// The frames to play, at `fps` (or the file's rate).
-fn frames(file: &Path, fps: Option<f64>) -> anyhow::Result<(Motion, f64)> {
+pub(super) fn frames(file: &Path, fps: Option<f64>) -> anyhow::Result<(Motion, f64)> {
     let clip = Clip::read(file).map_err(|e| Reported(e.to_string()))?;
     let rate = fps.unwrap_or_else(|| nominal_fps(clip.motion.fps()));
     if !(rate > 0.0 && rate.is_finite()) {
@@ -252,12 +252,12 @@ fn frames(file: &Path, fps: Option<f64>) -> anyhow::Result<(Motion, f64)> {
 }
 
 /// Sends one frame: (number, channel values, capture time in Unix seconds).
-type SendFrame<'a> = dyn FnMut(u64, &[f64], f64) -> anyhow::Result<()> + 'a;
+pub(super) type SendFrame<'a> = dyn FnMut(u64, &[f64], f64) -> anyhow::Result<()> + 'a;
 
 /// Plays `motion` in real time (over `speed`): `send(number, frame, capture_time)` at each
 /// frame's due time, scheduled from the start (not by fixed sleeps, so delays do not add up).
 /// Returns (frames sent, frames sent more than 2 ms late).
-fn play(
+pub(super) fn play(
     motion: &Motion,
     fps: f64,
     speed: f64,
@@ -433,46 +433,6 @@ fn in_process(
     let report = engine.finish()?;
     summary(&report);
     Ok(())
-}
-
-/// Arguments of `motif demo`.
-#[derive(Args)]
-pub struct DemoArgs {
-    /// Play this many times faster than real time.
-    #[arg(long, default_value_t = 1.0)]
-    speed: f64,
-    /// Send at this rate (the session is resampled, as a 120 fps capture would arrive).
-    #[arg(long, default_value_t = 120.0)]
-    fps: f64,
-}
-
-/// `motif demo`: the shipped session replayed through the default model, events as they happen.
-pub fn demo(args: &DemoArgs) -> anyhow::Result<()> {
-    for path in [DEFAULT_CONFIG, DEMO_SESSION] {
-        if !Path::new(path).is_file() {
-            return Err(Reported(format!(
-                "{path} is not here: run motif demo from the repository's root"
-            ))
-            .into());
-        }
-    }
-    if !(args.speed > 0.0 && args.speed.is_finite()) {
-        return Err(Reported(format!("--speed {} must be positive", args.speed)).into());
-    }
-    eprintln!(
-        "motif: replaying {DEMO_SESSION} (walk, run, dash, walk; 18.8 s) at {} fps through the default model",
-        args.fps
-    );
-    let (motion, fps) = frames(Path::new(DEMO_SESSION), Some(args.fps))?;
-    in_process(
-        Path::new(DEFAULT_CONFIG),
-        &motion,
-        fps,
-        args.speed,
-        false,
-        "demo",
-        false,
-    )
 }
 
 /// Arguments of `motif check-config`.

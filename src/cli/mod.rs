@@ -1,9 +1,11 @@
 //! The command-line verbs. Each module holds one verb's arguments and its `run`.
 
+pub mod demo;
 pub mod engine;
 pub mod features;
 pub mod inspect;
 pub mod models;
+pub mod plot;
 pub mod restyle;
 pub mod segment;
 

@@ -108,6 +108,28 @@ pub struct WebSocketConfig {
     /// Each connection's kernel send buffer, in bytes (Linux doubles it).
     #[serde(default = "ws_send_buffer")]
     pub send_buffer: usize,
+    /// `pose` events a second per performer for subscribers that ask for them (the monitor
+    /// page's figure); 0 sends none.
+    #[serde(default = "ws_pose_fps")]
+    pub pose_fps: f64,
+}
+
+impl WebSocketConfig {
+    /// The defaults, listening on `bind`.
+    pub fn at(bind: &str) -> WebSocketConfig {
+        WebSocketConfig {
+            bind: bind.to_string(),
+            queue: ws_queue(),
+            max_subscribers: ws_max(),
+            send_timeout_s: ws_send_timeout(),
+            send_buffer: ws_send_buffer(),
+            pose_fps: ws_pose_fps(),
+        }
+    }
+}
+
+fn ws_pose_fps() -> f64 {
+    30.0
 }
 
 fn ws_send_buffer() -> usize {

@@ -63,3 +63,36 @@ pub fn event_json(
         }
     }
 }
+
+/// Why a clip cannot be segmented.
+#[derive(Debug, thiserror::Error)]
+pub enum ClipEventsError {
+    /// The clip cannot be brought to the model's rate.
+    #[error(transparent)]
+    Resample(#[from] crate::transforms::resample::ResampleError),
+    /// The model cannot run on the clip's skeleton.
+    #[error(transparent)]
+    Segment(#[from] crate::segment::SegmentError),
+}
+
+/// Every event of the online stage over a whole clip (resampled to the model's rate first),
+/// in the clip's own frames: what `motif segment --json` prints.
+pub fn clip_events(
+    recognizer: &crate::recognizer::Recognizer,
+    clip: &crate::clip::Clip,
+    maps: &crate::skeleton::canonical::CanonicalMaps,
+    config: crate::segment::SegmenterConfig,
+) -> Result<Vec<Value>, ClipEventsError> {
+    let fps_in = crate::frame::nominal_fps(clip.motion.fps());
+    let fps = recognizer.preprocess.fps;
+    let motion = crate::transforms::resample::resample(&clip.skeleton, &clip.motion, fps)?;
+    let mut segmenter = Segmenter::new(recognizer, &clip.skeleton, maps, config)?;
+    let to_input = |f: u64| (f as f64 * fps_in / fps).round() as u64;
+    let mut lines = Vec::new();
+    let mut collect = |s: &Segmenter, e: Event| lines.push(event_json(s, &e, &to_input, fps_in));
+    for frame in motion.frames() {
+        segmenter.process(frame, &mut collect);
+    }
+    segmenter.flush(&mut collect);
+    Ok(lines)
+}

@@ -22,10 +22,12 @@ pub mod config;
 pub mod events;
 pub mod listen;
 pub mod markers;
+pub mod monitor;
 pub mod mqtt;
 pub mod osc;
 pub mod osc_out;
 pub mod performer;
+pub mod pose;
 pub mod record;
 pub mod restyle;
 mod sink;
@@ -228,7 +230,8 @@ impl Engine {
                     metrics.clone(),
                 )
                 .with_send_timeout(Duration::from_secs_f64(w.send_timeout_s))
-                .with_controls(controls.clone()),
+                .with_controls(controls.clone())
+                .with_restyle(config.restyle.is_some()),
             )
         });
         let sink_hub = hub.clone();
@@ -342,6 +345,9 @@ impl Engine {
         if let Some(r) = &self.config.restyle {
             let dir = self.config.record.as_ref().map(|r| r.dir.clone());
             pipeline = pipeline.with_restyle(r.clone(), dir);
+        }
+        if let Some(w) = &self.config.websocket {
+            pipeline = pipeline.with_poses(w.pose_fps, self.metrics.clone());
         }
         let (tx, rx) = bounded::<Input>(self.config.limits.queue);
         let (control_tx, control_rx) = bounded(restyle::CONTROL_QUEUE);

@@ -14,7 +14,9 @@ use std::path::PathBuf;
 
 use super::config::{Rate, SNAP_RATES};
 use super::events::event_json;
+use super::pose::PoseStream;
 use super::restyle::{self, LiveRestyleConfig, Stage, StyleCommand};
+use super::ws::Metrics;
 use crate::recognizer::Recognizer;
 use crate::segment::{SegmentError, Segmenter, SegmenterConfig};
 use crate::skeleton::canonical::CanonicalMaps;
@@ -78,6 +80,8 @@ struct Running {
     scratch: Vec<f64>,
     /// Model frame number of the resampler's next output.
     out_next: u64,
+    /// Poses for the monitor, when the engine serves them.
+    poses: Option<PoseStream>,
 }
 
 /// One performer's pipeline.
@@ -99,6 +103,8 @@ pub struct Pipeline {
     restyle: Option<(LiveRestyleConfig, Option<PathBuf>)>,
     /// The latest style request taken before the rate was known.
     style: Option<StyleCommand>,
+    /// Poses a second for the monitor, and the counters that say whether anyone wants them.
+    poses: Option<(f64, Arc<Metrics>)>,
 }
 
 /// Latency samples kept per performer (4 MB; about 2.3 hours at 120 fps).
@@ -165,6 +171,7 @@ impl Pipeline {
             latencies: Vec::new(),
             restyle: None,
             style: None,
+            poses: None,
         })
     }
 
@@ -179,6 +186,14 @@ impl Pipeline {
             });
         }
         self.restyle = Some((config, record_dir));
+        self
+    }
+
+    /// Sends `pose` events at about `fps` while `metrics` counts a subscriber for them.
+    pub fn with_poses(mut self, fps: f64, metrics: Arc<Metrics>) -> Self {
+        if fps > 0.0 {
+            self.poses = Some((fps, metrics));
+        }
         self
     }
 
@@ -293,6 +308,9 @@ impl Pipeline {
             previous: vec![0.0; channels],
             scratch: vec![0.0; channels],
             out_next: 0,
+            poses: self.poses.as_ref().map(|(fps, metrics)| {
+                PoseStream::new(&self.skeleton, fps_in, *fps, metrics.clone())
+            }),
         });
         Ok(())
     }
@@ -357,6 +375,22 @@ impl Pipeline {
             }
             _ => {}
         }
+        if let Some(stage) = &mut run.stage {
+            if run.last.is_some_and(|l| {
+                (input.number - l - 1) as f64 > self.config.bridge_gap_s * run.fps_in
+            }) {
+                stage.reset();
+            }
+            stage.frame(&input, run.segmenter.current_action());
+        }
+        if let Some(poses) = &mut run.poses {
+            // As the other events: the stream's frame over its rate.
+            let time = input.number as f64 / run.fps_in;
+            let restyled = run.stage.as_ref().map(|s| s.output());
+            if let Some(pose) = poses.frame(name, input.number, time, &input.values, restyled) {
+                emit(pose);
+            }
+        }
         let model_fps = self.recognizer.preprocess.fps;
         let fps_in = run.fps_in;
         let to_input = |f: u64| (f as f64 * fps_in / model_fps).round() as u64;
@@ -374,17 +408,8 @@ impl Pipeline {
             previous,
             scratch,
             out_next,
-            stage,
             ..
         } = run;
-        if let Some(stage) = stage {
-            if last
-                .is_some_and(|l| (input.number - l - 1) as f64 > self.config.bridge_gap_s * fps_in)
-            {
-                stage.reset();
-            }
-            stage.frame(&input, segmenter.current_action());
-        }
         let Some(resampler) = resampler else {
             // Same rate: the segmenter handles numbering, gaps and bad values itself.
             segmenter.process_numbered(input.number, &input.values, &mut out);

@@ -303,6 +303,11 @@ impl Stage {
         }
     }
 
+    /// The latest frame as restyled (all zeros before the first).
+    pub fn output(&self) -> &[f64] {
+        &self.out
+    }
+
     /// Forgets the stream after a gap (Γ fades in again).
     pub fn reset(&mut self) {
         self.restyler.reset();

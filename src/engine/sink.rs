@@ -21,6 +21,13 @@ pub(super) fn write_lines(
 ) -> std::io::Result<u64> {
     let mut n = 0;
     for v in rx.iter() {
+        if v["event"] == "pose" {
+            // For the monitor only (see super::pose).
+            if let Some(h) = &hub {
+                h.publish(&v);
+            }
+            continue;
+        }
         let text = v.to_string();
         writeln!(out, "{text}")?;
         out.flush()?;

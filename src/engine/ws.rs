@@ -37,6 +37,8 @@ pub struct Metrics {
     pub events: AtomicU64,
     /// Receive errors of the source sockets.
     pub source_errors: AtomicU64,
+    /// Subscribers that asked for `pose` events.
+    pub pose_subscribers: std::sync::atomic::AtomicUsize,
     /// Rejections by reason.
     pub rejected: Mutex<BTreeMap<&'static str, u64>>,
     /// The latest counters of each performer.
@@ -178,10 +180,19 @@ impl Filter {
         }
     }
 
+    /// Whether it asked for `pose` events (which no subscriber gets unasked).
+    pub fn wants_poses(&self) -> bool {
+        self.types.as_ref().is_some_and(|t| t.contains("pose"))
+    }
+
     fn wants(&self, event: &Value) -> bool {
         let kind = event["event"].as_str().unwrap_or("");
         let performer = event["performer"].as_str();
-        self.types.as_ref().is_none_or(|t| t.contains(kind))
+        let asked = match &self.types {
+            Some(t) => t.contains(kind),
+            None => kind != "pose",
+        };
+        asked
             && self
                 .performers
                 .as_ref()
@@ -209,6 +220,8 @@ pub struct Hub {
     pub metrics: Arc<Metrics>,
     /// Where style requests from subscribers go.
     controls: Option<Arc<super::restyle::Controls>>,
+    /// Whether live re-stylisation is on (said in `hello`).
+    restyle: bool,
 }
 
 impl Hub {
@@ -223,6 +236,7 @@ impl Hub {
             performers: Mutex::new(BTreeSet::new()),
             metrics,
             controls: None,
+            restyle: false,
         }
     }
 
@@ -248,6 +262,12 @@ impl Hub {
                 .and_then(|e| refused(e.to_string())),
             Err(e) => refused(e),
         }
+    }
+
+    /// Says in `hello` whether live re-stylisation is on.
+    pub fn with_restyle(mut self, on: bool) -> Hub {
+        self.restyle = on;
+        self
     }
 
     /// Closes a subscriber whose socket takes nothing for `timeout`.
@@ -290,7 +310,7 @@ impl Hub {
         if list.is_empty() {
             return;
         }
-        let droppable = event["event"] == "likelihoods";
+        let droppable = event["event"] == "likelihoods" || event["event"] == "pose";
         let text: Arc<str> = event.to_string().into();
         for s in list.iter().filter(|s| s.filter.wants(event)) {
             if s.overflowed.load(Ordering::Relaxed) {
@@ -331,7 +351,7 @@ impl Hub {
             .unwrap_or_default();
         serde_json::json!({
             "event": "hello", "engine": "motif", "version": env!("CARGO_PKG_VERSION"),
-            "performers": performers, "classes": self.classes,
+            "performers": performers, "classes": self.classes, "restyle": self.restyle,
         })
         .to_string()
     }
@@ -364,9 +384,14 @@ pub fn disconnect_notice(pending: usize) -> Value {
         "reason": format!("queue full: {pending} events not read")})
 }
 
-/// The axum app: `/events`, `/health`, `/metrics`.
+/// The axum app: `/events`, `/health`, `/metrics`, `/status` and the monitor page (`/`).
 pub fn router(hub: Arc<Hub>) -> axum::Router {
     axum::Router::new()
+        .route("/", get(super::monitor::index))
+        .route("/monitor.js", get(super::monitor::script))
+        .route("/monitor.css", get(super::monitor::style))
+        .route("/favicon.ico", get(super::monitor::icon))
+        .route("/status", get(status))
         .route("/events", get(events))
         .route("/health", get(health))
         .route("/metrics", get(metrics))
@@ -376,6 +401,33 @@ pub fn router(hub: Arc<Hub>) -> axum::Router {
 async fn health(State(hub): State<Arc<Hub>>) -> Response {
     let body = serde_json::json!({"status": "ok", "subscribers": hub.len(),
         "datagrams": hub.metrics.datagrams.load(Ordering::Relaxed)});
+    ([("content-type", "application/json")], body.to_string()).into_response()
+}
+
+/// `GET /status`: the counters as JSON (what the monitor page shows).
+async fn status(State(hub): State<Arc<Hub>>) -> Response {
+    let m = &hub.metrics;
+    let performers: serde_json::Map<String, Value> = m.performers.lock().map_or_else(
+        |_| serde_json::Map::new(),
+        |p| {
+            p.iter()
+                .map(|(k, c)| (k.clone(), serde_json::to_value(c).unwrap_or(Value::Null)))
+                .collect()
+        },
+    );
+    let rejected = m
+        .rejected
+        .lock()
+        .map_or(Value::Null, |r| serde_json::json!(*r));
+    let body = serde_json::json!({
+        "datagrams": m.datagrams.load(Ordering::Relaxed),
+        "frames": m.frames.load(Ordering::Relaxed),
+        "events": m.events.load(Ordering::Relaxed),
+        "source_errors": m.source_errors.load(Ordering::Relaxed),
+        "rejected": rejected,
+        "subscribers": hub.len(),
+        "performers": performers,
+    });
     ([("content-type", "application/json")], body.to_string()).into_response()
 }
 
@@ -416,6 +468,10 @@ async fn serve(hub: Arc<Hub>, filter: Filter, mut socket: WebSocket) {
         .is_err()
     {
         return;
+    }
+    let poses = me.filter.wants_poses();
+    if poses {
+        hub.metrics.pose_subscribers.fetch_add(1, Ordering::Relaxed);
     }
     if let Ok(mut list) = hub.subscribers.lock() {
         list.push(me.clone());
@@ -470,5 +526,33 @@ async fn serve(hub: Arc<Hub>, filter: Filter, mut socket: WebSocket) {
     }
     if let Ok(mut list) = hub.subscribers.lock() {
         list.retain(|s| !Arc::ptr_eq(s, &me));
+    }
+    if poses {
+        hub.metrics.pose_subscribers.fetch_sub(1, Ordering::Relaxed);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn query(pairs: &[(&str, &str)]) -> HashMap<String, String> {
+        pairs
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect()
+    }
+
+    #[test]
+    fn poses_go_only_to_subscribers_that_ask_for_them() {
+        let pose = serde_json::json!({"event": "pose", "performer": "a"});
+        let segment = serde_json::json!({"event": "segment", "performer": "a"});
+        let everything = Filter::from_query(&query(&[]));
+        assert!(everything.wants(&segment) && !everything.wants(&pose));
+        assert!(!everything.wants_poses());
+        let monitor = Filter::from_query(&query(&[("types", "segment,pose")]));
+        assert!(monitor.wants(&segment) && monitor.wants(&pose) && monitor.wants_poses());
+        let other = Filter::from_query(&query(&[("types", "pose"), ("performers", "b")]));
+        assert!(!other.wants(&pose));
     }
 }
