@@ -28,9 +28,10 @@
 //! - [`summary`]: what `motif inspect` reports about a clip.
 //! - [`config`]: loading and validating TOML configuration.
 //! - [`engine`]: the live engine: OSC/UDP source, per-performer pipelines on their own threads,
-//!   JSON-lines sink; the OSC and Vicon wire formats.
+//!   JSON-lines, WebSocket, OSC and MQTT sinks, the monitor page; the OSC and Vicon wire formats.
+//! - [`report`]: evaluation reports (HTML and Markdown with SVG plots) and `motif plot`.
 //!
-//! Dependencies point down: `engine` → `segment`, `eval` → `train`, `segment` → `recognizer` → `model`,
+//! Dependencies point down: `report` → `engine` (its event JSON), `eval`; `engine` → `segment`, `eval` → `train`, `segment` → `recognizer` → `model`,
 //! `transforms`, `clip` → `codec` → `skeleton`, `frame`; `dataset` and `summary` sit beside
 //! `clip`; a model knows no transforms, a transform no files or sockets; `config` (TOML
 //! loading) is at the bottom.
@@ -46,6 +47,7 @@ pub mod eval;
 pub mod frame;
 pub mod model;
 pub mod recognizer;
+pub mod report;
 pub mod restyle;
 pub mod segment;
 pub mod skeleton;

@@ -329,6 +329,10 @@ pub struct EvalArgs {
     /// test-reference pair of all decided first, both set aside, and again).
     #[arg(long)]
     greedy: bool,
+    /// Also write a report into DIR: index.html and report.md with the tables, SVG confusion
+    /// matrices, accuracy bars and likelihood curves.
+    #[arg(long, value_name = "DIR")]
+    report: Option<PathBuf>,
     #[command(flatten)]
     extra: ConfigArgs,
 }
@@ -392,6 +396,9 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
             print!("{}", report.to_text());
         }
         reports.push(report);
+    }
+    if let Some(dir) = &args.report {
+        super::plot::classify_report(dir, &recognizer, &maps, &clips, &reports)?;
     }
     if args.json {
         if reports.len() == 1 {

@@ -10,8 +10,7 @@ use super::{ConfigArgs, Reported, SegmenterArgs};
 use motif::clip::Clip;
 use motif::frame::nominal_fps;
 use motif::recognizer::Recognizer;
-use motif::segment::{Event, Segmenter, SegmenterConfig};
-use motif::transforms::resample;
+use motif::segment::SegmenterConfig;
 
 /// Arguments of `motif segment`.
 #[derive(Args)]
@@ -134,26 +133,12 @@ pub fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         }
         return Ok(());
     }
-    let motion = resample::resample(&clip.skeleton, &clip.motion, fps).map_err(|e| bad(&e))?;
-    let mut segmenter = Segmenter::new(
-        &recognizer,
-        &clip.skeleton,
-        &maps,
-        SegmenterConfig {
-            likelihood_every: args.likelihoods,
-            ..args.segmenter.config()?
-        },
-    )
-    .map_err(|e| bad(&e))?;
-    let to_input = |f: u64| (f as f64 * fps_in / fps).round() as u64;
-    let mut lines = Vec::new();
-    let mut collect = |s: &Segmenter, e: Event| {
-        lines.push(motif::engine::events::event_json(s, &e, &to_input, fps_in))
+    let config = SegmenterConfig {
+        likelihood_every: args.likelihoods,
+        ..args.segmenter.config()?
     };
-    for frame in motion.frames() {
-        segmenter.process(frame, &mut collect);
-    }
-    segmenter.flush(&mut collect);
+    let lines = motif::engine::events::clip_events(&recognizer, &clip, &maps, config)
+        .map_err(|e| bad(&e))?;
     for line in lines {
         print_line(&line, args.json);
     }

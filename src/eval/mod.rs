@@ -293,7 +293,47 @@ fn confusion_text(
 }
 
 impl Report {
-    /// The thesis's Table 7.5 layout, then the confusion matrices.
+    /// The Table 7.5 rows: each (action, style), then each action's mean, then the overall
+    /// figures, as `[action, style, clips, action accuracy, style accuracy]`.
+    pub fn table(&self) -> Vec<[String; 5]> {
+        let mut out = Vec::new();
+        let mut by_action: BTreeMap<&str, (usize, usize, usize)> = BTreeMap::new();
+        for r in &self.rows {
+            out.push([
+                r.action.clone(),
+                r.style.clone(),
+                r.clips.to_string(),
+                percent(r.action_correct, r.clips),
+                percent(r.style_correct, r.clips),
+            ]);
+            let e = by_action.entry(&r.action).or_default();
+            e.0 += r.clips;
+            e.1 += r.action_correct;
+            e.2 += r.style_correct;
+        }
+        for (action, (n, a, s)) in &by_action {
+            out.push([
+                action.to_string(),
+                "(mean)".into(),
+                n.to_string(),
+                percent(*a, *n),
+                percent(*s, *n),
+            ]);
+        }
+        let (a, s): (usize, usize) = by_action
+            .values()
+            .fold((0, 0), |acc, v| (acc.0 + v.1, acc.1 + v.2));
+        out.push([
+            "overall".into(),
+            String::new(),
+            self.clips.to_string(),
+            percent(a, self.clips),
+            percent(s, self.clips),
+        ]);
+        out
+    }
+
+    /// The report as text: [`Self::table`], the timing, the confusion matrices, failures.
     pub fn to_text(&self) -> String {
         let mut out = String::new();
         let _ = writeln!(
@@ -301,45 +341,9 @@ impl Report {
             "{:<10} {:<11} {:>6} {:>10} {:>10}",
             "action", "style", "clips", "action", "style"
         );
-        let mut by_action: BTreeMap<&str, (usize, usize, usize)> = BTreeMap::new();
-        for r in &self.rows {
-            let _ = writeln!(
-                out,
-                "{:<10} {:<11} {:>6} {:>10} {:>10}",
-                r.action,
-                r.style,
-                r.clips,
-                percent(r.action_correct, r.clips),
-                percent(r.style_correct, r.clips)
-            );
-            let e = by_action.entry(&r.action).or_default();
-            e.0 += r.clips;
-            e.1 += r.action_correct;
-            e.2 += r.style_correct;
+        for [action, style, clips, a, s] in self.table() {
+            let _ = writeln!(out, "{action:<10} {style:<11} {clips:>6} {a:>10} {s:>10}");
         }
-        for (action, (n, a, s)) in &by_action {
-            let _ = writeln!(
-                out,
-                "{:<10} {:<11} {:>6} {:>10} {:>10}",
-                action,
-                "(mean)",
-                n,
-                percent(*a, *n),
-                percent(*s, *n)
-            );
-        }
-        let (a, s): (usize, usize) = by_action
-            .values()
-            .fold((0, 0), |acc, v| (acc.0 + v.1, acc.1 + v.2));
-        let _ = writeln!(
-            out,
-            "{:<10} {:<11} {:>6} {:>10} {:>10}",
-            "overall",
-            "",
-            self.clips,
-            percent(a, self.clips),
-            percent(s, self.clips)
-        );
         let _ = writeln!(
             out,
             "method {}: {:.2} ms per clip (features included, one core)",
