@@ -1,0 +1,224 @@
+//! The monitor page and the report's plots in a real browser: Debian's Chromium, driven by
+//! Playwright (`tests/browser/check.mjs`; `.ci/run` installs both). Skipped with a printed
+//! reason when either is missing, unless `MOTIF_REQUIRE_BROWSER=1`. Screenshots are left in
+//! `target/browser/`.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+/// The browser and Playwright, or why they are not here.
+fn browser() -> Option<PathBuf> {
+    let chromium = std::env::var_os("CHROMIUM")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("/usr/bin/chromium"));
+    let script = common::repo().join("tests/browser/check.mjs");
+    let playwright = common::repo().join("tests/browser/node_modules/playwright-core");
+    let node = Command::new("node").arg("--version").output();
+    let missing = if !chromium.is_file() {
+        format!("no Chromium at {}", chromium.display())
+    } else if !node.is_ok_and(|o| o.status.success()) {
+        "no node on PATH".to_string()
+    } else if !playwright.is_dir() {
+        "no playwright-core in tests/browser (npm ci --prefix tests/browser)".to_string()
+    } else {
+        return Some(script);
+    };
+    common::skip("MOTIF_REQUIRE_BROWSER", &missing)
+}
+
+/// Runs `check.mjs` with `args`; its JSON report.
+fn check(script: &Path, args: &[&str]) -> Value {
+    let out = Command::new("node")
+        .arg(script)
+        .args(args)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "check.mjs {args:?}: {text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_str(text.trim()).unwrap_or_else(|e| panic!("{e}: {text}"))
+}
+
+fn shots() -> PathBuf {
+    let dir = common::repo().join("target/browser");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `motif demo --monitor` on a free port, killed when dropped.
+struct Demo(Child);
+
+impl Drop for Demo {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn demo(config: &Path, port_file: &Path) -> (Demo, u16) {
+    let child = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args(["demo", "--monitor", "127.0.0.1:0", "--loop", "--config"])
+        .arg(config)
+        .arg("--port-file")
+        .arg(port_file)
+        .current_dir(common::repo())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let child = Demo(child);
+    let deadline = Instant::now() + Duration::from_secs(30);
+    loop {
+        if let Ok(t) = std::fs::read_to_string(port_file)
+            && let Ok(port) = t.trim().parse()
+        {
+            return (child, port);
+        }
+        assert!(Instant::now() < deadline, "motif demo did not start");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// The demo session with live re-stylisation on, watched in the browser: the walk and then
+/// the run appear on the timeline as decided segments with their styles, the likelihood bars
+/// move (walk leads, then run does), the figure is drawn from `pose` events, and a style request
+/// from the page's form is answered and brings restyled poses.
+#[test]
+fn the_monitor_shows_the_demo_and_takes_a_style_request() {
+    let Some(script) = browser() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let root = common::repo();
+    let config = dir.path().join("demo.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "[osc]\nbind = \"127.0.0.1:0\"\n\n[defaults]\nmodel = {:?}\nskeleton = {:?}\n\
+             fps = \"auto\"\n\n[output]\njsonl = {:?}\nlikelihoods_every = 12\n\n\
+             [websocket]\nbind = \"127.0.0.1:0\"\n\n[restyle]\n",
+            root.join("models/default.motif"),
+            root.join(common::engine::WALK),
+            dir.path().join("events.jsonl"),
+        ),
+    )
+    .unwrap();
+    let (_demo, port) = demo(&config, &dir.path().join("port"));
+    let shot = shots().join("monitor.png");
+    let request = r#"{"from":"masculine","to":"feminine","weight":1}"#;
+    let seen = check(
+        &script,
+        &[
+            "monitor",
+            &format!("http://127.0.0.1:{port}/"),
+            shot.to_str().unwrap(),
+            request,
+        ],
+    );
+    println!("{seen}");
+    assert_eq!(seen["errors"], serde_json::json!([]), "{seen}");
+    assert_eq!(seen["connection"], "open");
+    let segments = seen["segments"].as_array().unwrap();
+    let actions: Vec<&str> = segments
+        .iter()
+        .filter_map(|s| s["action"].as_str())
+        .collect();
+    assert_eq!(actions, ["walk", "run"], "{seen}");
+    for s in segments {
+        assert!(s["style"].is_string(), "{s}");
+        assert!(s["width"].as_f64().unwrap() > 10.0, "{s}");
+    }
+    // The bars as sampled: walk leads at first, run later.
+    let samples = seen["samples"].as_array().unwrap();
+    let leads = |s: &Value, class: &str| s[class].as_f64().is_some_and(|p| p > 0.5);
+    let walk = samples.iter().position(|s| leads(s, "walk"));
+    let run = samples.iter().position(|s| leads(s, "run"));
+    assert!(
+        walk.is_some() && run.is_some() && walk < run,
+        "the bars did not go from walk to run: {samples:?}"
+    );
+    assert!(!leads(&samples[run.unwrap()], "walk"));
+    assert!(seen["poses"].as_u64().unwrap() > 10, "{seen}");
+    let received: u64 = seen["counters"]["received"]
+        .as_str()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(received > 100, "{seen}");
+    assert_eq!(seen["restyle_shown"], true);
+    assert_eq!(seen["answer"], "masculine → feminine at 1", "{seen}");
+    assert!(seen["restyled_poses"].as_u64().unwrap() > 5, "{seen}");
+    assert!(shot.is_file());
+}
+
+/// `motif eval classify --report` on the default model's validation clips (the shipped clips
+/// when the shared data is absent) writes a report whose every plot opens in the browser.
+#[test]
+fn the_classification_report_opens_in_the_browser_with_every_plot() {
+    let Some(script) = browser() else { return };
+    let root = common::repo();
+    let dir = shots().join("report");
+    let _ = std::fs::remove_dir_all(&dir);
+    let data = common::shared_data().map(|d| d.join("bandai-namco-research-motiondataset"));
+    let mut command = Command::new(env!("CARGO_BIN_EXE_motif"));
+    command.args([
+        "eval",
+        "classify",
+        "--model",
+        "models/default.motif",
+        "--data",
+    ]);
+    match &data {
+        Some(d) => command.arg(d).arg("--validation"),
+        None => command.arg("replay/bandai"),
+    };
+    let out = command
+        .arg("--report")
+        .arg(&dir)
+        .current_dir(&root)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let index = dir.join("index.html");
+    let shot = shots().join("report.png");
+    let seen = check(
+        &script,
+        &[
+            "report",
+            &format!("file://{}", index.display()),
+            shot.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(seen["errors"], serde_json::json!([]), "{seen}");
+    let images = seen["images"].as_array().unwrap();
+    let svgs = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "svg")
+        })
+        .count();
+    // Two confusion matrices and the bars, and a likelihood plot per (action, style) shown.
+    assert!(images.len() >= 5, "{seen}");
+    assert_eq!(images.len(), svgs, "{seen}");
+    for i in images {
+        assert_eq!(i["complete"], true, "{i}");
+        assert!(i["width"].as_u64().unwrap() > 100, "did not render: {i}");
+    }
+    assert!(seen["tables"].as_u64().unwrap() >= 1);
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(md.contains("| action | style | clips |"), "{md}");
+}
