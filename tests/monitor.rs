@@ -157,31 +157,17 @@ fn the_monitor_shows_the_demo_and_takes_a_style_request() {
     assert!(shot.is_file());
 }
 
-/// `motif eval classify --report` on the default model's validation clips (the shipped clips
-/// when the shared data is absent) writes a report whose every plot opens in the browser.
-#[test]
-fn the_classification_report_opens_in_the_browser_with_every_plot() {
-    let Some(script) = browser() else { return };
-    let root = common::repo();
-    let dir = shots().join("report");
+/// Runs `motif eval ARGS --report DIR` and opens the report in the browser: every image
+/// loads and has a size, one per SVG written, and the Markdown has `table_head`.
+fn check_report(script: &Path, name: &str, args: &[&str], table_head: &str, min_plots: usize) {
+    let dir = shots().join(format!("report-{name}"));
     let _ = std::fs::remove_dir_all(&dir);
-    let data = common::shared_data().map(|d| d.join("bandai-namco-research-motiondataset"));
-    let mut command = Command::new(env!("CARGO_BIN_EXE_motif"));
-    command.args([
-        "eval",
-        "classify",
-        "--model",
-        "models/default.motif",
-        "--data",
-    ]);
-    match &data {
-        Some(d) => command.arg(d).arg("--validation"),
-        None => command.arg("replay/bandai"),
-    };
-    let out = command
+    let out = Command::new(env!("CARGO_BIN_EXE_motif"))
+        .arg("eval")
+        .args(args)
         .arg("--report")
         .arg(&dir)
-        .current_dir(&root)
+        .current_dir(common::repo())
         .output()
         .unwrap();
     assert!(
@@ -190,9 +176,9 @@ fn the_classification_report_opens_in_the_browser_with_every_plot() {
         String::from_utf8_lossy(&out.stderr)
     );
     let index = dir.join("index.html");
-    let shot = shots().join("report.png");
+    let shot = shots().join(format!("report-{name}.png"));
     let seen = check(
-        &script,
+        script,
         &[
             "report",
             &format!("file://{}", index.display()),
@@ -211,14 +197,55 @@ fn the_classification_report_opens_in_the_browser_with_every_plot() {
                 .is_some_and(|x| x == "svg")
         })
         .count();
-    // Two confusion matrices and the bars, and a likelihood plot per (action, style) shown.
-    assert!(images.len() >= 5, "{seen}");
-    assert_eq!(images.len(), svgs, "{seen}");
+    assert!(images.len() >= min_plots, "{name}: {seen}");
+    assert_eq!(images.len(), svgs, "{name}: {seen}");
     for i in images {
-        assert_eq!(i["complete"], true, "{i}");
-        assert!(i["width"].as_u64().unwrap() > 100, "did not render: {i}");
+        assert_eq!(i["complete"], true, "{name}: {i}");
+        assert!(
+            i["width"].as_u64().unwrap() > 100,
+            "{name}: did not render: {i}"
+        );
     }
-    assert!(seen["tables"].as_u64().unwrap() >= 1);
+    assert!(seen["tables"].as_u64().unwrap() >= 1, "{name}: {seen}");
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
-    assert!(md.contains("| action | style | clips |"), "{md}");
+    assert!(md.contains(table_head), "{name}: {md}");
+}
+
+/// `motif eval classify --report` on the default model's validation clips (the shipped clips
+/// when the shared data is absent) writes a report whose every plot opens in the browser: two
+/// confusion matrices, the accuracy bars, and a likelihood plot per (action, style) shown.
+/// With the shared data, the segmentation and re-stylisation reports too.
+#[test]
+fn the_reports_open_in_the_browser_with_every_plot() {
+    let Some(script) = browser() else { return };
+    let model = "models/default.motif";
+    let Some(data) = common::shared_data().map(|d| d.join("bandai-namco-research-motiondataset"))
+    else {
+        let args = ["classify", "--model", model, "--data", "replay/bandai"];
+        check_report(&script, "classify", &args, "| action | style | clips |", 5);
+        return;
+    };
+    let data = data.to_str().unwrap();
+    let args = ["classify", "--model", model, "--data", data, "--validation"];
+    check_report(&script, "classify", &args, "| action | style | clips |", 5);
+    // Four padded streams drawn in full.
+    let args = ["segment", "--model", model, "--data", data];
+    check_report(
+        &script,
+        "segment",
+        &args,
+        "| action | style | clips | detected |",
+        4,
+    );
+    // Joint curves for four transformations.
+    let args = [
+        "restyle", "--model", model, "--data", data, "--space", "rotation",
+    ];
+    check_report(
+        &script,
+        "restyle",
+        &args,
+        "| action | transformation | takes | PCC |",
+        4,
+    );
 }

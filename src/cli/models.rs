@@ -165,6 +165,10 @@ pub struct EvalSegmentArgs {
     /// The full report as JSON.
     #[arg(long)]
     json: bool,
+    /// Also write a report into DIR: index.html and report.md with the table and a few test
+    /// streams drawn (likelihoods over time, segments found against the true pieces).
+    #[arg(long, value_name = "DIR")]
+    report: Option<PathBuf>,
     /// Use the clips the model was trained on instead of its held-out ones: for choosing
     /// settings without looking at the validation clips.
     #[arg(long)]
@@ -277,6 +281,11 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print!("{}", report.to_text());
+    }
+    if let Some(dir) = &args.report {
+        let mut doc = super::plot::document("motif: segmentation");
+        motif::report::segment::add(&mut doc, &report)?;
+        super::plot::write_report(&doc, dir)?;
     }
     Ok(())
 }

@@ -91,8 +91,7 @@ pub(super) fn classify_report(
     clips: &[Selected],
     reports: &[motif::eval::Report],
 ) -> anyhow::Result<()> {
-    let command: Vec<String> = std::env::args().collect();
-    let mut doc = Document::new("motif: classification", &command.join(" "));
+    let mut doc = document("motif: classification");
     for r in reports {
         classify::add(&mut doc, r)?;
     }
@@ -120,7 +119,19 @@ pub(super) fn classify_report(
             }
         }
     }
-    let index = doc.write(dir)?;
+    write_report(&doc, dir)
+}
+
+/// An empty report titled `title`, made by this command line.
+pub(super) fn document(title: &str) -> Document {
+    Document::new(title, &std::env::args().collect::<Vec<_>>().join(" "))
+}
+
+/// Writes `doc` into `dir` and says where.
+pub(super) fn write_report(doc: &Document, dir: &Path) -> anyhow::Result<()> {
+    let index = doc
+        .write(dir)
+        .map_err(|e| Reported(format!("--report: {e}")))?;
     eprintln!(
         "motif: wrote {} ({} plots)",
         index.display(),

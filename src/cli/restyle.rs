@@ -283,6 +283,10 @@ pub struct EvalRestyleArgs {
     /// The full report as JSON.
     #[arg(long)]
     json: bool,
+    /// Also write a report into DIR: index.html and report.md with the tables and the left
+    /// leg's joint curves over the gait cycle before and after, against the target style's.
+    #[arg(long, value_name = "DIR")]
+    report: Option<PathBuf>,
     #[command(flatten)]
     extra: ConfigArgs,
 }
@@ -338,6 +342,11 @@ pub fn eval_restyle(args: &EvalRestyleArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print!("{}", report.to_text());
+    }
+    if let Some(dir) = &args.report {
+        let mut doc = super::plot::document("motif: re-stylisation");
+        motif::report::restyle::add(&mut doc, &report)?;
+        super::plot::write_report(&doc, dir)?;
     }
     Ok(())
 }

@@ -51,6 +51,113 @@ pub struct RestyleTrial {
     pub skate_before: f64,
     /// Foot skate after, cm/s.
     pub skate_after: f64,
+    /// The mean gait cycle of a few leg channels before and after, with the target style's
+    /// (for plots; the first take of each of the first [`CURVE_PAIRS`] transformations).
+    #[serde(skip)]
+    pub curves: Option<CycleCurves>,
+}
+
+/// Transformations whose first take's cycle curves are kept.
+pub const CURVE_PAIRS: usize = 4;
+
+/// Mean gait cycles (64 phase bins, degrees) of the left leg's main rotation channels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CycleCurves {
+    /// Each channel's name (`Thigh_L Xrotation`).
+    pub channels: Vec<String>,
+    /// The input take's mean cycle, per channel.
+    pub before: Vec<Vec<f64>>,
+    /// The output's.
+    pub after: Vec<Vec<f64>>,
+    /// The mean over the target style's reference takes' mean cycles.
+    pub target: Vec<Vec<f64>>,
+}
+
+/// The cycle curves of `input` → `output` against `targets`, for the left thigh's and knee's
+/// rotation channel that moves most in the input.
+fn cycle_curves(
+    skeleton: &Skeleton,
+    map: &crate::skeleton::canonical::CanonicalMap,
+    input: &Motion,
+    output: &Motion,
+    targets: &[Clip],
+) -> Option<CycleCurves> {
+    let bins = 64;
+    let mut channels = Vec::new();
+    let mut names = Vec::new();
+    for joint in [CanonicalJoint::LeftUpperLeg, CanonicalJoint::LeftLowerLeg] {
+        let j = map.get(joint)?;
+        let rotations = skeleton.joints()[j].rotation_channels();
+        let range = |c: usize| {
+            let mut v: Vec<f64> = input.frames().map(|f| f[c]).collect();
+            crate::transforms::filter::unwrap_degrees(&mut v);
+            let (lo, hi) = v
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            hi - lo
+        };
+        let (axis, c) = rotations
+            .into_iter()
+            .max_by(|a, b| range(a.1).total_cmp(&range(b.1)))?;
+        channels.push(c);
+        names.push(format!("{} {axis:?}rotation", skeleton.joints()[j].name));
+    }
+    let cycle = |m: &Motion| {
+        crate::restyle::cycle::mean_cycle(skeleton, map, &[m], &[], &channels, bins).map(|c| c.0)
+    };
+    // Each channel's curve unwrapped, so a rotation near ±180° reads as one line.
+    let split = |flat: Vec<f64>| -> Vec<Vec<f64>> {
+        (0..channels.len())
+            .map(|c| {
+                let mut v: Vec<f64> = (0..bins).map(|k| flat[k * channels.len() + c]).collect();
+                crate::transforms::filter::unwrap_degrees(&mut v);
+                v
+            })
+            .collect()
+    };
+    let before = split(cycle(input)?);
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    // A curve moved by whole turns to lie nearest the input's channel `c`.
+    let near = |c: usize, mut v: Vec<f64>| -> Vec<f64> {
+        let turns = ((mean(&before[c]) - mean(&v)) / 360.0).round();
+        v.iter_mut().for_each(|x| *x += 360.0 * turns);
+        v
+    };
+    let after: Vec<Vec<f64>> = split(cycle(output)?)
+        .into_iter()
+        .enumerate()
+        .map(|(c, v)| near(c, v))
+        .collect();
+    let references: Vec<Vec<Vec<f64>>> = targets
+        .iter()
+        .filter(|t| t.skeleton.channel_count() == skeleton.channel_count())
+        .filter_map(|t| cycle(&t.motion))
+        .map(|flat| {
+            split(flat)
+                .into_iter()
+                .enumerate()
+                .map(|(c, v)| near(c, v))
+                .collect()
+        })
+        .collect();
+    if references.is_empty() {
+        return None;
+    }
+    let target = (0..channels.len())
+        .map(|c| {
+            (0..bins)
+                .map(|k| references.iter().map(|r| r[c][k]).sum::<f64>() / references.len() as f64)
+                .collect()
+        })
+        .collect();
+    Some(CycleCurves {
+        channels: names,
+        before,
+        after,
+        target,
+    })
 }
 
 /// The whole evaluation.
@@ -197,9 +304,23 @@ pub fn evaluate(
                 .map(move |s| (d, s))
         })
         .collect();
+    // The first job of each of the first CURVE_PAIRS transformations keeps its curves.
+    let mut pairs = Vec::new();
+    let with_curves: Vec<bool> = jobs
+        .iter()
+        .map(|(d, _)| {
+            let pair = (&d.action, &d.from, &d.to);
+            let first = pairs.len() < CURVE_PAIRS && !pairs.contains(&pair);
+            if first {
+                pairs.push(pair);
+            }
+            first
+        })
+        .collect();
     let trials = jobs
         .par_iter()
-        .filter_map(|(d, s)| {
+        .zip(&with_curves)
+        .filter_map(|((d, s), &keep_curves)| {
             let clip = read(s)?;
             let map = maps.resolve(&clip.skeleton).ok()?;
             let motion = match (how, forest) {
@@ -234,6 +355,15 @@ pub fn evaluate(
                 v.iter().sum::<f64>() / v.len().max(1) as f64
             };
             let (rho_target, rho_source) = (mean(&d.to), mean(&d.from));
+            let curves = if keep_curves {
+                let targets = reference
+                    .get(&(d.action.clone(), d.to.clone()))
+                    .map(Vec::as_slice)
+                    .unwrap_or(&[]);
+                cycle_curves(&clip.skeleton, &map, &clip.motion, &motion, targets)
+            } else {
+                None
+            };
             let output = Clip {
                 skeleton: clip.skeleton.clone(),
                 motion,
@@ -252,6 +382,7 @@ pub fn evaluate(
                 classified_action: c.action,
                 skate_before: skate(&clip, maps),
                 skate_after: skate(&output, maps),
+                curves,
             })
         })
         .collect();
@@ -280,6 +411,52 @@ impl RestyleReport {
         )
     }
 
+    /// How the takes were restyled, in words.
+    pub fn how_text(&self) -> String {
+        match self.how {
+            How::Additive(s) => format!("additive, {s:?} space"),
+            How::Retimed(s) => format!("additive, {s:?} space, retimed"),
+            How::Forest => "ANN transfer".into(),
+        }
+    }
+
+    /// Tables 7.7–7.8 rows: per action and pair, then all, as `[action, transformation,
+    /// takes, PCC, style, action, skate in, skate out]`.
+    pub fn table(&self) -> Vec<[String; 8]> {
+        let mut groups: BTreeMap<(String, String, String), Vec<&RestyleTrial>> = BTreeMap::new();
+        for t in &self.trials {
+            groups
+                .entry((t.action.clone(), t.from.clone(), t.to.clone()))
+                .or_default()
+                .push(t);
+        }
+        let mean = |v: &[&RestyleTrial], f: &dyn Fn(&RestyleTrial) -> f64| {
+            v.iter().map(|t| f(t)).sum::<f64>() / v.len().max(1) as f64
+        };
+        let row = |action: String, pair: String, list: &[&RestyleTrial]| {
+            let pct = |x: f64| format!("{:.1}%", 100.0 * x);
+            [
+                action,
+                pair,
+                list.len().to_string(),
+                pct(Self::share(list, |t| t.rho_target > t.rho_source)),
+                pct(Self::share(list, |t| {
+                    t.classified_style.as_deref() == Some(t.to.as_str())
+                })),
+                pct(Self::share(list, |t| t.classified_action == t.action)),
+                format!("{:.1}", mean(list, &|t| t.skate_before)),
+                format!("{:.1}", mean(list, &|t| t.skate_after)),
+            ]
+        };
+        let mut rows: Vec<[String; 8]> = groups
+            .iter()
+            .map(|((action, from, to), list)| row(action.clone(), format!("{from} → {to}"), list))
+            .collect();
+        let all: Vec<&RestyleTrial> = self.trials.iter().collect();
+        rows.push(row("all".into(), String::new(), &all));
+        rows
+    }
+
     /// Tables 7.7–7.8: per action and pair.
     pub fn to_text(&self) -> String {
         let mut out = String::new();
@@ -295,52 +472,14 @@ impl RestyleReport {
             "skate in",
             "skate out",
             self.weight,
-            match self.how {
-                How::Additive(s) => format!("additive, {s:?} space"),
-                How::Retimed(s) => format!("additive, {s:?} space, retimed"),
-                How::Forest => "ANN transfer".into(),
-            }
+            self.how_text()
         );
-        let mut groups: BTreeMap<(String, String, String), Vec<&RestyleTrial>> = BTreeMap::new();
-        for t in &self.trials {
-            groups
-                .entry((t.action.clone(), t.from.clone(), t.to.clone()))
-                .or_default()
-                .push(t);
-        }
-        let mean = |v: &[&RestyleTrial], f: &dyn Fn(&RestyleTrial) -> f64| {
-            v.iter().map(|t| f(t)).sum::<f64>() / v.len().max(1) as f64
-        };
-        for ((action, from, to), list) in &groups {
+        for [action, pair, takes, pcc, style, kept, skate_in, skate_out] in self.table() {
             let _ = writeln!(
                 out,
-                "{:<6} {:<22} {:>5} {:>7.1}% {:>7.1}% {:>7.1}% {:>9.1} {:>9.1}",
-                action,
-                format!("{from} → {to}"),
-                list.len(),
-                100.0 * Self::share(list, |t| t.rho_target > t.rho_source),
-                100.0
-                    * Self::share(list, |t| t.classified_style.as_deref()
-                        == Some(t.to.as_str())),
-                100.0 * Self::share(list, |t| t.classified_action == t.action),
-                mean(list, &|t| t.skate_before),
-                mean(list, &|t| t.skate_after),
+                "{action:<6} {pair:<22} {takes:>5} {pcc:>8} {style:>8} {kept:>8} {skate_in:>9} {skate_out:>9}"
             );
         }
-        let (p, s, a) = self.totals();
-        let all: Vec<&RestyleTrial> = self.trials.iter().collect();
-        let _ = writeln!(
-            out,
-            "{:<6} {:<22} {:>5} {:>7.1}% {:>7.1}% {:>7.1}% {:>9.1} {:>9.1}",
-            "all",
-            "",
-            self.trials.len(),
-            100.0 * p,
-            100.0 * s,
-            100.0 * a,
-            mean(&all, &|t| t.skate_before),
-            mean(&all, &|t| t.skate_after),
-        );
         let _ = writeln!(
             out,
             "PCC: output closer to the target style's takes than to the source's (eq. 6.12); style and action: the model's HMMs on the output; skate: foot speed in contact, cm/s"

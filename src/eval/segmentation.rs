@@ -63,6 +63,32 @@ pub struct SegmentationReport {
     pub false_segments: usize,
     /// The model rate (frames per second).
     pub fps: f64,
+    /// A few of the padded streams in full, for plots (the online method only).
+    #[serde(skip)]
+    pub examples: Vec<Example>,
+}
+
+/// Padded streams kept in full for reports.
+pub const EXAMPLES: usize = 4;
+
+/// One padded stream in full: its pieces, the segments found and the likelihoods over it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Example {
+    /// The clip.
+    pub file: String,
+    /// `meaningless` or the distractor clips' names.
+    pub padding: String,
+    /// The stream's length, seconds.
+    pub length: f64,
+    /// The true pieces: `(start s, end s, class, label)` of the padding before, the clip and
+    /// the padding after (the paddings' class is `background`).
+    pub truth: Vec<(f64, f64, String, String)>,
+    /// The segments found, as `truth`.
+    pub found: Vec<(f64, f64, String, String)>,
+    /// Background, then each action: the likelihoods' order.
+    pub classes: Vec<String>,
+    /// `(seconds, normalised likelihood of each class)`, every 4 model frames.
+    pub likelihoods: Vec<(f64, Vec<f64>)>,
 }
 
 /// A random walk from `clip`'s first frame, `frames` long, with each channel stepping by its own
@@ -147,6 +173,7 @@ pub fn evaluate(
         .filter_map(|s| read(s).map(|c| (c.file_name().to_string(), c)))
         .collect();
     let mut trials = Vec::new();
+    let mut examples = Vec::new();
     for (i, s) in actions.iter().enumerate() {
         let Some(clip) = read(s) else { continue };
         let Ok(map) = maps.resolve(&clip.skeleton) else {
@@ -174,6 +201,25 @@ pub fn evaluate(
         let Some(found) = segments_of(recognizer, &joined, maps, config, metric) else {
             continue;
         };
+        // One stream of each action with each kind of padding, while there is room.
+        let kind = (s.action.as_str(), use_distractor);
+        if metric.is_none()
+            && examples.len() < EXAMPLES
+            && !examples
+                .iter()
+                .any(|(k, _): &((String, bool), Example)| (k.0.as_str(), k.1) == kind)
+            && let Some(e) = example(
+                recognizer,
+                &joined,
+                maps,
+                config,
+                &stream.pieces,
+                s,
+                &padding,
+            )
+        {
+            examples.push(((s.action.clone(), use_distractor), e));
+        }
         let (first, last) = stream.pieces[1];
         let overlap =
             |g: &Segment| (g.end_frame.min(last) + 1).saturating_sub(g.start_frame.max(first));
@@ -225,10 +271,87 @@ pub fn evaluate(
         distractor_minutes: minutes,
         false_segments,
         fps,
+        examples: examples.into_iter().map(|e| e.1).collect(),
     }
 }
 
-fn stats(trials: &[&Trial], fps: f64) -> String {
+/// Runs the segmenter over `stream` again, taking its likelihoods every 4 frames, for a plot
+/// (a second run, so the figures of the evaluation are the first run's, untouched).
+fn example(
+    recognizer: &Recognizer,
+    stream: &Clip,
+    maps: &CanonicalMaps,
+    config: SegmenterConfig,
+    pieces: &[(u64, u64)],
+    clip: &Selected,
+    padding: &str,
+) -> Option<Example> {
+    let config = SegmenterConfig {
+        likelihood_every: 4,
+        ..config
+    };
+    let mut segmenter = Segmenter::new(recognizer, &stream.skeleton, maps, config).ok()?;
+    let fps = recognizer.preprocess.fps;
+    let mut found = Vec::new();
+    let mut likelihoods = Vec::new();
+    let mut on_event = |s: &Segmenter, e: Event| match e {
+        Event::Segment(g) => {
+            let action = s.action_name(g.action).to_string();
+            let label = match g.style {
+                Some(i) => format!("{action} · {}", s.style_name(g.action, i)),
+                None => action.clone(),
+            };
+            found.push((
+                g.start_frame as f64 / fps,
+                g.end_frame as f64 / fps,
+                action,
+                label,
+            ));
+        }
+        Event::Likelihoods { frame, .. } => {
+            likelihoods.push((frame as f64 / fps, s.likelihoods().to_vec()));
+        }
+        Event::Onset { .. } => {}
+    };
+    for frame in stream.motion.frames() {
+        segmenter.process(frame, &mut on_event);
+    }
+    segmenter.flush(&mut on_event);
+    let mut classes = vec!["background".to_string()];
+    classes.extend(recognizer.actions.iter().map(|a| a.name.clone()));
+    let span = |(a, b): (u64, u64), class: &str, label: &str| {
+        (
+            a as f64 / fps,
+            (b + 1) as f64 / fps,
+            class.to_string(),
+            label.to_string(),
+        )
+    };
+    let pad = if padding == "meaningless" {
+        "meaningless"
+    } else {
+        "distractor"
+    };
+    Some(Example {
+        file: clip.path.file_name()?.to_string_lossy().into_owned(),
+        padding: padding.to_string(),
+        length: stream.motion.len() as f64 / fps,
+        truth: vec![
+            span(pieces[0], "background", pad),
+            span(
+                pieces[1],
+                &clip.action,
+                &format!("{} · {}", clip.action, clip.style),
+            ),
+            span(pieces[2], "background", pad),
+        ],
+        found,
+        classes,
+        likelihoods,
+    })
+}
+
+fn stats(trials: &[&Trial], fps: f64) -> [String; 4] {
     let hits: Vec<&&Trial> = trials.iter().filter(|t| t.detected).collect();
     let mean = |f: &dyn Fn(&Trial) -> Option<f64>| {
         let v: Vec<f64> = hits.iter().filter_map(|t| f(t)).collect();
@@ -238,20 +361,49 @@ fn stats(trials: &[&Trial], fps: f64) -> String {
             v.iter().sum::<f64>() / v.len() as f64
         }
     };
-    let (s, e) = (mean(&|t| t.start_error), mean(&|t| t.end_error));
-    format!(
-        "{:>5} {:>5}/{:<5} {:>7.2} ({:>4.0} ms) {:>7.2} ({:>4.0} ms)",
-        trials.len(),
-        hits.len(),
-        trials.len(),
-        s,
-        s / fps * 1000.0,
-        e,
-        e / fps * 1000.0
-    )
+    let error = |e: f64| format!("{e:.2} ({:.0} ms)", e / fps * 1000.0);
+    [
+        trials.len().to_string(),
+        format!("{}/{}", hits.len(), trials.len()),
+        error(mean(&|t| t.start_error)),
+        error(mean(&|t| t.end_error)),
+    ]
 }
 
 impl SegmentationReport {
+    /// The Table 7.3 rows: each (action, style), then overall, as `[action, style, clips,
+    /// detected, start error, end error]` (errors in frames, with milliseconds).
+    pub fn table(&self) -> Vec<[String; 6]> {
+        let mut cells: BTreeMap<(&str, &str), Vec<&Trial>> = BTreeMap::new();
+        for t in &self.trials {
+            cells.entry((&t.action, &t.style)).or_default().push(t);
+        }
+        let all: Vec<&Trial> = self.trials.iter().collect();
+        cells
+            .iter()
+            .map(|((a, s), trials)| (a.to_string(), s.to_string(), trials))
+            .chain(std::iter::once((
+                "overall".to_string(),
+                String::new(),
+                &all,
+            )))
+            .map(|(a, s, trials)| {
+                let [clips, detected, start, end] = stats(trials, self.fps);
+                [a, s, clips, detected, start, end]
+            })
+            .collect()
+    }
+
+    /// The median decision latency, seconds.
+    pub fn median_latency(&self) -> f64 {
+        let mut latencies: Vec<f64> = self.trials.iter().filter_map(|t| t.latency_s).collect();
+        latencies.sort_by(f64::total_cmp);
+        latencies
+            .get(latencies.len() / 2)
+            .copied()
+            .unwrap_or(f64::NAN)
+    }
+
     /// The thesis's Table 7.3 layout, then detection, false segments and latency.
     pub fn to_text(&self) -> String {
         let mut out = String::new();
@@ -260,27 +412,13 @@ impl SegmentationReport {
             "{:<10} {:<11} {:>5} {:>11} {:>17} {:>17}",
             "action", "style", "clips", "detected", "start error", "end error"
         );
-        let mut cells: BTreeMap<(&str, &str), Vec<&Trial>> = BTreeMap::new();
-        for t in &self.trials {
-            cells.entry((&t.action, &t.style)).or_default().push(t);
+        for [a, s, clips, detected, start, end] in self.table() {
+            let _ = writeln!(
+                out,
+                "{a:<10} {s:<11} {clips:>5} {detected:>11} {start:>17} {end:>17}"
+            );
         }
-        for ((a, s), trials) in &cells {
-            let _ = writeln!(out, "{a:<10} {s:<11} {}", stats(trials, self.fps));
-        }
-        let all: Vec<&Trial> = self.trials.iter().collect();
-        let _ = writeln!(
-            out,
-            "{:<10} {:<11} {}",
-            "overall",
-            "",
-            stats(&all, self.fps)
-        );
-        let mut latencies: Vec<f64> = self.trials.iter().filter_map(|t| t.latency_s).collect();
-        latencies.sort_by(f64::total_cmp);
-        let median = latencies
-            .get(latencies.len() / 2)
-            .copied()
-            .unwrap_or(f64::NAN);
+        let median = self.median_latency();
         let extra: usize = self.trials.iter().map(|t| t.extra_segments).sum();
         let _ = writeln!(
             out,

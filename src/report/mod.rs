@@ -6,6 +6,8 @@
 
 pub mod classify;
 pub mod plot;
+pub mod restyle;
+pub mod segment;
 pub mod trace;
 
 use std::fmt::Write as _;
