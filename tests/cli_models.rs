@@ -181,3 +181,54 @@ fn the_default_model_loads_and_classifies_the_shipped_bandai_clips() {
     let show = ok(&motif(&["model", "show", "models/default.motif"]));
     assert!(show.contains("feminine") && show.contains("neutral"));
 }
+
+/// `motif plot` draws the shipped session: the segments it labels are those `motif segment`
+/// finds, each class has a curve, and a file name that is not `.svg` is refused.
+#[test]
+fn plot_draws_the_segments_that_segment_finds() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("session.svg");
+    let session = "replay/sessions/walk-run-dash-walk.bvh.gz";
+    let model = "models/default.motif";
+    ok(&motif(&[
+        "plot",
+        session,
+        "--model",
+        model,
+        "-o",
+        out.to_str().unwrap(),
+    ]));
+    let svg = std::fs::read_to_string(&out).unwrap();
+    assert!(svg.starts_with("<svg"), "{}", &svg[..100.min(svg.len())]);
+    let segments = ok(&motif(&["segment", "--model", model, session, "--json"]));
+    let labels: Vec<String> = segments
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .filter(|e| e["event"] == "segment")
+        .map(|e| {
+            format!(
+                "{} · {}",
+                e["action"].as_str().unwrap(),
+                e["style"].as_str().unwrap()
+            )
+        })
+        .collect();
+    assert_eq!(labels.len(), 3, "{labels:?}");
+    // The text of every <text> element.
+    let texts: Vec<&str> = svg
+        .split("</text>")
+        .filter_map(|piece| piece.rsplit_once('>').map(|(_, t)| t.trim()))
+        .collect();
+    let drawn: Vec<&str> = texts
+        .iter()
+        .copied()
+        .filter(|t| t.contains(" · "))
+        .collect();
+    assert_eq!(drawn, labels, "segments drawn");
+    for class in ["background", "walk", "run"] {
+        assert!(texts.contains(&class), "no legend for {class}");
+    }
+    let refused = motif(&["plot", session, "--model", model, "-o", "session.png"]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("SVG"));
+}
