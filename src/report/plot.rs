@@ -3,6 +3,7 @@
 //! its `ttf` feature); label widths are estimated.
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -173,6 +174,38 @@ pub fn confusion(
     })
 }
 
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draws `curves` (coloured by their place in `classes`) with a legend at `legend`.
+fn lines<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    curves: &[Series],
+    classes: &[String],
+    legend: SeriesLabelPosition,
+) -> Result<(), String> {
+    let e = |e: &dyn std::fmt::Display| e.to_string();
+    for c in curves {
+        let colour = colour_of(&c.name, classes);
+        chart
+            .draw_series(LineSeries::new(
+                c.points.iter().copied(),
+                colour.stroke_width(2),
+            ))
+            .map_err(|x| e(&x))?
+            .label(c.name.clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(legend)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(0xcc, 0xcc, 0xcc))
+        .draw()
+        .map_err(|x| e(&x))
+}
+
 /// Grouped bars: for each of `labels`, one bar per series (`(name, values)`, in percent).
 pub fn bars(
     title: &str,
@@ -276,26 +309,7 @@ pub fn timeline(
                 .x_labels(0)
                 .draw()
                 .map_err(|x| e(&x))?;
-            for c in curves {
-                let colour = colour_of(&c.name, classes);
-                chart
-                    .draw_series(LineSeries::new(
-                        c.points.iter().copied(),
-                        colour.stroke_width(2),
-                    ))
-                    .map_err(|x| e(&x))?
-                    .label(c.name.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
-                    });
-            }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(0xcc, 0xcc, 0xcc))
-                .draw()
-                .map_err(|x| e(&x))?;
+            lines(&mut chart, curves, classes, SeriesLabelPosition::UpperLeft)?;
         } else {
             upper
                 .draw(&Text::new(
@@ -417,26 +431,7 @@ pub fn panels(
                 .y_desc(y_label)
                 .draw()
                 .map_err(|x| e(&x))?;
-            for c in curves {
-                let colour = colour_of(&c.name, &names);
-                chart
-                    .draw_series(LineSeries::new(
-                        c.points.iter().copied(),
-                        colour.stroke_width(2),
-                    ))
-                    .map_err(|x| e(&x))?
-                    .label(c.name.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
-                    });
-            }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(0xcc, 0xcc, 0xcc))
-                .draw()
-                .map_err(|x| e(&x))?;
+            lines(&mut chart, curves, &names, SeriesLabelPosition::UpperRight)?;
         }
         Ok(())
     })
