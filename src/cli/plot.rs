@@ -124,7 +124,10 @@ pub(super) fn classify_report(
 
 /// An empty report titled `title`, made by this command line.
 pub(super) fn document(title: &str) -> Document {
-    Document::new(title, &std::env::args().collect::<Vec<_>>().join(" "))
+    let command: Vec<String> = std::iter::once("motif".to_string())
+        .chain(std::env::args().skip(1))
+        .collect();
+    Document::new(title, &command.join(" "))
 }
 
 /// Writes `doc` into `dir` and says where.

@@ -10,8 +10,9 @@
 //! `joints` holds the skeleton's joints in file order, then its end sites; `parents[i]` is the
 //! index of point `i`'s parent, -1 for a root. Positions are in the skeleton's unit (Bandai:
 //! cm), Y up as in BVH, rounded to 0.1. Poses go to WebSocket subscribers that ask for them
-//! (`types=pose`) and nowhere else: they are not written to the JSON lines, OSC or MQTT, and
-//! are the first events dropped for a slow subscriber. While no subscriber asks for them none
+//! (`types=pose`) and nowhere else: they are not written to the JSON lines, OSC or MQTT, are
+//! dropped rather than make a performer wait for a busy sink, and are the first events dropped
+//! for a slow subscriber. While no subscriber asks for them none
 //! are computed; each one costs a forward-kinematics solve (about a microsecond on the shipped
 //! skeleton) and its JSON.
 

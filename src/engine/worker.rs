@@ -46,8 +46,14 @@ impl Worker {
         } = self;
 
         let mut emit = |v: Value| {
-            // Blocks when the sink is behind: events are never dropped.
-            let _ = events.send(v);
+            if v["event"] == "pose" {
+                // A pose (for the monitor's figure) never makes the performer wait: with the
+                // sink behind, it is dropped.
+                let _ = events.try_send(v);
+            } else {
+                // Blocks when the sink is behind: events are never dropped.
+                let _ = events.send(v);
+            }
         };
         let mut last_report = Instant::now();
         let mut taken = 0u64;
