@@ -1,7 +1,7 @@
-//! The monitor page and the report's plots in a real browser: Debian's Chromium, driven by
-//! Playwright (`tests/browser/check.mjs`; `.ci/run` installs both). Skipped with a printed
-//! reason when either is missing, unless `MOTIF_REQUIRE_BROWSER=1`. Screenshots are left in
-//! `target/browser/`.
+//! The monitor page and the report's plots in real browsers: Debian's Chromium driven by
+//! Playwright, and Debian's Firefox ESR driven by Puppeteer over WebDriver BiDi
+//! (`tests/browser/check.mjs`; `.ci/run` installs them all). Skipped with a printed reason when
+//! one is missing, unless `MOTIF_REQUIRE_BROWSER=1`. Screenshots are left in `target/browser/`.
 
 mod common;
 
@@ -11,31 +11,54 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-/// The browser and Playwright, or why they are not here.
-fn browser() -> Option<PathBuf> {
-    let chromium = std::env::var_os("CHROMIUM")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from("/usr/bin/chromium"));
+/// A browser `check.mjs` can drive.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Browser {
+    Chromium,
+    Firefox,
+}
+
+impl Browser {
+    fn name(self) -> &'static str {
+        match self {
+            Browser::Chromium => "chromium",
+            Browser::Firefox => "firefox",
+        }
+    }
+}
+
+/// The script, when the browser, node and its driver are here; else why not.
+fn browser(kind: Browser) -> Option<PathBuf> {
+    let (variable, default, driver) = match kind {
+        Browser::Chromium => ("CHROMIUM", "/usr/bin/chromium", "playwright-core"),
+        Browser::Firefox => ("FIREFOX", "/usr/bin/firefox-esr", "puppeteer-core"),
+    };
+    let executable =
+        std::env::var_os(variable).map_or_else(|| PathBuf::from(default), PathBuf::from);
     let script = common::repo().join("tests/browser/check.mjs");
-    let playwright = common::repo().join("tests/browser/node_modules/playwright-core");
     let node = Command::new("node").arg("--version").output();
-    let missing = if !chromium.is_file() {
-        format!("no Chromium at {}", chromium.display())
+    let missing = if !executable.is_file() {
+        format!("no {} at {}", kind.name(), executable.display())
     } else if !node.is_ok_and(|o| o.status.success()) {
         "no node on PATH".to_string()
-    } else if !playwright.is_dir() {
-        "no playwright-core in tests/browser (npm ci --prefix tests/browser)".to_string()
+    } else if !common::repo()
+        .join("tests/browser/node_modules")
+        .join(driver)
+        .is_dir()
+    {
+        format!("no {driver} in tests/browser (npm ci --prefix tests/browser)")
     } else {
         return Some(script);
     };
     common::skip("MOTIF_REQUIRE_BROWSER", &missing)
 }
 
-/// Runs `check.mjs` with `args`; its JSON report.
-fn check(script: &Path, args: &[&str]) -> Value {
+/// Runs `check.mjs` with `args` in `kind`; its JSON report.
+fn check(script: &Path, kind: Browser, args: &[&str]) -> Value {
     let out = Command::new("node")
         .arg(script)
         .args(args)
+        .env("BROWSER", kind.name())
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
@@ -92,8 +115,18 @@ fn demo(config: &Path, port_file: &Path) -> (Demo, u16) {
 /// move (walk leads, then run does), the figure is drawn from `pose` events, and a style request
 /// from the page's form is answered and brings restyled poses.
 #[test]
-fn the_monitor_shows_the_demo_and_takes_a_style_request() {
-    let Some(script) = browser() else { return };
+fn the_monitor_shows_the_demo_and_takes_a_style_request_in_chromium() {
+    monitor_in(Browser::Chromium);
+}
+
+/// The same in Firefox.
+#[test]
+fn the_monitor_shows_the_demo_and_takes_a_style_request_in_firefox() {
+    monitor_in(Browser::Firefox);
+}
+
+fn monitor_in(kind: Browser) {
+    let Some(script) = browser(kind) else { return };
     let dir = tempfile::tempdir().unwrap();
     let root = common::repo();
     let config = dir.path().join("demo.toml");
@@ -110,10 +143,11 @@ fn the_monitor_shows_the_demo_and_takes_a_style_request() {
     )
     .unwrap();
     let (_demo, port) = demo(&config, &dir.path().join("port"));
-    let shot = shots().join("monitor.png");
+    let shot = shots().join(format!("monitor-{}.png", kind.name()));
     let request = r#"{"from":"masculine","to":"feminine","weight":1}"#;
     let seen = check(
         &script,
+        kind,
         &[
             "monitor",
             &format!("http://127.0.0.1:{port}/"),
@@ -179,6 +213,7 @@ fn check_report(script: &Path, name: &str, args: &[&str], table_head: &str, min_
     let shot = shots().join(format!("report-{name}.png"));
     let seen = check(
         script,
+        Browser::Chromium,
         &[
             "report",
             &format!("file://{}", index.display()),
@@ -217,7 +252,9 @@ fn check_report(script: &Path, name: &str, args: &[&str], table_head: &str, min_
 /// With the shared data, the segmentation and re-stylisation reports too.
 #[test]
 fn the_reports_open_in_the_browser_with_every_plot() {
-    let Some(script) = browser() else { return };
+    let Some(script) = browser(Browser::Chromium) else {
+        return;
+    };
     let model = "models/default.motif";
     let Some(data) = common::shared_data().map(|d| d.join("bandai-namco-research-motiondataset"))
     else {

@@ -1,5 +1,5 @@
-// Drives Debian's Chromium headless for tests/monitor.rs and prints what it saw as one JSON
-// object on stdout; the Rust test makes the assertions.
+// Drives a headless browser for tests/monitor.rs and prints what it saw as one JSON object on
+// stdout; the Rust test makes the assertions.
 //
 //   node check.mjs monitor URL SCREENSHOT.png [STYLE_REQUEST_JSON]
 //     Opens the monitor, samples the likelihood bars every 200 ms until two decided segments
@@ -7,24 +7,51 @@
 //     re-stylisation form, and saves a screenshot.
 //   node check.mjs report INDEX.html SCREENSHOT.png
 //     Opens a report from disk and says, for each image, whether it loaded and its size.
-import { chromium } from "playwright-core";
+//
+// BROWSER=chromium (the default) runs Debian's Chromium with Playwright; BROWSER=firefox runs
+// Debian's Firefox ESR with Puppeteer over WebDriver BiDi. Neither downloads a browser.
 
 const [mode, target, screenshot, request] = process.argv.slice(2);
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
-  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync"],
-});
-const out = { errors: [] };
+const kind = process.env.BROWSER || "chromium";
+const viewport = { width: 1100, height: 640 };
+const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
+
+async function open() {
+  if (kind === "firefox") {
+    const puppeteer = (await import("puppeteer-core")).default;
+    const browser = await puppeteer.launch({
+      browser: "firefox",
+      executablePath: process.env.FIREFOX || "/usr/bin/firefox-esr",
+      headless: true,
+      extraPrefsFirefox: { "network.proxy.type": 0 },
+    });
+    const page = await browser.newPage();
+    await page.setViewport(viewport);
+    return { browser, page };
+  }
+  const { chromium } = await import("playwright-core");
+  const browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+    args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+      "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+  });
+  return { browser, page: await browser.newPage({ viewport }) };
+}
+
+const out = { browser: kind, errors: [] };
+const { browser, page } = await open();
 try {
-  const page = await browser.newPage({ viewport: { width: 1100, height: 640 } });
   page.on("pageerror", (e) => out.errors.push(String(e)));
   page.on("console", (m) => { if (m.type() === "error") out.errors.push(m.text()); });
   await page.goto(target);
   if (mode === "monitor") {
     await monitor(page);
   } else if (mode === "report") {
-    await page.waitForLoadState("load");
+    // Every image has loaded or failed.
+    for (let i = 0; i < 100; i++) {
+      if (await page.$$eval("img", (list) => list.every((img) => img.complete))) break;
+      await sleep(100);
+    }
     out.images = await page.$$eval("img", (images) => images.map((i) => ({
       src: i.getAttribute("src"), complete: i.complete, width: i.naturalWidth,
       height: i.naturalHeight,
@@ -52,7 +79,7 @@ async function monitor(page) {
   while (Date.now() < deadline) {
     out.samples.push(await bars());
     if ((await page.$$(decided)).length >= 2) break;
-    await page.waitForTimeout(200);
+    await sleep(200);
   }
   out.segments = await page.$$eval(decided, (list) => list.map((s) => ({
     action: s.dataset.action, style: s.dataset.style || null, text: s.textContent,
@@ -66,15 +93,20 @@ async function monitor(page) {
   out.restyle_shown = await page.$eval(`${performer} form.restyle`, (f) => !f.hidden);
   if (request) {
     const r = JSON.parse(request);
-    await page.selectOption(`${performer} form.restyle select[name=from]`, r.from);
-    await page.selectOption(`${performer} form.restyle select[name=to]`, r.to);
-    await page.fill(`${performer} form.restyle input[name=weight]`, String(r.weight));
-    await page.click(`${performer} form.restyle button[type=submit]`);
-    await page.waitForFunction((sel) => document.querySelector(sel).textContent.length > 0,
-      `${performer} form.restyle .answer`, { timeout: 10000 });
-    out.answer = await page.$eval(`${performer} form.restyle .answer`, (a) => a.textContent);
+    const form = `${performer} form.restyle`;
+    // Set as a user would: choose, slide, press Apply.
+    await page.$eval(form, (f, r) => {
+      f.elements.from.value = r.from;
+      f.elements.to.value = r.to;
+      f.elements.weight.value = String(r.weight);
+      f.elements.weight.dispatchEvent(new Event("input"));
+    }, r);
+    await page.click(`${form} button[type=submit]`);
+    const answer = () => page.$eval(`${form} .answer`, (a) => a.textContent);
+    for (let i = 0; i < 100 && !(await answer()); i++) await sleep(100);
+    out.answer = await answer();
     // Let a few restyled poses arrive for the screenshot.
-    await page.waitForTimeout(1500);
+    await sleep(1500);
     out.restyled_poses = await page.$eval(`${performer} canvas.figure`,
       (c) => Number(c.dataset.restyled || 0));
   }

@@ -187,8 +187,8 @@ function drawFigure(p) {
   // The scale follows the figure's height slowly, so it does not pump with each step.
   const wanted = height > 0 ? (0.7 * size) / (height * 1.15) : 1;
   p.scale = p.scale ? p.scale + 0.05 * (wanted - p.scale) : wanted;
-  const mean = (k) => body.reduce((sum, q) => sum + q[k], 0) / body.length;
-  const root = [mean(0), floor, mean(2)];
+  const mean = (pts, k) => pts.reduce((sum, q) => sum + q[k], 0) / pts.length;
+  const root = [mean(body, 0), floor, mean(body, 2)];
   const centre = root;
   // The floor: a grid fixed in the world, sliding under the figure as it moves.
   const step = height > 0 ? Math.pow(10, Math.round(Math.log10(height / 3))) : 50;
@@ -209,8 +209,8 @@ function drawFigure(p) {
     }
   }
   const css = getComputedStyle(document.documentElement);
-  const skeleton = (pts, stroke, width) => {
-    const screen = pts.map((q) => project(q, centre, p.scale, size));
+  const skeleton = (pts, stroke, width, at) => {
+    const screen = pts.map((q) => project(q, at, p.scale, size));
     g.strokeStyle = stroke;
     g.fillStyle = stroke;
     g.lineWidth = width;
@@ -231,10 +231,15 @@ function drawFigure(p) {
       g.fill();
     }
   };
-  skeleton(points, css.getPropertyValue("--input").trim() || "#35608f", 3);
+  skeleton(points, css.getPropertyValue("--input").trim() || "#35608f", 3, centre);
   if (Array.isArray(pose.restyled)) {
+    // Overlaid on the received figure: the restyled root travels at the target style's speed,
+    // so it drifts away over time; the pose is what is compared.
+    const own = pose.restyled.filter((_, i) => pose.parents[i] >= 0);
+    const its = own.length > 0 ? own : pose.restyled;
+    const at = [mean(its, 0), floor, mean(its, 2)];
     g.globalAlpha = 0.8;
-    skeleton(pose.restyled, css.getPropertyValue("--restyled").trim() || "#e07b22", 2);
+    skeleton(pose.restyled, css.getPropertyValue("--restyled").trim() || "#e07b22", 2, at);
     g.globalAlpha = 1;
     canvas.dataset.restyled = String(Number(canvas.dataset.restyled || 0) + 1);
   }
