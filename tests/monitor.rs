@@ -112,7 +112,7 @@ fn demo(config: &Path, port_file: &Path) -> (Demo, u16) {
 
 /// The demo session with live re-stylisation on, watched in the browser: the walk and then
 /// the run appear on the timeline as decided segments with their styles, the likelihood bars
-/// move (walk leads, then run does), the figure is drawn from `pose` events, and a style request
+/// move (walk leads, then run does), dragging across the figure turns it, the figure is drawn from `pose` events, and a style request
 /// from the page's form is answered and brings restyled poses.
 #[test]
 fn the_monitor_shows_the_demo_and_takes_a_style_request_in_chromium() {
@@ -166,7 +166,7 @@ fn monitor_in(kind: Browser) {
     assert_eq!(actions, ["walk", "run"], "{seen}");
     for s in segments {
         assert!(s["style"].is_string(), "{s}");
-        assert!(s["width"].as_f64().unwrap() > 10.0, "{s}");
+        assert!(s["width"].as_f64().unwrap() > 10.0, "{s} in {segments:?}");
     }
     // The bars as sampled: walk leads at first, run later.
     let samples = seen["samples"].as_array().unwrap();
@@ -186,6 +186,9 @@ fn monitor_in(kind: Browser) {
         .unwrap();
     assert!(received > 100, "{seen}");
     assert_eq!(seen["restyle_shown"], true);
+    // Dragging 100 px across the figure turns it by 1 radian.
+    let turned = seen["yaw_after"].as_f64().unwrap() - seen["yaw_before"].as_f64().unwrap();
+    assert!((turned - 1.0).abs() < 0.05, "{seen}");
     assert_eq!(seen["answer"], "masculine → feminine at 1", "{seen}");
     assert!(seen["restyled_poses"].as_u64().unwrap() > 5, "{seen}");
     assert!(shot.is_file());

@@ -5,8 +5,9 @@
 //! Plain HTML, CSS and JavaScript with no build step and nothing fetched from elsewhere, embedded
 //! in the binary. The page reads `ws://HOST:PORT/events?types=...` (segments, onsets,
 //! likelihoods, poses, style answers) and polls `GET /status` once a second for the counters;
-//! it sends style requests on the same WebSocket. The figure is drawn on a 2-D canvas (an
-//! orthographic view from the front-right that follows the root), so it needs no WebGL.
+//! it sends style requests on the same WebSocket. The 3-D figure is drawn on a 2-D canvas, an
+//! orthographic view that follows the body (from the front-right at first; dragging turns it),
+//! so it needs no WebGL.
 
 use axum::http::header;
 use axum::response::{IntoResponse, Response};

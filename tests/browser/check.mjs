@@ -91,6 +91,20 @@ async function monitor(page) {
   out.counters = await page.$$eval(`${performer} [data-counter]`, (list) =>
     Object.fromEntries(list.map((d) => [d.dataset.counter, d.textContent])));
   out.restyle_shown = await page.$eval(`${performer} form.restyle`, (f) => !f.hidden);
+  // Turn the figure: drag 100 px to the right across it.
+  const figure = `${performer} canvas.figure`;
+  const yaw = () => page.$eval(figure, (c) => Number(c.dataset.yaw));
+  out.yaw_before = await yaw();
+  const box = await page.$eval(figure, (c) => {
+    const r = c.getBoundingClientRect();
+    return { x: r.x + r.width / 2, y: r.y + r.height / 2 };
+  });
+  await page.mouse.move(box.x, box.y);
+  await page.mouse.down();
+  for (let k = 1; k <= 10; k++) await page.mouse.move(box.x + 10 * k, box.y);
+  await page.mouse.up();
+  await sleep(300);
+  out.yaw_after = await yaw();
   if (request) {
     const r = JSON.parse(request);
     const form = `${performer} form.restyle`;

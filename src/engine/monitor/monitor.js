@@ -57,7 +57,9 @@ function performer(name) {
     pose: null,
     scale: null,
     received: null, // [count, at] for the fps counter
+    view: { yaw: YAW, pitch: PITCH },
   };
+  orbit(p);
   setupRestyle(p);
   state.performers.set(name, p);
   return p;
@@ -152,17 +154,35 @@ function drawTimeline(p) {
 
 // --- the figure -------------------------------------------------------------------------
 
-const YAW = -0.6; // radians: seen from the front-right
+// The camera at start, radians: seen from the front-right, a little from above. Dragging on
+// the figure turns it (each performer's on its own).
+const YAW = -0.6;
 const PITCH = 0.25;
 
-function project(point, centre, scale, size) {
+function project(point, centre, scale, size, view) {
   const dx = point[0] - centre[0];
   const dy = point[1] - centre[1];
   const dz = point[2] - centre[2];
-  const x = Math.cos(YAW) * dx - Math.sin(YAW) * dz;
-  const depth = Math.sin(YAW) * dx + Math.cos(YAW) * dz;
-  const y = dy * Math.cos(PITCH) - depth * Math.sin(PITCH);
+  const x = Math.cos(view.yaw) * dx - Math.sin(view.yaw) * dz;
+  const depth = Math.sin(view.yaw) * dx + Math.cos(view.yaw) * dz;
+  const y = dy * Math.cos(view.pitch) - depth * Math.sin(view.pitch);
   return [size / 2 + x * scale, size * 0.85 - y * scale];
+}
+
+function orbit(p) {
+  let from = null;
+  p.figure.addEventListener("pointerdown", (e) => {
+    from = [e.clientX, e.clientY];
+    p.figure.setPointerCapture(e.pointerId);
+  });
+  p.figure.addEventListener("pointermove", (e) => {
+    if (!from) return;
+    p.view.yaw += (e.clientX - from[0]) * 0.01;
+    p.view.pitch = Math.max(-0.2, Math.min(1.2, p.view.pitch + (e.clientY - from[1]) * 0.01));
+    from = [e.clientX, e.clientY];
+    p.drawn = null;
+  });
+  p.figure.addEventListener("pointerup", () => { from = null; });
 }
 
 function distance(a, b) {
@@ -200,8 +220,8 @@ function drawFigure(p) {
     const gz = Math.round(root[2] / step) * step + k * step;
     for (const [a, b] of [[[gx, floor, root[2] - reach], [gx, floor, root[2] + reach]],
       [[root[0] - reach, floor, gz], [root[0] + reach, floor, gz]]]) {
-      const pa = project(a, centre, p.scale, size);
-      const pb = project(b, centre, p.scale, size);
+      const pa = project(a, centre, p.scale, size, p.view);
+      const pb = project(b, centre, p.scale, size, p.view);
       g.beginPath();
       g.moveTo(pa[0], pa[1]);
       g.lineTo(pb[0], pb[1]);
@@ -210,7 +230,7 @@ function drawFigure(p) {
   }
   const css = getComputedStyle(document.documentElement);
   const skeleton = (pts, stroke, width, at) => {
-    const screen = pts.map((q) => project(q, at, p.scale, size));
+    const screen = pts.map((q) => project(q, at, p.scale, size, p.view));
     g.strokeStyle = stroke;
     g.fillStyle = stroke;
     g.lineWidth = width;
@@ -245,6 +265,7 @@ function drawFigure(p) {
   }
   canvas.dataset.poses = String(Number(canvas.dataset.poses || 0) + 1);
   canvas.dataset.frame = String(pose.frame);
+  canvas.dataset.yaw = p.view.yaw.toFixed(2);
 }
 
 function poseEvent(p, event) {
