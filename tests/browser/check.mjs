@@ -71,25 +71,27 @@ console.log(JSON.stringify(out));
 async function monitor(page) {
   const performer = "section.performer";
   await page.waitForSelector(performer, { timeout: 30000 });
-  const bars = () => page.$$eval(`${performer} .bar`, (list) =>
-    Object.fromEntries(list.map((b) => [b.dataset.class, Number(b.dataset.value)])));
+  // Each query runs in one evaluate: with Puppeteer, $$eval finds the elements in one round
+  // trip and reads them in another, and the timeline may have been redrawn in between.
+  const bars = () => page.evaluate((sel) => Object.fromEntries([...document.querySelectorAll(sel)]
+    .map((b) => [b.dataset.class, Number(b.dataset.value)])), `${performer} .bar`);
   const decided = `${performer} .timeline .segment:not(.open)`;
   out.samples = [];
   const deadline = Date.now() + 90000;
   while (Date.now() < deadline) {
     out.samples.push(await bars());
-    if ((await page.$$(decided)).length >= 2) break;
+    if (await page.evaluate((sel) => document.querySelectorAll(sel).length, decided) >= 2) break;
     await sleep(200);
   }
-  out.segments = await page.$$eval(decided, (list) => list.map((s) => ({
+  out.segments = await page.evaluate((sel) => [...document.querySelectorAll(sel)].map((s) => ({
     action: s.dataset.action, style: s.dataset.style || null, text: s.textContent,
     width: s.getBoundingClientRect().width,
-  })));
+  })), decided);
   out.poses = await page.$eval(`${performer} canvas.figure`,
     (c) => Number(c.dataset.poses || 0));
   out.connection = await page.$eval("#connection", (c) => c.dataset.state);
-  out.counters = await page.$$eval(`${performer} [data-counter]`, (list) =>
-    Object.fromEntries(list.map((d) => [d.dataset.counter, d.textContent])));
+  out.counters = await page.evaluate((sel) => Object.fromEntries([...document.querySelectorAll(sel)]
+    .map((d) => [d.dataset.counter, d.textContent])), `${performer} [data-counter]`);
   out.restyle_shown = await page.$eval(`${performer} form.restyle`, (f) => !f.hidden);
   // Turn the figure: drag 100 px to the right across it.
   const figure = `${performer} canvas.figure`;
