@@ -232,3 +232,26 @@ fn plot_draws_the_segments_that_segment_finds() {
     assert_eq!(refused.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&refused.stderr).contains("SVG"));
 }
+
+/// A clip whose skeleton lists its rotation channels in another order (the shipped CMU clip:
+/// Z Y X, where the default model's Bandai clips have Z X Y) gives Euler velocities of other
+/// quantities under the same names: `classify` and `segment` refuse it, saying so, instead of
+/// answering from the wrong columns.
+#[test]
+fn a_skeleton_with_another_rotation_order_is_refused_not_misread() {
+    for command in ["classify", "segment"] {
+        let out = motif(&[
+            command,
+            "--model",
+            "models/default.motif",
+            "replay/cmu/007_01.bvh.gz",
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{command}: {err}");
+        assert!(
+            err.contains("column 2 is hips.vel_yrot where the model has hips.vel_xrot")
+                && err.contains("another order"),
+            "{command}: {err}"
+        );
+    }
+}

@@ -47,7 +47,7 @@ fn exhaustive(
         .background
         .as_ref()
         .ok_or_else(|| Reported("the model has no background model".into()))?;
-    let (rows, _) = recognizer.preprocess.feature_rows(clip, maps)?;
+    let rows = recognizer.feature_rows(clip, maps)?;
     let obs = recognizer.encode(&rows);
     let dim = recognizer.encoder.dim(recognizer.columns.len()).max(1);
     let mut models = vec![background.hmm.clone()];

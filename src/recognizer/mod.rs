@@ -69,25 +69,27 @@ pub enum PreprocessError {
     /// The clip has fewer than two frames, so no velocity.
     #[error("the clip has {0} frames; at least 2 are needed")]
     TooShort(usize),
-    /// The skeleton gives another number of feature columns than the model was trained on.
-    #[error(
-        "this skeleton gives {found} feature columns where the model was trained on {expected}"
-    )]
+    /// The skeleton gives other feature columns than the model was trained on: joints the
+    /// model needs are missing, the feature kind differs, or its rotation channels come in
+    /// another order (Euler angles of another order are other quantities).
+    #[error("this skeleton's feature columns are not the model's: {difference}")]
     Columns {
-        /// The model's.
+        /// The model's column count.
         expected: usize,
         /// The skeleton's.
         found: usize,
+        /// The first difference, in words.
+        difference: String,
     },
 }
 
 impl PreprocessConfig {
-    /// The feature rows of a clip (`T − 1` rows of `columns` values) and the column count.
+    /// The feature rows of a clip (`T − 1` rows of `columns` values) and the column names.
     pub fn feature_rows(
         &self,
         clip: &Clip,
         maps: &CanonicalMaps,
-    ) -> Result<(Vec<f64>, usize), PreprocessError> {
+    ) -> Result<(Vec<f64>, Vec<String>), PreprocessError> {
         let map = maps.resolve(&clip.skeleton)?;
         let mut motion = if (nominal_fps(clip.motion.fps()) - self.fps).abs() > 1e-9 {
             resample::resample(&clip.skeleton, &clip.motion, self.fps)?
@@ -98,7 +100,8 @@ impl PreprocessConfig {
             return Err(PreprocessError::TooShort(motion.len()));
         }
         let mut extractor = FeatureExtractor::new(&self.features, &clip.skeleton, &map, self.fps)?;
-        let columns = extractor.columns().len();
+        let names: Vec<String> = extractor.columns().iter().map(|c| c.name.clone()).collect();
+        let columns = names.len();
         let mut rows = Vec::with_capacity((motion.len() - 1) * columns);
         let mut row = vec![0.0; columns];
         if self.zero_phase {
@@ -118,8 +121,46 @@ impl PreprocessConfig {
                 }
             }
         }
-        Ok((rows, columns))
+        Ok((rows, names))
     }
+}
+
+/// `Err` with the first difference when the columns `found` are not `expected`, name for name
+/// and in order.
+pub fn check_columns<A: AsRef<str>, B: AsRef<str>>(
+    expected: &[A],
+    found: &[B],
+) -> Result<(), PreprocessError> {
+    let position = expected
+        .iter()
+        .zip(found)
+        .position(|(a, b)| a.as_ref() != b.as_ref());
+    let difference = match position {
+        None if expected.len() == found.len() => return Ok(()),
+        None => format!(
+            "it gives {} columns where the model has {}",
+            found.len(),
+            expected.len()
+        ),
+        Some(i) => {
+            let (want, got) = (expected[i].as_ref(), found[i].as_ref());
+            let elsewhere = found.iter().any(|f| f.as_ref() == want);
+            format!(
+                "column {} is {got} where the model has {want}{}",
+                i + 1,
+                if elsewhere {
+                    " (it has that column elsewhere: its rotation channels come in another order)"
+                } else {
+                    ""
+                }
+            )
+        }
+    };
+    Err(PreprocessError::Columns {
+        expected: expected.len(),
+        found: found.len(),
+        difference,
+    })
 }
 
 /// One trained class: its name and HMM.
@@ -356,12 +397,7 @@ impl Recognizer {
         maps: &CanonicalMaps,
     ) -> Result<Vec<f64>, PreprocessError> {
         let (rows, found) = self.preprocess.feature_rows(clip, maps)?;
-        if found != self.columns.len() {
-            return Err(PreprocessError::Columns {
-                expected: self.columns.len(),
-                found,
-            });
-        }
+        check_columns(&self.columns, &found)?;
         Ok(rows)
     }
 
@@ -439,5 +475,23 @@ impl Recognizer {
     ) -> Result<Classification, ClassifyError> {
         let rows = self.feature_rows(clip, maps)?;
         self.classify_rows(method, &rows)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn columns_must_match_name_for_name_and_in_order() {
+        let model = ["a.x", "a.y", "a.z"];
+        assert!(check_columns(&model, &["a.x", "a.y", "a.z"]).is_ok());
+        let say = |found: &[&str]| check_columns(&model, found).unwrap_err().to_string();
+        assert!(
+            say(&["a.x", "a.z", "a.y"])
+                .contains("column 2 is a.z where the model has a.y (it has that column elsewhere")
+        );
+        assert!(say(&["a.x", "b.y", "a.z"]).ends_with("column 2 is b.y where the model has a.y"));
+        assert!(say(&["a.x", "a.y"]).contains("it gives 2 columns where the model has 3"));
     }
 }

@@ -46,20 +46,10 @@ pub enum SegmentError {
     /// The model has no background model (train it with `classes.distractors`).
     #[error("the model has no background model; retrain it with classes.distractors listed")]
     NoBackground,
-    /// Preprocessing cannot run on this skeleton.
+    /// Preprocessing cannot run on this skeleton, or it gives other feature columns than the
+    /// model was trained on.
     #[error(transparent)]
     Preprocess(#[from] crate::recognizer::PreprocessError),
-    /// The skeleton gives other feature columns than the model was trained on (joints the
-    /// model needs are missing, or the feature kind differs).
-    #[error("this skeleton gives {found} feature columns where the model was trained on {expected}{}", .missing.as_ref().map(|m| format!(" (first missing: {m})")).unwrap_or_default())]
-    Columns {
-        /// The model's column count.
-        expected: usize,
-        /// The skeleton's.
-        found: usize,
-        /// The first model column the skeleton does not give.
-        missing: Option<String>,
-    },
 }
 
 /// A decided segment (frames are the input stream's).
@@ -177,23 +167,7 @@ impl Segmenter {
         let features = FeatureExtractor::new(&pre.features, skeleton, &map, pre.fps)
             .map_err(crate::recognizer::PreprocessError::from)?;
         let names: Vec<&str> = features.columns().iter().map(|c| c.name.as_str()).collect();
-        if names
-            != recognizer
-                .columns
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>()
-        {
-            return Err(SegmentError::Columns {
-                expected: recognizer.columns.len(),
-                found: names.len(),
-                missing: recognizer
-                    .columns
-                    .iter()
-                    .find(|c| !names.contains(&c.as_str()))
-                    .cloned(),
-            });
-        }
+        crate::recognizer::check_columns(&recognizer.columns, &names)?;
         let filter = pre
             .filter
             .build(skeleton, pre.fps)

@@ -244,13 +244,22 @@ pub fn train(
                     .map_err(|e| fail(e.to_string()))?;
                 Ok((s.clone(), rows, columns))
             })
-            .collect::<Result<Vec<(Selected, Vec<f64>, usize)>, TrainError>>()
+            .collect::<Result<Vec<(Selected, Vec<f64>, Vec<String>)>, TrainError>>()
     };
     let rows = features(&train)?;
     let distractor_rows = features(&distractor_train)?;
-    let Some(columns) = rows.first().map(|r| r.2) else {
+    let Some(first_columns) = rows.first().map(|r| r.2.clone()) else {
         return Err(TrainError::Empty("any class".into()));
     };
+    // Every clip must give the first one's columns: skeletons whose rotation channels come in
+    // another order give other quantities under the same names, which must not be mixed.
+    for (s, _, names) in rows.iter().chain(&distractor_rows) {
+        crate::recognizer::check_columns(&first_columns, names).map_err(|e| TrainError::Clip {
+            path: s.path.display().to_string(),
+            message: format!("{e} (the model's columns are the first training clip's)"),
+        })?;
+    }
+    let columns = first_columns.len();
     // Column names and units, from an extractor on the first training clip's skeleton.
     let first = Clip::read(&rows[0].0.path).map_err(|e| TrainError::Clip {
         path: rows[0].0.path.display().to_string(),

@@ -307,7 +307,7 @@ const LOWER: [&str; 7] = [
 /// The references from the training clips' feature rows (`columns` wide, named `names`).
 pub fn build_knn(
     config: &KnnConfig,
-    clips: &[(Selected, Vec<f64>, usize)],
+    clips: &[(Selected, Vec<f64>, Vec<String>)],
     names: &[String],
     std: &[f64],
 ) -> Knn {
@@ -339,7 +339,7 @@ pub fn build_knn(
         thresholds: Vec::new(),
         references: Vec::new(),
     };
-    type Clip<'a> = &'a (Selected, Vec<f64>, usize);
+    type Clip<'a> = &'a (Selected, Vec<f64>, Vec<String>);
     let mut cells: BTreeMap<(&str, &str), Vec<Clip>> = BTreeMap::new();
     for c in clips {
         cells
@@ -365,7 +365,7 @@ pub fn build_knn(
                 // Three decimals (of a standard deviation, when standardised) are plenty,
                 // and keep the model file small.
                 rows: knn
-                    .prepare(rows, *columns)
+                    .prepare(rows, columns.len())
                     .into_iter()
                     .map(|v| (v * 1000.0).round() / 1000.0)
                     .collect(),
