@@ -41,7 +41,35 @@ pub enum Emission {
         variances: Vec<f64>,
         /// `−½ Σ_d ln(2π σ²_d)` per state, kept in step with `variances`.
         log_norm: Vec<f64>,
+        /// `1 / σ²`, `states × dim`, kept in step with `variances` (a multiply per value
+        /// instead of a divide when scoring).
+        precisions: Vec<f64>,
     },
+}
+
+/// `Σ_d (x_d − μ_d)² · p_d`, summed in four interleaved lanes so the compiler can use SIMD
+/// (the order of the additions differs from a plain left-to-right sum by rounding only).
+#[inline]
+fn weighted_squares(x: &[f64], mean: &[f64], precision: &[f64]) -> f64 {
+    let mut lanes = [0.0; 4];
+    let (xs, ms, ps) = (
+        x.chunks_exact(4),
+        mean.chunks_exact(4),
+        precision.chunks_exact(4),
+    );
+    let (x_rest, m_rest, p_rest) = (xs.remainder(), ms.remainder(), ps.remainder());
+    for ((x, m), p) in xs.zip(ms).zip(ps) {
+        for k in 0..4 {
+            let d = x[k] - m[k];
+            lanes[k] += d * d * p[k];
+        }
+    }
+    let mut rest = 0.0;
+    for ((x, m), p) in x_rest.iter().zip(m_rest).zip(p_rest) {
+        let d = x - m;
+        rest += d * d * p;
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + rest
 }
 
 /// A symbol index from an observation value (`None` when not a valid index below `limit`).
@@ -57,11 +85,13 @@ impl Emission {
             .chunks_exact(dim.max(1))
             .map(|v| -0.5 * v.iter().map(|s| LN_2PI + s.ln()).sum::<f64>())
             .collect();
+        let precisions = variances.iter().map(|v| 1.0 / v).collect();
         Emission::Gaussian {
             dim,
             means,
             variances,
             log_norm,
+            precisions,
         }
     }
 
@@ -113,17 +143,14 @@ impl Emission {
             Emission::Gaussian {
                 dim,
                 means,
-                variances,
                 log_norm,
+                precisions,
+                ..
             } => {
-                let m = &means[state * dim..(state + 1) * dim];
-                let v = &variances[state * dim..(state + 1) * dim];
-                let quad: f64 = obs
-                    .iter()
-                    .zip(m)
-                    .zip(v)
-                    .map(|((x, mu), s)| (x - mu) * (x - mu) / s)
-                    .sum();
+                let n = (*dim).min(obs.len());
+                let m = &means[state * dim..state * dim + n];
+                let p = &precisions[state * dim..state * dim + n];
+                let quad = weighted_squares(&obs[..n], m, p);
                 // A density is never zero: far-off frames keep their (very negative) finite
                 // score, so models still rank; only a NaN observation falls to the floor.
                 let score = log_norm[state] - 0.5 * quad;
