@@ -1,5 +1,6 @@
 //! Per-frame cost of the online segmentation stage with the shipped default model (background +
-//! 2 actions + 14 style models; 8 states each) on the shipped Bandai walk, looped. Baselines in
+//! 2 actions + 14 style models; 8 states each) on the shipped Bandai walk, looped, with its
+//! style paths on (the default) and off (`online_segmenter_action_paths_only`). Baselines in
 //! the same run: one forward-kinematics solve of the skeleton per frame (`fk_solve`), and the
 //! thesis's exhaustive window search over the same clip's observations (`exhaustive_search`,
 //! per frame of the clip).
@@ -36,6 +37,23 @@ fn segment(c: &mut Criterion) {
         b.iter(|| {
             for frame in clip.motion.frames() {
                 segmenter.process(black_box(frame), |_, _| events += 1);
+            }
+        })
+    });
+    let mut action_only = Segmenter::new(
+        &model,
+        &clip.skeleton,
+        &maps,
+        SegmenterConfig {
+            style_paths: false,
+            ..SegmenterConfig::default()
+        },
+    )
+    .unwrap();
+    group.bench_function("online_segmenter_action_paths_only", |b| {
+        b.iter(|| {
+            for frame in clip.motion.frames() {
+                action_only.process(black_box(frame), |_, _| events += 1);
             }
         })
     });

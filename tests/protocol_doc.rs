@@ -272,7 +272,10 @@ fn every_example_in_the_protocol_page_is_what_the_engine_sends() {
                                 .unwrap_or_else(|| panic!("no pose of frame {}", doc["frame"]));
                             same_shortened(&doc, real)
                         }
-                        Some(_) => same(&doc, find(&doc)),
+                        Some(_) => {
+                            let real = find(&doc);
+                            same(&doc, real).map_err(|e| format!("{e}\nthe engine sent: {real}"))
+                        }
                         None if doc["status"].is_string() => same(&doc, &health),
                         None => same(&doc, &status),
                     };

@@ -183,13 +183,13 @@ fn streams_of_held_out_clips_are_segmented_at_the_right_frames() {
             found * 100 >= total * 95,
             "{label}: detected {found} of {total}"
         );
-        // Issue 5: below the thesis HMM's 1.97 frames; ends are a guard (see docs/RESULTS.md).
+        // Issue 5: below the thesis HMM's 1.97 / 1.61 frames (METHOD.md §6).
         assert!(
             mean(&starts) < 1.97,
             "{label}: start error {}",
             mean(&starts)
         );
-        assert!(mean(&ends) < 2.5, "{label}: end error {}", mean(&ends));
+        assert!(mean(&ends) < 1.61, "{label}: end error {}", mean(&ends));
     }
 }
 
@@ -376,13 +376,14 @@ fn the_same_clip_at_30_and_120_fps_gives_the_same_segments() {
 
 /// The 20 held-out streams above, each also resampled to 120 fps and back (what `motif segment`
 /// does with a 120 fps file). Issue 5 asks for the same segments within one frame at 30 fps;
-/// measured: most boundaries agree within a frame, but a few that the segmenter is unsure of
-/// move further (up to 11 frames), and one stream splits a run in two. This guards that state;
-/// the single replay stream above meets the target.
+/// measured: 73 of 76 boundaries agree within a frame, but three that the segmenter is unsure
+/// of move further, and one stream splits a run in two. This guards that state; the single
+/// replay stream above meets the target.
 #[test]
 fn held_out_streams_at_120_fps_give_nearly_the_same_segments() {
     let model = Recognizer::load(&common::repo().join("models/default.motif")).unwrap();
     let (mut boundaries, mut within, mut same_count, mut streams) = (0, 0, 0, 0);
+    let mut moves = Vec::new();
     for offset in [0, 1] {
         let Some(list) = held_out_streams(&model, offset) else {
             return;
@@ -407,15 +408,20 @@ fn held_out_streams_at_120_fps_give_nearly_the_same_segments() {
                 assert_eq!(na, nb, "{names:?}");
                 boundaries += 2;
                 within += usize::from(sa.abs_diff(*sb) <= 1) + usize::from(ea.abs_diff(*eb) <= 1);
+                moves.extend(
+                    [sa.abs_diff(*sb), ea.abs_diff(*eb)]
+                        .into_iter()
+                        .filter(|&m| m > 1),
+                );
             }
         }
     }
     println!(
         "{same_count}/{streams} streams give as many segments; {within}/{boundaries} boundaries \
-         within one frame"
+         within one frame; the others move {moves:?} frames"
     );
     assert!(same_count + 1 >= streams, "{same_count} of {streams}");
-    assert!(within * 100 >= boundaries * 85, "{within} of {boundaries}");
+    assert!(within * 100 >= boundaries * 95, "{within} of {boundaries}");
 }
 
 /// `motif eval segment` on the shared data: the Table 7.3 layout and issue 5's targets that this
@@ -463,7 +469,8 @@ fn eval_segment_prints_the_table_and_meets_its_current_figures() {
         "start error {}",
         mean("start_error")
     );
-    assert!(mean("end_error") < 2.0, "end error {}", mean("end_error"));
+    // The thesis HMM's end error (METHOD.md §6), which issue 5 asks to beat.
+    assert!(mean("end_error") < 1.61, "end error {}", mean("end_error"));
     let mut latencies: Vec<f64> = hits
         .iter()
         .map(|t| t["latency_s"].as_f64().unwrap())

@@ -29,6 +29,17 @@ pub struct SegmenterArgs {
     /// Seconds back in the background before a segment is decided [default: 0.3].
     #[arg(long, value_name = "S")]
     decision_delay: Option<f64>,
+    /// Decode with one path per action model only, without the style paths beside them.
+    #[arg(long)]
+    action_paths_only: bool,
+    /// ln probability per frame of moving between an action's paths (its own model and its
+    /// style models) without ending the segment [default: -200].
+    #[arg(long, value_name = "LN_P", allow_hyphen_values = true)]
+    switch_log_prob: Option<f64>,
+    /// Seconds a segment must have lasted in its action's model before it may move to a style
+    /// path [default: 0.3].
+    #[arg(long, value_name = "S")]
+    switch_after: Option<f64>,
 }
 
 impl SegmenterArgs {
@@ -50,6 +61,15 @@ impl SegmenterArgs {
         }
         if let Some(v) = self.decision_delay {
             c.decision_delay_s = check("decision-delay", v, v >= 0.0)?;
+        }
+        if self.action_paths_only {
+            c.style_paths = false;
+        }
+        if let Some(v) = self.switch_after {
+            c.switch_after_s = check("switch-after", v, v >= 0.0)?;
+        }
+        if let Some(v) = self.switch_log_prob {
+            c.switch_log_prob = check("switch-log-prob", v, v < 0.0)?;
         }
         Ok(c)
     }

@@ -25,6 +25,30 @@ pub struct SegmenterConfig {
     /// longer ones end the open segment and restart the stage.
     #[serde(default = "bridge_default")]
     pub bridge_gap_s: f64,
+    /// Beside each action model, decode with a path through each of the action's style
+    /// models, reached from the action's path (see [`crate::segment`]).
+    #[serde(default = "style_paths_default")]
+    pub style_paths: bool,
+    /// With style paths: `ln` probability per frame of moving between an action's paths
+    /// without ending the segment.
+    #[serde(default = "switch_default")]
+    pub switch_log_prob: f64,
+    /// With style paths: seconds a segment must have lasted in its action's own model before
+    /// it may move to a style path.
+    #[serde(default = "switch_after_default")]
+    pub switch_after_s: f64,
+}
+
+fn style_paths_default() -> bool {
+    true
+}
+
+fn switch_default() -> f64 {
+    -200.0
+}
+
+fn switch_after_default() -> f64 {
+    0.3
 }
 
 fn bridge_default() -> f64 {
@@ -46,6 +70,9 @@ impl Default for SegmenterConfig {
             max_segment_s: 60.0,
             likelihood_every: 0,
             bridge_gap_s: bridge_default(),
+            style_paths: style_paths_default(),
+            switch_log_prob: switch_default(),
+            switch_after_s: switch_after_default(),
         }
     }
 }

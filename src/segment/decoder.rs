@@ -11,10 +11,22 @@
 //! boundaries are decided by which model explains the frames best against the background (a
 //! likelihood ratio), not by a per-frame average, which favours short windows.
 //!
+//! An action may have more than one *path*: its own model, and beside it one per style model
+//! of the action ([`Decoder::grouped`]). Paths of one action form a group: a token may move
+//! between them (`switch_log_prob`) without ending its segment, so a stretch that the action's
+//! broad model explains worse than the background but one of its styles explains well (a tired
+//! runner slowing down) stays in the segment. Style paths are not entered from the background:
+//! a segment must begin in its action's own model and last `switch_after` frames there before
+//! it may move, so a narrow style model (trained on one capture session) cannot claim other
+//! motion of that session by itself. Segments are reported by action, whatever path they
+//! took.
+//!
 //! Cost per frame: `Σ_m N_m²` for the in-model transitions, plus `O(S)` to find each action's
-//! best exit and `O(N_bg · K)` to enter the background (S = all states, K actions): with a
-//! background and two actions of 8 states, about 200 multiply-adds and the emissions. No
-//! allocation.
+//! best exit and `O(N_bg · K)` to enter the background (S = all states, K paths), and the
+//! emissions: with a background and two actions of 8 states, about 200 multiply-adds and the
+//! emissions. A style path is scored only while a token can be in it (a segment under way long
+//! enough, or a token of its own within a beam of the best), so between segments the cost is
+//! that of the action paths alone. No allocation.
 
 use crate::model::hmm::Hmm;
 
@@ -38,16 +50,34 @@ struct Token {
     last: Option<Span>,
 }
 
+/// How far (ln) behind the best path a token of a path reached only by switching may fall
+/// before it is dropped: far beyond any entry, exit or switch penalty, so no path that could
+/// still win is lost in practice.
+const SWITCH_BEAM: f64 = 1000.0;
+
 const NONE: Token = Token {
     score: f64::NEG_INFINITY,
     start: 0,
     last: None,
 };
 
-/// The composite decoder. Model 0 is the background; 1.. are the actions.
+/// The composite decoder. Model 0 is the background; 1.. are the action paths, each
+/// belonging to an action (`group`): one path per action, or one per (action, style).
 #[derive(Debug, Clone)]
 pub struct Decoder {
     offsets: Vec<usize>,
+    /// The action each model belongs to (0 for the background).
+    group: Vec<usize>,
+    /// Number of actions + 1.
+    groups: usize,
+    /// `ln P` per frame of moving to another path of the same action (the segment goes on).
+    switch: f64,
+    /// Each model's best token now (to switch paths within an action).
+    model_best: Vec<Token>,
+    /// Whether a path may be entered from the background (others only by switching).
+    enterable: Vec<bool>,
+    /// Frames a segment must have lasted before it may switch paths.
+    switch_after: u64,
     /// Shortest stay in each model before leaving (0 for the background).
     min_frames: Vec<u64>,
     enter: f64,
@@ -61,12 +91,39 @@ pub struct Decoder {
 }
 
 impl Decoder {
-    /// A decoder over `models` (background first) with per-model minimum stays.
+    /// A decoder over `models` (background first) with per-model minimum stays, one path per
+    /// action.
     pub fn new(
         models: &[Hmm],
         min_frames: &[u64],
         enter_log_prob: f64,
         exit_log_prob: f64,
+    ) -> Decoder {
+        let group: Vec<usize> = (0..models.len()).collect();
+        Decoder::grouped(
+            models,
+            &group,
+            &vec![true; models.len()],
+            min_frames,
+            enter_log_prob,
+            exit_log_prob,
+            (f64::NEG_INFINITY, 0),
+        )
+    }
+
+    /// A decoder over `models` (background first), model `m` a path of action `group[m]`
+    /// (non-decreasing, the background alone in group 0), with per-model minimum stays. A path
+    /// may move to another of its action's paths at `ln P = switch_log_prob` per frame without
+    /// ending its segment, once the segment has lasted `switch.1` frames; paths not
+    /// `enterable` are reached only that way.
+    pub fn grouped(
+        models: &[Hmm],
+        group: &[usize],
+        enterable: &[bool],
+        min_frames: &[u64],
+        enter_log_prob: f64,
+        exit_log_prob: f64,
+        switch: (f64, u64),
     ) -> Decoder {
         let mut offsets = vec![0];
         for m in models {
@@ -75,6 +132,12 @@ impl Decoder {
         let total = *offsets.last().unwrap_or(&0);
         Decoder {
             offsets,
+            group: group.to_vec(),
+            groups: group.iter().max().map_or(1, |g| g + 1),
+            switch: switch.0,
+            switch_after: switch.1,
+            model_best: vec![NONE; models.len()],
+            enterable: enterable.to_vec(),
             min_frames: min_frames.to_vec(),
             enter: enter_log_prob,
             exit: exit_log_prob,
@@ -100,6 +163,26 @@ impl Decoder {
         self.offsets[m]..self.offsets[m + 1]
     }
 
+    /// The number of actions + 1 (the background).
+    pub fn groups(&self) -> usize {
+        self.groups
+    }
+
+    /// Whether any path can be in model `m` after frame `t`: it is entered from the
+    /// background, holds a live token, or may be switched to from another path of its action.
+    fn reachable(&self, m: usize, t: u64) -> bool {
+        m == 0
+            || self.enterable[m]
+            || self.model_best[m].score > f64::NEG_INFINITY
+            || (self.switch > f64::NEG_INFINITY
+                && (1..self.group.len()).any(|o| {
+                    o != m
+                        && self.group[o] == self.group[m]
+                        && self.model_best[o].score > f64::NEG_INFINITY
+                        && t - self.model_best[o].start >= self.switch_after
+                }))
+    }
+
     /// The best token's state and model.
     fn best(&self) -> (usize, usize) {
         let (state, _) =
@@ -118,18 +201,21 @@ impl Decoder {
     /// Takes one observation.
     pub fn step(&mut self, models: &[Hmm], obs: &[f64]) {
         let t = self.frame;
-        for (m, hmm) in models.iter().enumerate() {
-            let range = self.states(m);
-            for (k, j) in range.enumerate() {
-                self.emission[j] = hmm.emission.log_prob(k, obs);
-            }
-        }
         if t == 0 {
             for (m, hmm) in models.iter().enumerate() {
-                let entry = if m == 0 { 0.0 } else { self.enter };
+                let entry = match m {
+                    0 => 0.0,
+                    _ if self.enterable[m] => self.enter,
+                    _ => f64::NEG_INFINITY,
+                };
                 for (k, j) in self.states(m).enumerate() {
+                    let score = if entry > f64::NEG_INFINITY {
+                        entry + hmm.log_start()[k] + hmm.emission.log_prob(k, obs)
+                    } else {
+                        f64::NEG_INFINITY
+                    };
                     self.tokens[j] = Token {
-                        score: entry + hmm.log_start()[k] + self.emission[j],
+                        score,
                         start: 0,
                         last: None,
                     };
@@ -145,34 +231,54 @@ impl Decoder {
             .copied()
             .fold(NONE, |b, tok| if tok.score > b.score { tok } else { b });
         for a in 1..models.len() {
-            let mut best = NONE;
+            let (mut best, mut any) = (NONE, NONE);
             for i in self.states(a) {
                 let tok = self.tokens[i];
                 if t - tok.start >= self.min_frames[a] && tok.score > best.score {
                     best = tok;
                 }
+                if tok.score > any.score {
+                    any = tok;
+                }
             }
             self.exits[a] = best;
+            self.model_best[a] = any;
         }
         for (m, hmm) in models.iter().enumerate() {
             let n = hmm.states();
             let base = self.offsets[m];
+            if !self.reachable(m, t) {
+                self.next[base..base + n].fill(NONE);
+                continue;
+            }
+            for (k, j) in self.states(m).enumerate() {
+                self.emission[j] = hmm.emission.log_prob(k, obs);
+            }
+            let tokens = &self.tokens[base..base + n];
             for j in 0..n {
-                let mut best = NONE;
-                for i in 0..n {
-                    let tok = self.tokens[base + i];
-                    let score = tok.score + hmm.log_trans()[i * n + j];
-                    if score > best.score {
-                        best = Token { score, ..tok };
+                // The best predecessor by score alone; its token is copied once.
+                let (mut from, mut score) = (0, f64::NEG_INFINITY);
+                for (i, tok) in tokens.iter().enumerate() {
+                    let s = tok.score + hmm.log_trans()[i * n + j];
+                    if s > score {
+                        (from, score) = (i, s);
                     }
                 }
+                let mut best = if score > f64::NEG_INFINITY {
+                    Token {
+                        score,
+                        ..tokens[from]
+                    }
+                } else {
+                    NONE
+                };
                 if m == 0 {
                     for a in 1..models.len() {
                         let tok = self.exits[a];
                         let score = tok.score + self.exit + hmm.log_start()[j];
                         if score > best.score {
                             let span = Span {
-                                action: a,
+                                action: self.group[a],
                                 start: tok.start,
                                 end: t - 1,
                             };
@@ -185,12 +291,24 @@ impl Decoder {
                     }
                 } else {
                     let score = from_background.score + self.enter + hmm.log_start()[j];
-                    if score > best.score {
+                    if self.enterable[m] && score > best.score {
                         best = Token {
                             score,
                             start: t,
                             last: from_background.last,
                         };
+                    }
+                    if self.switch > f64::NEG_INFINITY {
+                        for other in 1..models.len() {
+                            if other == m || self.group[other] != self.group[m] {
+                                continue;
+                            }
+                            let tok = self.model_best[other];
+                            let score = tok.score + self.switch + hmm.log_start()[j];
+                            if score > best.score && t - tok.start >= self.switch_after {
+                                best = Token { score, ..tok };
+                            }
+                        }
                     }
                 }
                 best.score += self.emission[base + j];
@@ -206,25 +324,40 @@ impl Decoder {
         if top.is_finite() {
             self.next.iter_mut().for_each(|t| t.score -= top);
         }
+        // Paths reached only by switching are dropped once far behind the best, so they cost
+        // nothing between segments.
+        for m in 1..models.len() {
+            if !self.enterable[m] {
+                for tok in &mut self.next[self.offsets[m]..self.offsets[m + 1]] {
+                    if tok.score < -SWITCH_BEAM {
+                        *tok = NONE;
+                    }
+                }
+            }
+        }
         std::mem::swap(&mut self.tokens, &mut self.next);
         self.frame += 1;
     }
 
-    /// On the best path now: the model (0 = background), the current segment's start (for an
+    /// On the best path now: the action (0 = background), the current segment's start (for an
     /// action), and the last completed segment.
     pub fn best_path(&self) -> (usize, u64, Option<Span>) {
         let (state, model) = self.best();
         let tok = self.tokens[state];
-        (model, tok.start, tok.last)
+        (self.group[model], tok.start, tok.last)
     }
 
-    /// Each model's best score (log, relative), for normalised likelihoods.
+    /// Each action's best score (log, relative; index 0 the background), for normalised
+    /// likelihoods; `out` has [`Self::groups`] slots.
     pub fn model_scores(&self, out: &mut [f64]) {
-        for (m, slot) in out.iter_mut().enumerate().take(self.offsets.len() - 1) {
-            *slot = self.tokens[self.states(m)]
+        out.fill(f64::NEG_INFINITY);
+        for m in 0..self.offsets.len() - 1 {
+            let best = self.tokens[self.states(m)]
                 .iter()
                 .map(|t| t.score)
                 .fold(f64::NEG_INFINITY, f64::max);
+            let slot = &mut out[self.group[m]];
+            *slot = slot.max(best);
         }
     }
 }
@@ -236,6 +369,88 @@ mod tests {
 
     fn one_state(mean: f64) -> Hmm {
         Hmm::new(&[1.0], &[1.0], Emission::gaussian(1, vec![mean], vec![1.0])).unwrap()
+    }
+
+    /// Runs `plan` (value, frames) through `decoder` and returns the completed spans.
+    fn spans(decoder: &mut Decoder, models: &[Hmm], plan: &[(f64, usize)]) -> Vec<Span> {
+        let mut spans = Vec::new();
+        let mut t = 0;
+        for &(value, frames) in plan {
+            for _ in 0..frames {
+                decoder.step(models, &[value + 0.3 * ((t as f64) * 1.3).sin()]);
+                if let (_, _, Some(span)) = decoder.best_path()
+                    && spans.last() != Some(&span)
+                {
+                    spans.push(span);
+                }
+                t += 1;
+            }
+        }
+        spans
+    }
+
+    /// Background at 0, an action at 6, and a style path of that action at 3.5 that explains
+    /// a stretch at 2.5 where the action's own model loses to the background (per frame, the
+    /// action model 3 below the background there, the style path 2.6 above it).
+    fn style_case() -> ([Hmm; 3], [(f64, usize); 5]) {
+        let models = [one_state(0.0), one_state(6.0), one_state(3.5)];
+        let plan = [(0.0, 50), (6.0, 40), (2.5, 80), (6.0, 40), (0.0, 60)];
+        (models, plan)
+    }
+
+    #[test]
+    fn a_style_path_keeps_one_segment_where_the_action_model_alone_splits_it() {
+        let (models, plan) = style_case();
+        let mut plain = Decoder::new(&models[..2], &[0, 10], -40.0, -150.0);
+        let split = spans(&mut plain, &models[..2], &plan);
+        assert_eq!(split.len(), 2, "{split:?}");
+        let mut styled = Decoder::grouped(
+            &models,
+            &[0, 1, 1],
+            &[true, true, false],
+            &[0, 10, 10],
+            -40.0,
+            -150.0,
+            (-20.0, 10),
+        );
+        let whole = spans(&mut styled, &models, &plan);
+        assert_eq!(
+            whole,
+            vec![Span {
+                action: 1,
+                start: 50,
+                end: 209
+            }]
+        );
+        let mut scores = [0.0; 2];
+        styled.model_scores(&mut scores);
+        assert_eq!(styled.groups(), 2);
+        assert!(scores[0] > scores[1], "ends in the background");
+    }
+
+    #[test]
+    fn a_style_path_is_reached_only_from_its_action_and_only_after_the_wait() {
+        let (models, _) = style_case();
+        // Motion only the style path explains: never entered from the background.
+        let only_style = [(0.0, 50), (2.5, 120), (0.0, 60)];
+        let build = |enterable: bool, after: u64| {
+            Decoder::grouped(
+                &models,
+                &[0, 1, 1],
+                &[true, true, enterable],
+                &[0, 10, 10],
+                -40.0,
+                -150.0,
+                (-20.0, after),
+            )
+        };
+        assert_eq!(spans(&mut build(false, 10), &models, &only_style), vec![]);
+        let entered = spans(&mut build(true, 10), &models, &only_style);
+        assert_eq!(entered.len(), 1, "{entered:?}");
+        // A segment that has not lasted the wait cannot move to the style path: with a wait
+        // longer than the walk up to the dip's end, it splits as without the style path.
+        let (_, plan) = style_case();
+        assert_eq!(spans(&mut build(false, 200), &models, &plan).len(), 2);
     }
 
     #[test]

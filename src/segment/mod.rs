@@ -4,7 +4,10 @@
 //! [`Segmenter`] is a synchronous stage built once from a [`Recognizer`] that has a background
 //! model. Per frame: causal low-pass filter (if the model has one; the default model has none,
 //! see `config/train/default.toml`) → features → encoder → one step of the composite decoder
-//! ([`decoder`]: Viterbi over background + action HMMs, by token passing). The background may
+//! ([`decoder`]: Viterbi over background + action HMMs, by token passing; beside each action
+//! model, a path through each of its style models, reached from the action's own model after
+//! `switch_after_s`, so a segment is not cut where one style departs from the action's
+//! average; `SegmenterConfig::style_paths`). The background may
 //! carry an outlier state (training config `model.outlier`) that keeps random motion and
 //! glitches out of the actions. Events:
 //! - `onset` when the best path has been inside an action for `onset_s` seconds;
@@ -103,6 +106,8 @@ pub enum Event {
 #[derive(Debug, Clone)]
 pub struct Segmenter {
     models: Vec<Hmm>,
+    /// The decoder's models: the background, then each action's paths.
+    paths: Vec<Hmm>,
     names: Vec<String>,
     styles: Vec<Vec<(String, Hmm)>>,
     filter: ChannelFilter,
@@ -196,11 +201,33 @@ impl Segmenter {
                     }),
             );
         }
-        let decoder = Decoder::new(
-            &models,
-            &min_frames,
+        let mut paths = vec![models[0].clone()];
+        let (mut group, mut path_min, mut enterable) = (vec![0], vec![0], vec![true]);
+        for a in 1..models.len() {
+            paths.push(models[a].clone());
+            group.push(a);
+            path_min.push(min_frames[a]);
+            enterable.push(true);
+            if config.style_paths {
+                for (_, hmm) in &styles[a] {
+                    paths.push(hmm.clone());
+                    group.push(a);
+                    path_min.push(min_frames[a]);
+                    enterable.push(false);
+                }
+            }
+        }
+        let decoder = Decoder::grouped(
+            &paths,
+            &group,
+            &enterable,
+            &path_min,
             config.enter_log_prob,
             config.exit_log_prob,
+            (
+                config.switch_log_prob,
+                (config.switch_after_s * pre.fps).round() as u64,
+            ),
         );
         let columns = features.columns().len();
         let dim = recognizer.encoder.dim(columns);
@@ -215,6 +242,7 @@ impl Segmenter {
             scores: vec![0.0; models.len()],
             style_scores: vec![0.0; most_styles],
             models,
+            paths,
             names,
             styles,
             filter,
@@ -476,7 +504,7 @@ impl Segmenter {
         self.ring[at..at + self.dim].copy_from_slice(&self.obs);
         self.obs_first[slot] = before;
         self.obs_last[slot] = number;
-        self.decoder.step(&self.models, &self.obs);
+        self.decoder.step(&self.paths, &self.obs);
         let now = self.decoder.frame() - 1;
         let (model, start, last) = self.decoder.best_path();
         if let Some(span) = last
