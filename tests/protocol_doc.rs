@@ -13,6 +13,7 @@ use common::engine::{replay, start_with};
 use serde_json::Value;
 
 const SESSION: &str = "replay/sessions/walk-run-dash-walk.bvh.gz";
+const TIRED_RUN: &str = "replay/bandai/dataset-1_run_tired_001.bvh.gz";
 
 /// The page's fenced blocks: (info string, lines).
 fn blocks(text: &str) -> Vec<(String, Vec<String>)> {
@@ -144,7 +145,7 @@ fn every_example_in_the_protocol_page_is_what_the_engine_sends() {
     )
     .unwrap();
     let loaded = motif::engine::config::EngineConfig::load(&config).unwrap();
-    assert_eq!(loaded.mqtt.unwrap().types.len(), 4);
+    assert_eq!(loaded.mqtt.unwrap().types.len(), 5);
 
     // The run the page describes, with every sink on.
     let broker = common::broker::start();
@@ -329,4 +330,65 @@ fn every_example_in_the_protocol_page_is_what_the_engine_sends() {
     }
     println!("{checked} examples checked");
     assert!(checked >= 30, "{checked} examples");
+}
+
+/// The `cancel` examples (blocks marked `json cancel` and `osc cancel`; the shipped session has
+/// no cancelled onset) against a shipped run whose runner the segmenter loses for half a
+/// second: an onset there is replaced by a later one, which cancels it.
+#[test]
+fn the_cancel_examples_are_what_the_engine_sends_for_the_tired_run() {
+    let page = std::fs::read_to_string(common::repo().join("docs/PROTOCOL.md")).unwrap();
+    let osc = UdpSocket::bind("127.0.0.1:0").unwrap();
+    osc.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
+    let engine = start_with(&format!("osc = [\"{}\"]\n", osc.local_addr().unwrap()), "");
+    replay(
+        engine.port,
+        &common::repo().join(TIRED_RUN),
+        &["--fps", "120", "--speed", "8", "--performer", "demo"],
+    );
+    std::thread::sleep(Duration::from_millis(1200));
+    let events = engine.stop();
+    let mut osc_sent = Vec::new();
+    let mut buf = [0u8; 65536];
+    while let Ok(n) = osc.recv(&mut buf) {
+        if let Ok((_, rosc::OscPacket::Message(m))) = rosc::decoder::decode_udp(&buf[..n]) {
+            osc_sent.push(m);
+        }
+    }
+    let cancels: Vec<&Value> = events.iter().filter(|e| e["event"] == "cancel").collect();
+    println!("{cancels:?}");
+    let mut checked = 0;
+    for (info, lines) in blocks(&page) {
+        for line in &lines {
+            match info.as_str() {
+                "json cancel" => {
+                    let doc: Value = serde_json::from_str(line).unwrap();
+                    let real = cancels
+                        .iter()
+                        .find(|e| e["start_frame"] == doc["start_frame"])
+                        .unwrap_or_else(|| panic!("no cancel like {line} in {cancels:?}"));
+                    same(&doc, real).unwrap_or_else(|e| panic!("{line}: {e}\nsent: {real}"));
+                    // The onset it cancels was sent before it.
+                    assert!(events.iter().any(|e| e["event"] == "onset"
+                        && e["start_frame"] == doc["start_frame"]
+                        && e["frame"].as_u64() <= doc["frame"].as_u64()));
+                }
+                "osc cancel" => {
+                    let (address, args) = parse_osc_line(line);
+                    assert!(
+                        osc_sent.iter().any(|m| m.addr == address
+                            && same(
+                                &Value::Array(args.clone()),
+                                &Value::Array(m.args.iter().map(python).collect()),
+                            )
+                            .is_ok()),
+                        "no OSC message like {line} in {osc_sent:?}"
+                    );
+                }
+                _ => continue,
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 2, "one JSON and one OSC example of cancel");
 }

@@ -476,6 +476,22 @@ fn eval_segment_prints_the_table_and_meets_its_current_figures() {
         .map(|t| t["latency_s"].as_f64().unwrap())
         .collect();
     assert!(median(&mut latencies) < 0.5);
+    // Onsets: announced for the clips, soon after they start, and rarely among distractors.
+    let mut onsets: Vec<f64> = trials
+        .iter()
+        .filter_map(|t| t["onset_latency_s"].as_f64())
+        .collect();
+    assert!(
+        onsets.len() * 100 >= trials.len() * 95,
+        "{} onsets",
+        onsets.len()
+    );
+    assert!(
+        median(&mut onsets) < 0.5,
+        "onset latency {}",
+        median(&mut onsets)
+    );
+    assert!(report["false_onsets"].as_f64().unwrap() <= minutes / 5.0);
     let text = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
         .args([
             "eval",
@@ -525,4 +541,94 @@ fn likelihood_events_come_at_their_rate_and_are_normalised() {
     assert!(seen.iter().all(|(f, _)| (f + 1) % 10 == 0));
     let walking = seen.iter().filter(|(_, leader)| leader == "walk").count();
     assert!(walking * 10 >= seen.len() * 8, "{seen:?}");
+}
+
+/// Checks that every onset in `events` is settled, before the next onset and by the stream's
+/// end, by its own segment or by a `cancel` naming it, and that nothing else is cancelled.
+/// Returns the number of onsets and of cancels.
+fn onsets_are_settled(label: &str, events: &[serde_json::Value]) -> (usize, usize) {
+    let mut open: Option<&serde_json::Value> = None;
+    let (mut onsets, mut cancels) = (0, 0);
+    let key = |e: &serde_json::Value| (e["action"].clone(), e["start_frame"].as_u64().unwrap());
+    for e in events {
+        match e["event"].as_str().unwrap() {
+            "onset" => {
+                assert!(open.is_none(), "{label}: {e} while {open:?} is unsettled");
+                open = Some(e);
+                onsets += 1;
+            }
+            "cancel" => {
+                let onset = open
+                    .take()
+                    .unwrap_or_else(|| panic!("{label}: {e} of nothing"));
+                assert_eq!(key(onset), key(e), "{label}");
+                assert!(e["frame"].as_u64() >= onset["frame"].as_u64());
+                cancels += 1;
+            }
+            "segment" => {
+                if let Some(onset) = open {
+                    let (start, end) = (e["start_frame"].as_u64(), e["end_frame"].as_u64());
+                    if e["action"] == onset["action"]
+                        && start <= onset["frame"].as_u64()
+                        && end >= onset["start_frame"].as_u64()
+                    {
+                        open = None;
+                    } else {
+                        assert!(
+                            end < onset["start_frame"].as_u64(),
+                            "{label}: {e} passes {onset} without settling it"
+                        );
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    assert!(open.is_none(), "{label}: {open:?} is never settled");
+    (onsets, cancels)
+}
+
+/// `cancel`: an onset that the segmenter gives up is cancelled, so a subscriber never waits
+/// for a segment that will not come. On the shipped tired run (whose runner the segmenter loses
+/// for half a second) and, with the data, on every dataset-1 clip.
+#[test]
+fn every_onset_is_settled_by_its_segment_or_a_cancel() {
+    let tired = "replay/bandai/dataset-1_run_tired_001.bvh.gz";
+    let events = common::motif_json_lines(&[
+        "segment",
+        "--model",
+        "models/default.motif",
+        "--json",
+        tired,
+    ]);
+    let (onsets, cancels) = onsets_are_settled(tired, &events);
+    assert_eq!((onsets, cancels), (3, 1), "{events:?}");
+    let Some(data) = common::shared_data() else {
+        println!("skipped the dataset-1 clips: ../shared/data is not there");
+        return;
+    };
+    let dir = data.join(
+        "bandai-namco-research-motiondataset/dataset/Bandai-Namco-Research-Motiondataset-1/data",
+    );
+    let (mut onsets, mut cancels, mut files) = (0, 0, 0);
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.to_string_lossy().ends_with(".bvh.gz"))
+        .collect();
+    paths.sort();
+    let model = Recognizer::load(&common::repo().join("models/default.motif")).unwrap();
+    let maps = CanonicalMaps::builtin();
+    for path in paths {
+        let clip = Clip::read(&path).unwrap();
+        let events =
+            motif::engine::events::clip_events(&model, &clip, &maps, SegmenterConfig::default())
+                .unwrap();
+        let (o, c) = onsets_are_settled(&path.display().to_string(), &events);
+        onsets += o;
+        cancels += c;
+        files += 1;
+    }
+    println!("{files} dataset-1 clips: {onsets} onsets, {cancels} cancelled");
+    assert!(files > 100 && cancels > 0);
 }

@@ -160,10 +160,12 @@ pub struct MqttConfig {
     /// The first topic level.
     #[serde(default = "mqtt_prefix")]
     pub topic_prefix: String,
-    /// Quality of service for `segment` and `onset` (0, 1 or 2); the other events go at 0.
+    /// Quality of service for `segment`, `onset` and `cancel` (0, 1 or 2); the other events go
+    /// at 0.
     #[serde(default = "mqtt_qos")]
     pub qos: u8,
-    /// Event types published (`segment`, `onset`, `likelihoods`, `counters`, `source`).
+    /// Event types published (`segment`, `onset`, `cancel`, `likelihoods`, `counters`,
+    /// `source`).
     #[serde(default = "mqtt_types")]
     pub types: Vec<String>,
     /// Events waiting for the broker before new ones are dropped (and counted).
@@ -187,7 +189,7 @@ fn mqtt_qos() -> u8 {
 }
 
 fn mqtt_types() -> Vec<String> {
-    ["segment", "onset", "counters", "source"]
+    ["segment", "onset", "cancel", "counters", "source"]
         .map(String::from)
         .to_vec()
 }
@@ -201,7 +203,14 @@ fn mqtt_keep_alive() -> u64 {
 }
 
 /// The event types the engine emits (and sinks may select).
-pub const EVENT_TYPES: [&str; 5] = ["segment", "onset", "likelihoods", "counters", "source"];
+pub const EVENT_TYPES: [&str; 6] = [
+    "segment",
+    "onset",
+    "cancel",
+    "likelihoods",
+    "counters",
+    "source",
+];
 
 /// `host:port` split, if it is one.
 pub fn host_port(text: &str) -> Option<(&str, u16)> {
@@ -262,7 +271,8 @@ pub struct OutputConfig {
     /// Also emit a `likelihoods` event every this many model frames (0: never).
     #[serde(default)]
     pub likelihoods_every: u64,
-    /// OSC targets (`host:port`) that get `segment`, `onset` and `likelihoods` as OSC messages.
+    /// OSC targets (`host:port`) that get `segment`, `onset`, `cancel` and `likelihoods` as OSC
+    /// messages.
     #[serde(default)]
     pub osc: Vec<String>,
 }

@@ -23,6 +23,15 @@ pub fn event_json(
             "start_frame": to_input(start_frame), "frame": to_input(frame),
             "time": to_input(frame) as f64 / fps_in,
         }),
+        Event::Cancel {
+            action,
+            start_frame,
+            frame,
+        } => json!({
+            "event": "cancel", "action": s.action_name(action),
+            "start_frame": to_input(start_frame), "frame": to_input(frame),
+            "time": to_input(frame) as f64 / fps_in,
+        }),
         Event::Likelihoods {
             frame,
             leader,

@@ -3,7 +3,7 @@
 //! counters), so that many machines of an installation subscribe through a broker they already
 //! run instead of connecting to the engine.
 //!
-//! `segment` and `onset` go at the configured QoS (default 1: the broker acknowledges each);
+//! `segment`, `onset` and `cancel` go at the configured QoS (default 1: the broker acknowledges each);
 //! `likelihoods`, `counters` and `source` at QoS 0. The sink thread hands each event to the
 //! client's bounded queue (`mqtt.queue`) without waiting; a connection thread drives the
 //! network, reconnecting once a second while the broker is away. While it is away events wait
@@ -143,7 +143,7 @@ impl MqttOut {
         let Some(topic) = topic(&self.config.topic_prefix, event) else {
             return;
         };
-        let level = if matches!(kind, "segment" | "onset") {
+        let level = if matches!(kind, "segment" | "onset" | "cancel") {
             self.config.qos
         } else {
             0

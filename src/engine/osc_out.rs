@@ -41,6 +41,15 @@ pub fn message(event: &Value) -> Option<OscMessage> {
                 int("frame"),
             ],
         ),
+        "cancel" => (
+            "/motif/cancel",
+            vec![
+                text("performer"),
+                text("action"),
+                int("start_frame"),
+                int("frame"),
+            ],
+        ),
         "likelihoods" => {
             let mut args = vec![text("performer")];
             for (class, value) in event["likelihoods"].as_object()? {

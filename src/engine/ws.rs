@@ -9,8 +9,8 @@
 //! Each subscriber has its own bounded queue (`websocket.queue` events), filled by the sink
 //! thread without ever waiting: when it is full, the oldest queued `likelihoods` event is
 //! dropped (and counted) to make room; when there is none to drop, the subscriber is sent a
-//! final `{"event":"disconnect",…}` notice and closed. `segment` and `onset` events are never
-//! dropped while the connection lives. A subscriber whose socket takes nothing for
+//! final `{"event":"disconnect",…}` notice and closed. `segment`, `onset` and `cancel` events
+//! are never dropped while the connection lives. A subscriber whose socket takes nothing for
 //! `websocket.send_timeout_s` (it stopped reading and its TCP buffers are full) is closed
 //! without a notice, which it would not read (counted as `motif_subscriber_stalled_total`). A
 //! subscriber that stops reading therefore never stalls the engine or another subscriber, and

@@ -48,6 +48,9 @@ pub struct Trial {
     pub end_error: Option<f64>,
     /// Seconds from the clip's true end to the segment event (when detected).
     pub latency_s: Option<f64>,
+    /// Seconds from the clip's true start to the first `onset` of its action inside it (online
+    /// method only).
+    pub onset_latency_s: Option<f64>,
     /// Segments that matched nothing.
     pub extra_segments: usize,
 }
@@ -61,6 +64,8 @@ pub struct SegmentationReport {
     pub distractor_minutes: f64,
     /// Segments found in it.
     pub false_segments: usize,
+    /// Onsets announced in it (each one later cancelled or a false segment).
+    pub false_onsets: usize,
     /// The model rate (frames per second).
     pub fps: f64,
     /// A few of the padded streams in full, for plots (the online method only).
@@ -128,29 +133,38 @@ fn as_clip(template: &Clip, motion: Motion) -> Clip {
 
 /// Runs the segmenter (or, with `metric`, the nearest-neighbour search) over a stream;
 /// returns its segments.
+/// An `onset` event: action index, estimated first frame, and the frame it came at.
+type Onset = (usize, u64, u64);
+
+/// The segments found in `clip`, and the onsets announced (none for nearest neighbour, which
+/// works offline).
 fn segments_of(
     recognizer: &Recognizer,
     clip: &Clip,
     maps: &CanonicalMaps,
     config: SegmenterConfig,
     metric: Option<Metric>,
-) -> Option<Vec<Segment>> {
+) -> Option<(Vec<Segment>, Vec<Onset>)> {
     if let Some(metric) = metric {
         let found = nearest::segment(recognizer, metric, clip, maps).ok()?;
-        return Some(found.into_iter().map(|f| f.0).collect());
+        return Some((found.into_iter().map(|f| f.0).collect(), Vec::new()));
     }
     let mut segmenter = Segmenter::new(recognizer, &clip.skeleton, maps, config).ok()?;
-    let mut found = Vec::new();
-    let mut on_event = |_: &Segmenter, e: Event| {
-        if let Event::Segment(s) = e {
-            found.push(s);
-        }
+    let (mut found, mut onsets) = (Vec::new(), Vec::new());
+    let mut on_event = |_: &Segmenter, e: Event| match e {
+        Event::Segment(s) => found.push(s),
+        Event::Onset {
+            action,
+            start_frame,
+            frame,
+        } => onsets.push((action, start_frame, frame)),
+        _ => {}
     };
     for frame in clip.motion.frames() {
         segmenter.process(frame, &mut on_event);
     }
     segmenter.flush(&mut on_event);
-    Some(found)
+    Some((found, onsets))
 }
 
 /// Evaluates segmentation with `config` (or the nearest-neighbour `metric`) on `actions`
@@ -198,7 +212,7 @@ pub fn evaluate(
         }
         let stream = streams::join(&[&before, &clip, &after], &map);
         let joined = as_clip(&clip, stream.motion);
-        let Some(found) = segments_of(recognizer, &joined, maps, config, metric) else {
+        let Some((found, onsets)) = segments_of(recognizer, &joined, maps, config, metric) else {
             continue;
         };
         // One stream of each action with each kind of padding, while there is room.
@@ -223,16 +237,20 @@ pub fn evaluate(
         let (first, last) = stream.pieces[1];
         let overlap =
             |g: &Segment| (g.end_frame.min(last) + 1).saturating_sub(g.start_frame.max(first));
+        let right = |action: usize| {
+            recognizer
+                .actions
+                .get(action - 1)
+                .is_some_and(|m| m.name == s.action)
+        };
         let hit = found
             .iter()
-            .filter(|g| {
-                recognizer
-                    .actions
-                    .get(g.action - 1)
-                    .is_some_and(|m| m.name == s.action)
-                    && 2 * overlap(g) > last - first
-            })
+            .filter(|g| right(g.action) && 2 * overlap(g) > last - first)
             .max_by_key(|g| overlap(g));
+        // The first onset of the right action inside the clip.
+        let onset = onsets
+            .iter()
+            .find(|&&(a, start, frame)| right(a) && frame >= first && start <= last);
         trials.push(Trial {
             file: clip.file_name().to_string(),
             action: s.action.clone(),
@@ -244,11 +262,12 @@ pub fn evaluate(
             end_offset: hit.map(|g| g.end_frame as i64 - last as i64),
             end_error: hit.map(|g| (g.end_frame as f64 - last as f64).abs()),
             latency_s: hit.map(|g| (g.decided_frame as f64 - g.end_frame as f64) / fps),
+            onset_latency_s: onset.map(|&(_, _, frame)| (frame as f64 - first as f64) / fps),
             extra_segments: found.len() - usize::from(hit.is_some()),
         });
     }
     // Distractor-only streams: all held-out distractor clips, joined in groups of 8.
-    let (mut minutes, mut false_segments) = (0.0, 0);
+    let (mut minutes, mut false_segments, mut false_onsets) = (0.0, 0, 0);
     for group in distractor_clips.chunks(8) {
         let clips: Vec<&Clip> = group.iter().map(|(_, c)| c).collect();
         let Ok(map) = maps.resolve(&clips[0].skeleton) else {
@@ -263,13 +282,16 @@ pub fn evaluate(
         let stream = streams::join(&clips, &map);
         minutes += stream.motion.len() as f64 / fps / 60.0;
         let joined = as_clip(clips[0], stream.motion);
-        false_segments +=
-            segments_of(recognizer, &joined, maps, config, metric).map_or(0, |f| f.len());
+        if let Some((found, onsets)) = segments_of(recognizer, &joined, maps, config, metric) {
+            false_segments += found.len();
+            false_onsets += onsets.len();
+        }
     }
     SegmentationReport {
         trials,
         distractor_minutes: minutes,
         false_segments,
+        false_onsets,
         fps,
         examples: examples.into_iter().map(|e| e.1).collect(),
     }
@@ -311,7 +333,7 @@ fn example(
         Event::Likelihoods { frame, .. } => {
             likelihoods.push((frame as f64 / fps, s.likelihoods().to_vec()));
         }
-        Event::Onset { .. } => {}
+        Event::Onset { .. } | Event::Cancel { .. } => {}
     };
     for frame in stream.motion.frames() {
         segmenter.process(frame, &mut on_event);
@@ -396,12 +418,17 @@ impl SegmentationReport {
 
     /// The median decision latency, seconds.
     pub fn median_latency(&self) -> f64 {
-        let mut latencies: Vec<f64> = self.trials.iter().filter_map(|t| t.latency_s).collect();
-        latencies.sort_by(f64::total_cmp);
-        latencies
-            .get(latencies.len() / 2)
-            .copied()
-            .unwrap_or(f64::NAN)
+        median(self.trials.iter().filter_map(|t| t.latency_s).collect())
+    }
+
+    /// The median onset latency (true start to the first onset), seconds; NaN without onsets.
+    pub fn median_onset_latency(&self) -> f64 {
+        median(
+            self.trials
+                .iter()
+                .filter_map(|t| t.onset_latency_s)
+                .collect(),
+        )
     }
 
     /// The thesis's Table 7.3 layout, then detection, false segments and latency.
@@ -436,6 +463,28 @@ impl SegmentationReport {
             "distractor-only streams: {} false segments in {:.1} min ({rate:.2} per minute)",
             self.false_segments, self.distractor_minutes
         );
+        let onsets = self
+            .trials
+            .iter()
+            .filter(|t| t.onset_latency_s.is_some())
+            .count();
+        if onsets > 0 {
+            let _ = writeln!(
+                out,
+                "onsets: {onsets} of {} clips announced, median {:.2} s after the true start; \
+                 {} onsets in the distractor-only streams ({:.2} per minute)",
+                self.trials.len(),
+                self.median_onset_latency(),
+                self.false_onsets,
+                self.false_onsets as f64 / self.distractor_minutes.max(f64::MIN_POSITIVE)
+            );
+        }
         out
     }
+}
+
+/// The median of `values` (the upper one of an even count); NaN when empty.
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values.get(values.len() / 2).copied().unwrap_or(f64::NAN)
 }

@@ -24,6 +24,20 @@ pub fn add(doc: &mut Document, report: &SegmentationReport) -> Result<(), PlotEr
             report.false_segments,
             report.distractor_minutes
         ));
+    let onsets = report
+        .trials
+        .iter()
+        .filter(|t| t.onset_latency_s.is_some())
+        .count();
+    if onsets > 0 {
+        doc.text(&format!(
+            "Onsets: {onsets} of {} clips announced, median {:.2} s after the true start; {} \
+             onsets in the distractor-only streams, each later cancelled or a false segment.",
+            report.trials.len(),
+            report.median_onset_latency(),
+            report.false_onsets
+        ));
+    }
     let mut table = Table::new(&[
         "action",
         "style",

@@ -88,6 +88,17 @@ pub enum Event {
     },
     /// A decided segment.
     Segment(Segment),
+    /// An `onset` that will not become a segment: the best path no longer holds that action
+    /// from that start (it went back to the background, or another onset replaced it, or a
+    /// segment was decided past it).
+    Cancel {
+        /// Action index of the onset.
+        action: usize,
+        /// The onset's estimated first frame.
+        start_frame: u64,
+        /// The frame now.
+        frame: u64,
+    },
     /// Every `likelihood_every` frames: which model leads now, and how far into it the
     /// performer seems to be. The normalised likelihoods are [`Segmenter::likelihoods`].
     Likelihoods {
@@ -100,6 +111,24 @@ pub enum Event {
         /// models are ergodic, so this is a duration estimate, not a state position.
         phase: f64,
     },
+}
+
+/// An onset not yet confirmed by a segment, in observation frames and the input's frames.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Pending {
+    action: usize,
+    /// First observation of the action on the path, and the observation the onset came at.
+    start: u64,
+    at: u64,
+    /// The onset event's `start_frame`.
+    start_frame: u64,
+}
+
+impl Pending {
+    /// Whether `span` is this onset's segment: same action, over the onset's frames.
+    fn confirmed_by(&self, span: &Span) -> bool {
+        span.action == self.action && span.start <= self.at && span.end >= self.start
+    }
 }
 
 /// The online segmentation stage. Built once; [`Self::process`] allocates nothing.
@@ -130,6 +159,8 @@ pub struct Segmenter {
     style_scores: Vec<f64>,
     emitted: Option<Span>,
     onset: Option<(usize, u64)>,
+    /// The last onset, while no segment has confirmed or passed it.
+    pending: Option<Pending>,
     frames: u64,
     /// The causal filter's group delay, in whole frames: reported frames are moved back by it.
     lag: u64,
@@ -259,6 +290,7 @@ impl Segmenter {
             capacity,
             emitted: None,
             onset: None,
+            pending: None,
             frames: 0,
             lag: pre
                 .filter
@@ -334,6 +366,7 @@ impl Segmenter {
         self.decoder.reset();
         self.emitted = None;
         self.onset = None;
+        self.pending = None;
     }
 
     /// Per-frame log-likelihood over observations `[start, end]` in the ring buffer of action
@@ -507,21 +540,41 @@ impl Segmenter {
         self.decoder.step(&self.paths, &self.obs);
         let now = self.decoder.frame() - 1;
         let (model, start, last) = self.decoder.best_path();
+        let delay = (self.config.decision_delay_s * self.fps) as u64;
         if let Some(span) = last
-            && now.saturating_sub(span.end) >= (self.config.decision_delay_s * self.fps) as u64
+            && now.saturating_sub(span.end) >= delay
         {
             self.emit_new(span, emit);
+        }
+        // Back in the background for the decision delay, on a path without the onset's
+        // action: it will not become a segment.
+        if let Some(p) = self.pending
+            && model == 0
+            && now.saturating_sub(p.at) >= delay
+            && last.is_none_or(|span| !p.confirmed_by(&span))
+        {
+            self.cancel(emit);
         }
         if model > 0
             && now.saturating_sub(start) >= (self.config.onset_s * self.fps) as u64
             && self.onset != Some((model, start))
         {
+            if self.pending.is_some() {
+                self.cancel(emit);
+            }
             self.onset = Some((model, start));
+            let start_frame = self.first_frame(start, now).saturating_sub(self.lag);
+            self.pending = Some(Pending {
+                action: model,
+                start,
+                at: now,
+                start_frame,
+            });
             emit(
                 self,
                 Event::Onset {
                     action: model,
-                    start_frame: self.first_frame(start, now).saturating_sub(self.lag),
+                    start_frame,
                     frame: self.frames - 1,
                 },
             );
@@ -562,12 +615,35 @@ impl Segmenter {
             .is_none_or(|e| e.start < span.start || e.action != span.action)
         {
             self.emitted = Some(span);
+            if let Some(p) = self.pending {
+                if p.confirmed_by(&span) {
+                    self.pending = None;
+                } else if span.end >= p.start {
+                    // A segment decided over or past the onset's frames, not its own.
+                    self.cancel(emit);
+                }
+            }
             let segment = self.decide(span);
             emit(self, Event::Segment(segment));
         }
     }
 
-    /// Ends the stream: a segment still open (or decided but not yet emitted) is emitted now.
+    /// Emits the pending onset's `cancel`.
+    fn cancel(&mut self, emit: &mut impl FnMut(&Self, Event)) {
+        if let Some(p) = self.pending.take() {
+            emit(
+                self,
+                Event::Cancel {
+                    action: p.action,
+                    start_frame: p.start_frame,
+                    frame: self.frames.saturating_sub(1),
+                },
+            );
+        }
+    }
+
+    /// Ends the stream: a segment still open (or decided but not yet emitted) is emitted now,
+    /// and an onset that none of them confirms is cancelled.
     pub fn flush(&mut self, mut emit: impl FnMut(&Self, Event)) {
         if self.decoder.frame() == 0 {
             return;
@@ -587,5 +663,6 @@ impl Segmenter {
                 &mut emit,
             );
         }
+        self.cancel(&mut emit);
     }
 }

@@ -2,7 +2,7 @@
 // No dependencies and no build step; see src/engine/monitor.rs.
 "use strict";
 
-const TYPES = "segment,onset,likelihoods,pose,style,style_refused,cycle";
+const TYPES = "segment,onset,cancel,likelihoods,pose,style,style_refused,cycle";
 const WINDOW_S = 30; // seconds of timeline shown
 const MAX_SEGMENTS = 200; // segments kept per performer
 const PALETTE = ["#35608f", "#c0392b", "#2a7d3a", "#8e44ad", "#d35400", "#16a085",
@@ -109,6 +109,13 @@ function likelihoods(p, event) {
 function onset(p, event) {
   p.open = { action: event.action, start: frameTime(p, event.start_frame) };
   drawTimeline(p);
+}
+
+function cancel(p, event) {
+  if (p.open && p.open.action === event.action && p.open.start === frameTime(p, event.start_frame)) {
+    p.open = null;
+    drawTimeline(p);
+  }
 }
 
 function segment(p, event) {
@@ -350,6 +357,7 @@ function handle(event) {
   switch (event.event) {
     case "likelihoods": likelihoods(p, event); drawTimeline(p); break;
     case "onset": onset(p, event); break;
+    case "cancel": cancel(p, event); break;
     case "segment": segment(p, event); break;
     case "pose": poseEvent(p, event); break;
     case "style": case "style_refused": styleAnswer(p, event); break;
