@@ -18,17 +18,14 @@ pub fn event_json(
             action,
             start_frame,
             frame,
-        } => json!({
-            "event": "onset", "action": s.action_name(action),
-            "start_frame": to_input(start_frame), "frame": to_input(frame),
-            "time": to_input(frame) as f64 / fps_in,
-        }),
-        Event::Cancel {
+        }
+        | Event::Cancel {
             action,
             start_frame,
             frame,
         } => json!({
-            "event": "cancel", "action": s.action_name(action),
+            "event": if matches!(event, Event::Onset { .. }) { "onset" } else { "cancel" },
+            "action": s.action_name(action),
             "start_frame": to_input(start_frame), "frame": to_input(frame),
             "time": to_input(frame) as f64 / fps_in,
         }),

@@ -32,17 +32,12 @@ pub fn message(event: &Value) -> Option<OscMessage> {
                 int("end_frame"),
             ],
         ),
-        "onset" => (
-            "/motif/onset",
-            vec![
-                text("performer"),
-                text("action"),
-                int("start_frame"),
-                int("frame"),
-            ],
-        ),
-        "cancel" => (
-            "/motif/cancel",
+        kind @ ("onset" | "cancel") => (
+            if kind == "onset" {
+                "/motif/onset"
+            } else {
+                "/motif/cancel"
+            },
             vec![
                 text("performer"),
                 text("action"),

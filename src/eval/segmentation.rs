@@ -463,23 +463,31 @@ impl SegmentationReport {
             "distractor-only streams: {} false segments in {:.1} min ({rate:.2} per minute)",
             self.false_segments, self.distractor_minutes
         );
+        if let Some(onsets) = self.onset_summary() {
+            let _ = writeln!(out, "{onsets}");
+        }
+        out
+    }
+
+    /// How many clips had an onset, how soon, and how many onsets the distractor-only streams
+    /// got (`None` without onsets: the nearest-neighbour methods).
+    pub fn onset_summary(&self) -> Option<String> {
         let onsets = self
             .trials
             .iter()
             .filter(|t| t.onset_latency_s.is_some())
             .count();
-        if onsets > 0 {
-            let _ = writeln!(
-                out,
+        (onsets > 0).then(|| {
+            format!(
                 "onsets: {onsets} of {} clips announced, median {:.2} s after the true start; \
-                 {} onsets in the distractor-only streams ({:.2} per minute)",
+                 {} onsets in the distractor-only streams ({:.2} per minute), each later \
+                 cancelled or a false segment",
                 self.trials.len(),
                 self.median_onset_latency(),
                 self.false_onsets,
                 self.false_onsets as f64 / self.distractor_minutes.max(f64::MIN_POSITIVE)
-            );
-        }
-        out
+            )
+        })
     }
 }
 

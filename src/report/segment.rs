@@ -24,19 +24,11 @@ pub fn add(doc: &mut Document, report: &SegmentationReport) -> Result<(), PlotEr
             report.false_segments,
             report.distractor_minutes
         ));
-    let onsets = report
-        .trials
-        .iter()
-        .filter(|t| t.onset_latency_s.is_some())
-        .count();
-    if onsets > 0 {
-        doc.text(&format!(
-            "Onsets: {onsets} of {} clips announced, median {:.2} s after the true start; {} \
-             onsets in the distractor-only streams, each later cancelled or a false segment.",
-            report.trials.len(),
-            report.median_onset_latency(),
-            report.false_onsets
-        ));
+    if let Some(mut onsets) = report.onset_summary() {
+        if let Some(first) = onsets.get_mut(0..1) {
+            first.make_ascii_uppercase();
+        }
+        doc.text(&format!("{onsets}."));
     }
     let mut table = Table::new(&[
         "action",
