@@ -86,10 +86,11 @@ impl Drop for Demo {
     }
 }
 
-fn demo(config: &Path, port_file: &Path) -> (Demo, u16) {
+fn demo(config: &Path, port_file: &Path, extra: &[&str]) -> (Demo, u16) {
     let child = Command::new(env!("CARGO_BIN_EXE_motif"))
         .args(["demo", "--monitor", "127.0.0.1:0", "--loop", "--config"])
         .arg(config)
+        .args(extra)
         .arg("--port-file")
         .arg(port_file)
         .current_dir(common::repo())
@@ -142,7 +143,7 @@ fn monitor_in(kind: Browser) {
         ),
     )
     .unwrap();
-    let (_demo, port) = demo(&config, &dir.path().join("port"));
+    let (_demo, port) = demo(&config, &dir.path().join("port"), &[]);
     let shot = shots().join(format!("monitor-{}.png", kind.name()));
     let request = r#"{"from":"masculine","to":"feminine","weight":1}"#;
     let seen = check(
@@ -185,6 +186,13 @@ fn monitor_in(kind: Browser) {
         .parse()
         .unwrap();
     assert!(received > 100, "{seen}");
+    // At least the run's onset (the page may connect after the first walk's).
+    let onsets: u64 = seen["counters"]["onsets"]
+        .as_str()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(onsets >= 1, "{seen}");
     assert_eq!(seen["restyle_shown"], true);
     // Dragging 100 px across the figure turns it by 1 radian.
     let turned = seen["yaw_after"].as_f64().unwrap() - seen["yaw_before"].as_f64().unwrap();
@@ -192,6 +200,53 @@ fn monitor_in(kind: Browser) {
     assert_eq!(seen["answer"], "masculine → feminine at 1", "{seen}");
     assert!(seen["restyled_poses"].as_u64().unwrap() > 5, "{seen}");
     assert!(shot.is_file());
+}
+
+/// The shipped tired run (`motif demo --session`), whose runner the segmenter loses for half a
+/// second: the page counts the onset that is cancelled there, and shows the two decided runs.
+#[test]
+fn the_monitor_counts_a_cancelled_onset_in_chromium() {
+    let Some(script) = browser(Browser::Chromium) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let root = common::repo();
+    let config = dir.path().join("demo.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "[osc]\nbind = \"127.0.0.1:0\"\n\n[defaults]\nmodel = {:?}\nskeleton = {:?}\n\
+             fps = \"auto\"\n\n[output]\nlikelihoods_every = 12\n\n\
+             [websocket]\nbind = \"127.0.0.1:0\"\n",
+            root.join("models/default.motif"),
+            root.join(common::engine::WALK),
+        ),
+    )
+    .unwrap();
+    let session = "replay/bandai/dataset-1_run_tired_001.bvh.gz";
+    let (_demo, port) = demo(&config, &dir.path().join("port"), &["--session", session]);
+    let shot = shots().join("monitor-cancel-chromium.png");
+    let seen = check(
+        &script,
+        Browser::Chromium,
+        &[
+            "monitor",
+            &format!("http://127.0.0.1:{port}/"),
+            shot.to_str().unwrap(),
+        ],
+    );
+    println!("{seen}");
+    assert_eq!(seen["errors"], serde_json::json!([]), "{seen}");
+    let actions: Vec<&str> = seen["segments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|s| s["action"].as_str())
+        .collect();
+    assert_eq!(actions, ["run", "run"], "{seen}");
+    let count = |key: &str| -> u64 { seen["counters"][key].as_str().unwrap().parse().unwrap() };
+    assert!(count("cancelled") >= 1, "{seen}");
+    assert!(count("onsets") > count("cancelled"), "{seen}");
 }
 
 /// Runs `motif eval ARGS --report DIR` and opens the report in the browser: every image

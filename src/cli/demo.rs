@@ -37,16 +37,24 @@ pub struct DemoArgs {
     /// Write the monitor's port here once listening (useful with `--monitor 127.0.0.1:0`).
     #[arg(long, value_name = "FILE", requires = "monitor")]
     port_file: Option<PathBuf>,
+    /// Replay this BVH file instead of the shipped session (on the config's skeleton).
+    #[arg(long, value_name = "FILE", default_value = DEMO_SESSION)]
+    session: PathBuf,
 }
 
 /// `motif demo`.
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
-    for path in [args.config.as_path(), Path::new(DEMO_SESSION)] {
+    for path in [args.config.as_path(), args.session.as_path()] {
         if !path.is_file() {
-            return Err(Reported(format!(
-                "{} is not here: run motif demo from the repository's root",
-                path.display()
-            ))
+            let shipped = path == Path::new(DEFAULT_CONFIG) || path == Path::new(DEMO_SESSION);
+            return Err(Reported(if shipped {
+                format!(
+                    "{} is not here: run motif demo from the repository's root",
+                    path.display()
+                )
+            } else {
+                format!("{}: no such file", path.display())
+            })
             .into());
         }
     }
@@ -94,12 +102,18 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         }
         _ => None,
     };
+    let about = if args.session == Path::new(DEMO_SESSION) {
+        " (walk, run, dash, walk; 18.8 s)"
+    } else {
+        ""
+    };
     eprintln!(
-        "motif: replaying {DEMO_SESSION} (walk, run, dash, walk; 18.8 s) at {} fps through {}",
+        "motif: replaying {}{about} at {} fps through {}",
+        args.session.display(),
         args.fps,
         config.defaults.model.display()
     );
-    let (motion, fps) = frames(Path::new(DEMO_SESSION), Some(args.fps))?;
+    let (motion, fps) = frames(&args.session, Some(args.fps))?;
     let played = play(
         &motion,
         fps,

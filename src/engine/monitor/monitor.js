@@ -57,6 +57,8 @@ function performer(name) {
     pose: null,
     scale: null,
     received: null, // [count, at] for the fps counter
+    onsets: 0, // onsets and cancels seen on this page
+    cancels: 0,
     view: { yaw: YAW, pitch: PITCH },
   };
   orbit(p);
@@ -108,10 +110,15 @@ function likelihoods(p, event) {
 
 function onset(p, event) {
   p.open = { action: event.action, start: frameTime(p, event.start_frame) };
+  p.onsets += 1;
+  p.node.querySelector('[data-counter="onsets"]').textContent = p.onsets;
   drawTimeline(p);
 }
 
+// An onset that will not become a segment: its open segment goes from the timeline.
 function cancel(p, event) {
+  p.cancels += 1;
+  p.node.querySelector('[data-counter="cancelled"]').textContent = p.cancels;
   if (p.open && p.open.action === event.action && p.open.start === frameTime(p, event.start_frame)) {
     p.open = null;
     drawTimeline(p);
