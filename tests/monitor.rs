@@ -86,6 +86,26 @@ impl Drop for Demo {
     }
 }
 
+/// The demo's engine config in `dir`: the default model and skeleton, likelihoods every 12
+/// frames, the WebSocket on a free port, JSON lines in `dir`, then `extra`.
+fn demo_config(dir: &Path, extra: &str) -> PathBuf {
+    let root = common::repo();
+    let config = dir.join("demo.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "[osc]\nbind = \"127.0.0.1:0\"\n\n[defaults]\nmodel = {:?}\nskeleton = {:?}\n\
+             fps = \"auto\"\n\n[output]\njsonl = {:?}\nlikelihoods_every = 12\n\n\
+             [websocket]\nbind = \"127.0.0.1:0\"\n\n{extra}",
+            root.join("models/default.motif"),
+            root.join(common::engine::WALK),
+            dir.join("events.jsonl"),
+        ),
+    )
+    .unwrap();
+    config
+}
+
 fn demo(config: &Path, port_file: &Path, extra: &[&str]) -> (Demo, u16) {
     let child = Command::new(env!("CARGO_BIN_EXE_motif"))
         .args(["demo", "--monitor", "127.0.0.1:0", "--loop", "--config"])
@@ -129,20 +149,7 @@ fn the_monitor_shows_the_demo_and_takes_a_style_request_in_firefox() {
 fn monitor_in(kind: Browser) {
     let Some(script) = browser(kind) else { return };
     let dir = tempfile::tempdir().unwrap();
-    let root = common::repo();
-    let config = dir.path().join("demo.toml");
-    std::fs::write(
-        &config,
-        format!(
-            "[osc]\nbind = \"127.0.0.1:0\"\n\n[defaults]\nmodel = {:?}\nskeleton = {:?}\n\
-             fps = \"auto\"\n\n[output]\njsonl = {:?}\nlikelihoods_every = 12\n\n\
-             [websocket]\nbind = \"127.0.0.1:0\"\n\n[restyle]\n",
-            root.join("models/default.motif"),
-            root.join(common::engine::WALK),
-            dir.path().join("events.jsonl"),
-        ),
-    )
-    .unwrap();
+    let config = demo_config(dir.path(), "[restyle]\n");
     let (_demo, port) = demo(&config, &dir.path().join("port"), &[]);
     let shot = shots().join(format!("monitor-{}.png", kind.name()));
     let request = r#"{"from":"masculine","to":"feminine","weight":1}"#;
@@ -210,19 +217,7 @@ fn the_monitor_counts_a_cancelled_onset_in_chromium() {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    let root = common::repo();
-    let config = dir.path().join("demo.toml");
-    std::fs::write(
-        &config,
-        format!(
-            "[osc]\nbind = \"127.0.0.1:0\"\n\n[defaults]\nmodel = {:?}\nskeleton = {:?}\n\
-             fps = \"auto\"\n\n[output]\nlikelihoods_every = 12\n\n\
-             [websocket]\nbind = \"127.0.0.1:0\"\n",
-            root.join("models/default.motif"),
-            root.join(common::engine::WALK),
-        ),
-    )
-    .unwrap();
+    let config = demo_config(dir.path(), "");
     let session = "replay/bandai/dataset-1_run_tired_001.bvh.gz";
     let (_demo, port) = demo(&config, &dir.path().join("port"), &["--session", session]);
     let shot = shots().join("monitor-cancel-chromium.png");

@@ -26,7 +26,7 @@ Run from the repository root after tests/reference/setup.sh, with scikit-learn a
     .venv-reference/bin/pip install scikit-learn
     .venv-reference/bin/python docs/experiments/gait_cycles.py
 """
-import glob, os, re, sys, warnings
+import os, re, sys, warnings
 from multiprocessing import Pool
 
 import numpy as np
@@ -39,7 +39,7 @@ from sklearn.preprocessing import StandardScaler
 sys.path.insert(0, "tests/reference")
 sys.path.insert(0, "docs/experiments")
 from fk_reference import forward_kinematics, load
-from gait_descriptors import B, STYLE_MAP, unit
+from gait_descriptors import STYLE_MAP, unit, walk_run_files
 
 warnings.filterwarnings("ignore")
 BINS = 32
@@ -126,10 +126,7 @@ def run(train, test, name, variant):
 
 
 def main():
-    files = sorted(glob.glob(f"{B}/Bandai-Namco-Research-Motiondataset-2/data/dataset-2_walk_*.bvh.gz")
-                   + glob.glob(f"{B}/Bandai-Namco-Research-Motiondataset-2/data/dataset-2_run_*.bvh.gz")
-                   + [f for a in ["walk", "run", "dash"]
-                      for f in glob.glob(f"{B}/Bandai-Namco-Research-Motiondataset-1/data/dataset-1_{a}_*.bvh.gz")])
+    files = walk_run_files()
     with Pool(2) as pool:
         clips = [c for c in pool.map(clip, files) if c["style"]]
     d2 = [c for c in clips if c["ds"] == "2"]

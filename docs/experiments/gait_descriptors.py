@@ -141,11 +141,16 @@ def run(train, test, name, keys):
     return correct, len(test)
 
 
+def walk_run_files():
+    """Dataset-2's walk and run takes, then dataset-1's walk, run and dash takes."""
+    return sorted(glob.glob(f"{B}/Bandai-Namco-Research-Motiondataset-2/data/dataset-2_walk_*.bvh.gz")
+                  + glob.glob(f"{B}/Bandai-Namco-Research-Motiondataset-2/data/dataset-2_run_*.bvh.gz")
+                  + [f for a in ["walk", "run", "dash"]
+                     for f in glob.glob(f"{B}/Bandai-Namco-Research-Motiondataset-1/data/dataset-1_{a}_*.bvh.gz")])
+
+
 def main():
-    files = sorted(glob.glob(f"{B}/Bandai-Namco-Research-Motiondataset-2/data/dataset-2_walk_*.bvh.gz")
-                   + glob.glob(f"{B}/Bandai-Namco-Research-Motiondataset-2/data/dataset-2_run_*.bvh.gz")
-                   + [f for a in ["walk", "run", "dash"]
-                      for f in glob.glob(f"{B}/Bandai-Namco-Research-Motiondataset-1/data/dataset-1_{a}_*.bvh.gz")])
+    files = walk_run_files()
     with Pool(2) as pool:
         clips = [c for c in pool.map(clip, files) if c["style"]]
     keys = list(clips[0]["F"])
