@@ -162,6 +162,75 @@ fn a_bad_training_config_lists_every_problem() {
     }
 }
 
+/// `model.action_joints`: the action models see fewer columns than the style models; a
+/// selection with none of the features' joints, or a codebook (one symbol for every column),
+/// is refused.
+#[test]
+fn action_joints_narrow_the_action_models_and_bad_selections_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let tiny = std::fs::read_to_string(common::repo().join("tests/data/train/tiny.toml")).unwrap();
+    let train = |name: &str, text: String| {
+        let config = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&config, text).unwrap();
+        let model = dir.path().join(format!("{name}.motif"));
+        let out = motif(&[
+            "train",
+            "--config",
+            config.to_str().unwrap(),
+            "-o",
+            model.to_str().unwrap(),
+            "--quiet",
+        ]);
+        (out, model)
+    };
+    let (out, model) = train(
+        "narrow",
+        tiny.replace(r#"joints = "lower7""#, r#"joints = "all""#)
+            .replace("[model]", "[model]\naction_joints = \"lower7\""),
+    );
+    ok(&out);
+    let shown = ok(&motif(&["model", "show", model.to_str().unwrap()]));
+    // Hips (6), six leg joints (18), root.* and body.* (4) of the 70 columns.
+    assert!(
+        shown.contains("action joints: Lower7 (28 of 70 columns)"),
+        "{shown}"
+    );
+    let classified = ok(&motif(&[
+        "classify",
+        "--model",
+        model.to_str().unwrap(),
+        "--json",
+        "replay/bandai/dataset-2_walk_masculine_002.bvh.gz",
+    ]));
+    let line: Value = serde_json::from_str(classified.trim()).unwrap();
+    assert_eq!(line["action"], "walk", "{line}");
+
+    let (out, _) = train(
+        "none",
+        tiny.replace(
+            "[model]",
+            "[model]\naction_joints = { list = [\"left_hand\"] }",
+        ),
+    );
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("selects none of the features' joints"),
+        "{stderr}"
+    );
+
+    let (out, _) = train(
+        "codebook",
+        tiny.replace(
+            r#"emission = { type = "gaussian" }"#,
+            "emission = { type = \"codebook\", symbols = 8 }\naction_joints = \"lower7\"",
+        ),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("model.action_joints"), "{stderr}");
+}
+
 #[test]
 fn the_default_model_loads_and_classifies_the_shipped_bandai_clips() {
     let out = ok(&motif(&[

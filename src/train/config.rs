@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{self, ConfigError};
 use crate::recognizer::PreprocessConfig;
+use crate::transforms::features::JointSelection;
 
 /// Where the labelled clips are and how many to hold out.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -113,6 +114,11 @@ pub struct ModelConfig {
     /// An outlier state added to the background model after training (omit: none).
     #[serde(default)]
     pub outlier: Option<OutlierConfig>,
+    /// The joints whose columns the action models see, with the whole-body summaries
+    /// (`root.*`, `body.*`; omit: every column). The style and background models always see
+    /// every column.
+    #[serde(default)]
+    pub action_joints: Option<JointSelection>,
 }
 
 /// The background model's outlier state ([`crate::model::hmm::Hmm::with_outlier_state`]): it
@@ -216,6 +222,11 @@ impl TrainConfig {
                 "model.outlier.enter must be in (0, 1)",
             );
         }
+        check(
+            m.action_joints.is_none() || !matches!(m.emission, EmissionConfig::Codebook { .. }),
+            "model.action_joints needs gaussian or bins emissions (a codebook symbol covers \
+             every column)",
+        );
         match m.emission {
             EmissionConfig::Gaussian { variance_floor } => check(
                 variance_floor > 0.0 && variance_floor.is_finite(),

@@ -1,0 +1,106 @@
+//! The cross-session configs (`config/train/cross-session.toml`, `one-session.toml`) trained
+//! on dataset-2 and scored on dataset-1, another capture session (issue 4, docs/RESULTS.md).
+//! HMMs only: the configs' nearest-neighbour and forest parts are left out to keep this quick.
+
+mod common;
+
+use std::path::Path;
+
+use serde_json::Value;
+
+/// The shipped config at `name`, with its data folders under `data` and only the HMM parts.
+fn hmm_config(name: &str, data: &Path) -> String {
+    let path = common::repo().join("config/train").join(name);
+    let mut config: toml::Table = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    config.remove("knn");
+    config.remove("forest");
+    let folders = config["data"]["folders"].as_array().unwrap().clone();
+    let moved = folders
+        .iter()
+        .map(|f| {
+            let f = f.as_str().unwrap();
+            let rest = f
+                .strip_prefix("../shared/data/")
+                .expect("a shared data folder");
+            toml::Value::String(data.join(rest).display().to_string())
+        })
+        .collect();
+    config["data"]
+        .as_table_mut()
+        .unwrap()
+        .insert("folders".into(), toml::Value::Array(moved));
+    toml::to_string(&config).unwrap()
+}
+
+/// Trains `config` and scores it on dataset-1: (clips, actions right, styles right).
+fn train_and_score(config: &str, data: &Path) -> (u64, u64, u64) {
+    let dir = tempfile::tempdir().unwrap();
+    let (file, model) = (dir.path().join("c.toml"), dir.path().join("c.motif"));
+    std::fs::write(&file, hmm_config(config, data)).unwrap();
+    let motif = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
+            .args(args)
+            .current_dir(common::repo())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out.stdout
+    };
+    let (file, model) = (file.to_str().unwrap(), model.to_str().unwrap());
+    motif(&["train", "--config", file, "-o", model, "--quiet"]);
+    let d1 = data.join(
+        "bandai-namco-research-motiondataset/dataset/Bandai-Namco-Research-Motiondataset-1/data",
+    );
+    let report: Value = serde_json::from_slice(&motif(&[
+        "eval",
+        "classify",
+        "--model",
+        model,
+        "--data",
+        d1.to_str().unwrap(),
+        "--json",
+    ]))
+    .unwrap();
+    let sum = |key: &str| -> u64 {
+        report["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r[key].as_u64().unwrap())
+            .sum()
+    };
+    (sum("clips"), sum("action_correct"), sum("style_correct"))
+}
+
+/// Issue 4's cross-session action target (≥ 95%), met by the action models on the lower 7
+/// joints; the style figure (8/21 measured, target 60%, missed) must stay above a classifier
+/// that looks only at walking speed (6/21).
+#[test]
+fn cross_session_actions_meet_the_target_and_styles_beat_speed_alone() {
+    let Some(data) = common::shared_data() else {
+        return;
+    };
+    let (clips, actions, styles) = train_and_score("cross-session.toml", &data);
+    println!("cross-session: {actions}/{clips} actions, {styles}/{clips} styles");
+    assert_eq!(clips, 21, "walk, run and dash in seven styles");
+    assert!(actions * 100 >= clips * 95, "{actions}/{clips} actions");
+    assert!(styles > 6, "{styles}/{clips} styles");
+}
+
+/// The three styles that each dataset captured in one session: 6/9 measured; speed alone
+/// gets 4/9 (docs/experiments/one_session_styles.py) and chance is 3/9.
+#[test]
+fn one_session_styles_carry_to_the_other_dataset_better_than_speed_alone() {
+    let Some(data) = common::shared_data() else {
+        return;
+    };
+    let (clips, actions, styles) = train_and_score("one-session.toml", &data);
+    println!("one-session: {actions}/{clips} actions, {styles}/{clips} styles");
+    assert_eq!(clips, 9, "walk, run and dash in three styles");
+    assert_eq!(actions, clips);
+    assert!(styles > 4, "{styles}/{clips} styles");
+}
