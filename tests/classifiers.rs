@@ -7,17 +7,7 @@ mod common;
 use serde_json::Value;
 
 fn motif_json(args: &[&str]) -> Value {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
-        .args(args)
-        .current_dir(common::repo())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "motif {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    serde_json::from_slice(&common::motif_stdout(args)).unwrap()
 }
 
 /// Every method of the shipped model classifies the shipped walk and run clips by action.

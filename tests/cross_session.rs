@@ -37,25 +37,12 @@ fn train_and_score(config: &str, data: &Path) -> (u64, u64, u64) {
     let dir = tempfile::tempdir().unwrap();
     let (file, model) = (dir.path().join("c.toml"), dir.path().join("c.motif"));
     std::fs::write(&file, hmm_config(config, data)).unwrap();
-    let motif = |args: &[&str]| {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
-            .args(args)
-            .current_dir(common::repo())
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        out.stdout
-    };
     let (file, model) = (file.to_str().unwrap(), model.to_str().unwrap());
-    motif(&["train", "--config", file, "-o", model, "--quiet"]);
+    common::motif_stdout(&["train", "--config", file, "-o", model, "--quiet"]);
     let d1 = data.join(
         "bandai-namco-research-motiondataset/dataset/Bandai-Namco-Research-Motiondataset-1/data",
     );
-    let report: Value = serde_json::from_slice(&motif(&[
+    let report: Value = serde_json::from_slice(&common::motif_stdout(&[
         "eval",
         "classify",
         "--model",

@@ -5,29 +5,37 @@
 //! equal parts and part `k` initialises state `k` (its mean and variance, or its symbol
 //! histogram plus the pseudo-count); transitions start at 0.9 for staying (ergodic: the rest
 //! spread evenly; left-right: the rest to the next state). Then Baum-Welch.
+//!
+//! With `model.action_joints` the action models are trained on those joints' columns only
+//! and then widened to every column (`train/action_columns.rs`); the style and background models
+//! always see every column.
 
+mod action_columns;
 pub mod config;
 mod data;
+mod initial;
 pub mod others;
 
+use action_columns::ActionColumns;
 pub use data::{Selected, select, split};
+use initial::initial_hmm;
 
 use std::collections::BTreeMap;
 
 use rayon::prelude::*;
 
+use config::EmissionConfig;
 pub use config::TrainConfig;
-use config::{EmissionConfig, Topology};
 
 use crate::clip::Clip;
 use crate::dataset;
 use crate::dataset::labels::LabelSchemes;
+use crate::model::hmm::Hmm;
 use crate::model::hmm::train::BaumWelch;
-use crate::model::hmm::{Emission, Hmm};
 use crate::recognizer::params::Encoder;
 use crate::recognizer::{ClassModel, ModelInfo, Recognizer};
-use crate::skeleton::canonical::{CanonicalJoint, CanonicalMaps};
-use crate::transforms::features::{FeatureExtractor, JointSelection, Unit};
+use crate::skeleton::canonical::CanonicalMaps;
+use crate::transforms::features::{FeatureExtractor, Unit};
 use crate::transforms::quantize::{Codebook, FixedBins};
 
 /// Why training failed.
@@ -73,116 +81,6 @@ pub struct ModelSummary {
 /// One fitted model: its action, its style (None for the action model), the HMM, a summary.
 type Fitted = (String, Option<String>, Hmm, ModelSummary);
 
-/// Initial HMM from a uniform segmentation of the sequences (see the module doc).
-fn initial_hmm(
-    config: &config::ModelConfig,
-    sequences: &[Vec<f64>],
-    dim: usize,
-    symbols: usize,
-) -> Hmm {
-    let n = config.states;
-    let mut assigned: Vec<Vec<&[f64]>> = vec![Vec::new(); n];
-    for seq in sequences {
-        let frames: Vec<&[f64]> = seq.chunks_exact(dim).collect();
-        let len = frames.len().max(1);
-        for (t, frame) in frames.into_iter().enumerate() {
-            assigned[(t * n / len).min(n - 1)].push(frame);
-        }
-    }
-    let (start, trans) = match config.topology {
-        Topology::Ergodic => {
-            let off = if n > 1 { 0.1 / (n - 1) as f64 } else { 0.0 };
-            let trans = (0..n * n)
-                .map(|k| {
-                    if k / n == k % n {
-                        if n > 1 { 0.9 } else { 1.0 }
-                    } else {
-                        off
-                    }
-                })
-                .collect();
-            (vec![1.0 / n as f64; n], trans)
-        }
-        Topology::LeftRight => {
-            let mut trans = vec![0.0; n * n];
-            for i in 0..n {
-                if i + 1 < n {
-                    trans[i * n + i] = 0.9;
-                    trans[i * n + i + 1] = 0.1;
-                } else {
-                    trans[i * n + i] = 1.0;
-                }
-            }
-            let mut start = vec![0.0; n];
-            start[0] = 1.0;
-            (start, trans)
-        }
-    };
-    let all: Vec<&[f64]> = assigned.iter().flatten().copied().collect();
-    let emission = match config.emission {
-        EmissionConfig::Gaussian { variance_floor } => {
-            let moments = |frames: &[&[f64]]| {
-                let count = frames.len().max(1) as f64;
-                let mean: Vec<f64> = (0..dim)
-                    .map(|d| frames.iter().map(|f| f[d]).sum::<f64>() / count)
-                    .collect();
-                let var: Vec<f64> = (0..dim)
-                    .map(|d| {
-                        (frames.iter().map(|f| (f[d] - mean[d]).powi(2)).sum::<f64>() / count)
-                            .max(variance_floor)
-                    })
-                    .collect();
-                (mean, var)
-            };
-            let global = moments(&all);
-            let (mut means, mut vars) = (Vec::new(), Vec::new());
-            for frames in &assigned {
-                let (m, v) = if frames.len() >= 2 {
-                    moments(frames)
-                } else {
-                    global.clone()
-                };
-                means.extend(m);
-                vars.extend(v);
-            }
-            Emission::gaussian(dim, means, vars)
-        }
-        EmissionConfig::Codebook { pseudo_count, .. }
-        | EmissionConfig::Bins { pseudo_count, .. } => {
-            let dims = if matches!(config.emission, EmissionConfig::Codebook { .. }) {
-                1
-            } else {
-                dim
-            };
-            let mut log_probs = Vec::with_capacity(n * dims * symbols);
-            for frames in &assigned {
-                for d in 0..dims {
-                    let mut counts = vec![pseudo_count.max(1e-3); symbols];
-                    for f in frames {
-                        let s = f[d] as usize;
-                        if s < symbols {
-                            counts[s] += 1.0;
-                        }
-                    }
-                    let total: f64 = counts.iter().sum();
-                    log_probs.extend(counts.iter().map(|c| (c / total).ln()));
-                }
-            }
-            if dims == 1 {
-                Emission::Categorical { symbols, log_probs }
-            } else {
-                Emission::PerDimension {
-                    dims,
-                    symbols,
-                    log_probs,
-                }
-            }
-        }
-    };
-    // The tables above are stochastic by construction.
-    Hmm::new(&start, &trans, emission).expect("initial HMM is valid")
-}
-
 fn fit_model(
     config: &config::ModelConfig,
     sequences: &[Vec<f64>],
@@ -207,110 +105,6 @@ fn fit_model(
     let frames: usize = sequences.iter().map(|s| s.len() / dim.max(1)).sum();
     let ll: f64 = refs.iter().map(|s| hmm.log_likelihood(s)).sum();
     (hmm, report.log_likelihoods.len(), ll / frames.max(1) as f64)
-}
-
-/// The observation dimensions of the columns an action model sees (`model.action_joints`):
-/// the columns of those joints, and the whole-body summaries (`root.*`, `body.*`).
-fn action_dims(selection: &JointSelection, names: &[String]) -> Vec<usize> {
-    let joints: Vec<CanonicalJoint> = match selection {
-        JointSelection::Lower7 => CanonicalJoint::LOWER7.to_vec(),
-        JointSelection::All => CanonicalJoint::ALL.to_vec(),
-        JointSelection::List(list) => list.clone(),
-    };
-    names
-        .iter()
-        .enumerate()
-        .filter(|(_, name)| {
-            let prefix = name.split('.').next().unwrap_or_default();
-            prefix == "root" || prefix == "body" || joints.iter().any(|j| j.name() == prefix)
-        })
-        .map(|(d, _)| d)
-        .collect()
-}
-
-/// What an action model emits in the columns it does not see: the same in every state of
-/// every action model, so those columns add the same log-likelihood to every action's score
-/// and the decision between actions is made on the seen columns alone.
-enum Fill {
-    /// Standardised columns: the training frames' own distribution, mean 0 and variance 1.
-    StandardNormal,
-    /// Binned columns: each column's histogram over every training frame (with the
-    /// pseudo-count), `[dim][symbol]` as log-probabilities.
-    Histograms(Vec<f64>),
-}
-
-impl Fill {
-    fn new(config: &config::ModelConfig, sequences: &[&[f64]], dim: usize, symbols: usize) -> Fill {
-        match config.emission {
-            EmissionConfig::Bins { pseudo_count, .. } => {
-                let mut counts = vec![pseudo_count.max(1e-3); dim * symbols];
-                for seq in sequences {
-                    for frame in seq.chunks_exact(dim) {
-                        for (d, &v) in frame.iter().enumerate() {
-                            if let Some(s) = crate::model::hmm::emission::symbol(v, symbols) {
-                                counts[d * symbols + s] += 1.0;
-                            }
-                        }
-                    }
-                }
-                for row in counts.chunks_exact_mut(symbols) {
-                    let total: f64 = row.iter().sum();
-                    row.iter_mut().for_each(|c| *c = (*c / total).ln());
-                }
-                Fill::Histograms(counts)
-            }
-            _ => Fill::StandardNormal,
-        }
-    }
-
-    /// `hmm`, trained on the observation dimensions `dims`, widened to all `dim` of them.
-    fn widen(&self, hmm: &Hmm, dims: &[usize], dim: usize) -> Result<Hmm, TrainError> {
-        let seen = dims.len();
-        let emission = match (&hmm.emission, self) {
-            (
-                Emission::Gaussian {
-                    means, variances, ..
-                },
-                _,
-            ) => {
-                let (mut m, mut v) = (Vec::new(), Vec::new());
-                for (mean, var) in means.chunks_exact(seen).zip(variances.chunks_exact(seen)) {
-                    let (mut row_m, mut row_v) = (vec![0.0; dim], vec![1.0; dim]);
-                    for (k, &d) in dims.iter().enumerate() {
-                        row_m[d] = mean[k];
-                        row_v[d] = var[k];
-                    }
-                    m.extend(row_m);
-                    v.extend(row_v);
-                }
-                Emission::gaussian(dim, m, v)
-            }
-            (
-                Emission::PerDimension {
-                    symbols, log_probs, ..
-                },
-                Fill::Histograms(histograms),
-            ) => {
-                let symbols = *symbols;
-                let mut out = Vec::new();
-                for state in log_probs.chunks_exact(seen * symbols) {
-                    let mut row = histograms.clone();
-                    for (k, &d) in dims.iter().enumerate() {
-                        row[d * symbols..(d + 1) * symbols]
-                            .copy_from_slice(&state[k * symbols..(k + 1) * symbols]);
-                    }
-                    out.extend(row);
-                }
-                Emission::PerDimension {
-                    dims: dim,
-                    symbols,
-                    log_probs: out,
-                }
-            }
-            _ => unreachable!("the config check allows action_joints with gaussian or bins only"),
-        };
-        Ok(Hmm::new(&hmm.start_probs(), &hmm.trans_probs(), emission)?)
-    }
 }
 
 /// Trains the recogniser. `progress` is called after each model with (done, total).
@@ -479,37 +273,19 @@ pub fn train(
         }
     }
     // The action models' columns (model.action_joints), and what they emit in the others.
-    let seen = match &config.model.action_joints {
-        Some(selection) => {
-            let dims = action_dims(selection, &names);
-            if dims
-                .iter()
-                .all(|&d| names[d].starts_with("root.") || names[d].starts_with("body."))
-            {
-                return Err(TrainError::NoActionColumns(format!("{selection:?}")));
-            }
-            let all: Vec<&[f64]> = sequences.iter().map(|(_, _, s)| s.as_slice()).collect();
-            Some((dims, Fill::new(&config.model, &all, dim, symbols)))
-        }
-        None => None,
-    };
+    let all: Vec<&[f64]> = sequences.iter().map(|(_, _, s)| s.as_slice()).collect();
+    let narrow = ActionColumns::new(&config.model, &names, &all, symbols)?;
     let done = std::sync::atomic::AtomicUsize::new(0);
     let fitted: Vec<Option<Result<Fitted, TrainError>>> = jobs
         .par_iter()
         .map(|(action, style)| {
-            let subset = seen.as_ref().filter(|_| style.is_none());
+            let subset = narrow.as_ref().filter(|_| style.is_none());
             let data: Vec<Vec<f64>> = sequences
                 .iter()
                 .filter(|(a, s, _)| a == action && style.as_ref().is_none_or(|st| st == s))
-                .map(|(_, _, seq)| match subset {
-                    Some((dims, _)) => seq
-                        .chunks_exact(dim)
-                        .flat_map(|frame| dims.iter().map(|&d| frame[d]))
-                        .collect(),
-                    None => seq.clone(),
-                })
+                .map(|(_, _, seq)| subset.map_or_else(|| seq.clone(), |n| n.narrow(seq)))
                 .collect();
-            let model_dim = subset.map_or(dim, |(dims, _)| dims.len());
+            let model_dim = subset.map_or(dim, ActionColumns::seen);
             let name = style
                 .as_ref()
                 .map_or(action.clone(), |s| format!("{action}/{s}"));
@@ -517,7 +293,7 @@ pub fn train(
             let result = (!data.is_empty()).then(|| {
                 let (hmm, iterations, ll) = fit_model(&config.model, &data, model_dim, symbols);
                 let hmm = match subset {
-                    Some((dims, fill)) => fill.widen(&hmm, dims, dim),
+                    Some(n) => n.widen(&hmm),
                     None => Ok(hmm),
                 };
                 let frames = data.iter().map(|s| s.len() / model_dim.max(1)).sum();
@@ -656,10 +432,8 @@ pub fn train(
         ),
         (
             "action joints",
-            match (&m.action_joints, &seen) {
-                (Some(j), Some((dims, _))) => {
-                    format!("{j:?} ({} of {columns} columns)", dims.len())
-                }
+            match (&m.action_joints, &narrow) {
+                (Some(j), Some(n)) => format!("{j:?} ({} of {columns} columns)", n.seen()),
                 _ => "every column".into(),
             },
         ),
@@ -737,91 +511,4 @@ pub fn train(
         restyle_forest: restyle.forest,
     };
     Ok((recognizer, summaries))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn gaussian(means: Vec<f64>, variances: Vec<f64>) -> Hmm {
-        Hmm::new(
-            &[0.6, 0.4],
-            &[0.8, 0.2, 0.3, 0.7],
-            Emission::gaussian(2, means, variances),
-        )
-        .unwrap()
-    }
-
-    /// Widened action models differ from their seen-column selves by one amount, the same for
-    /// every model, so they rank any sequence as the seen columns alone do.
-    #[test]
-    fn widened_models_differ_by_the_same_amount_so_they_decide_as_the_seen_columns() {
-        let dims = [0, 2];
-        let a = gaussian(vec![0.0, 1.0, 2.0, -1.0], vec![1.0, 0.5, 2.0, 1.0]);
-        let b = gaussian(vec![0.5, 0.5, -1.0, 0.0], vec![0.3, 1.0, 1.0, 4.0]);
-        let fill = Fill::StandardNormal;
-        let (wa, wb) = (
-            fill.widen(&a, &dims, 3).unwrap(),
-            fill.widen(&b, &dims, 3).unwrap(),
-        );
-        let full = [0.1, 7.0, 0.9, 1.5, -3.0, -0.4, 0.2, 0.0, 2.2];
-        let seen: Vec<f64> = full
-            .chunks_exact(3)
-            .flat_map(|f| dims.iter().map(|&d| f[d]))
-            .collect();
-        let gap_a = wa.log_likelihood(&full) - a.log_likelihood(&seen);
-        let gap_b = wb.log_likelihood(&full) - b.log_likelihood(&seen);
-        // The unseen column's standard-normal log-density, summed over the frames.
-        let unseen: f64 = [7.0f64, -3.0, 0.0]
-            .iter()
-            .map(|x| -0.5 * (x * x + (2.0 * std::f64::consts::PI).ln()))
-            .sum();
-        assert!((gap_a - unseen).abs() < 1e-9, "{gap_a} vs {unseen}");
-        assert!((gap_b - unseen).abs() < 1e-9, "{gap_b} vs {unseen}");
-    }
-
-    #[test]
-    fn binned_columns_not_seen_get_the_training_histogram_in_every_state() {
-        let config: config::ModelConfig = toml::from_str(
-            "states = 2\niterations = 1\nemission = { type = \"bins\", step = 3.0, max_bin = 1 }",
-        )
-        .unwrap();
-        // Two columns, three symbols; column 1 is 2, 2, 0 over the frames.
-        let frames = [0.0, 2.0, 1.0, 2.0, 2.0, 0.0];
-        let fill = Fill::new(&config, &[&frames], 2, 3);
-        let one = Hmm::new(
-            &[1.0, 0.0],
-            &[0.5, 0.5, 0.5, 0.5],
-            Emission::PerDimension {
-                dims: 1,
-                symbols: 3,
-                log_probs: [0.7f64, 0.2, 0.1, 0.1, 0.1, 0.8]
-                    .iter()
-                    .map(|p| p.ln())
-                    .collect(),
-            },
-        )
-        .unwrap();
-        let wide = fill.widen(&one, &[0], 2).unwrap();
-        let Emission::PerDimension { log_probs, .. } = &wide.emission else {
-            panic!("per-dimension");
-        };
-        let p: Vec<f64> = log_probs.iter().map(|l| l.exp()).collect();
-        // State 0: its own column 0, then column 1's histogram (pseudo-count 0.1 each).
-        let histogram = [1.1 / 3.3, 0.1 / 3.3, 2.1 / 3.3];
-        for (k, want) in [0.7, 0.2, 0.1].iter().chain(&histogram).enumerate() {
-            assert!(
-                (p[k] - want).abs() < 1e-12,
-                "state 0, {k}: {} vs {want}",
-                p[k]
-            );
-        }
-        for (k, want) in [0.1, 0.1, 0.8].iter().chain(&histogram).enumerate() {
-            assert!(
-                (p[6 + k] - want).abs() < 1e-12,
-                "state 1, {k}: {} vs {want}",
-                p[6 + k]
-            );
-        }
-    }
 }

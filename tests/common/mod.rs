@@ -92,8 +92,8 @@ pub fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -
 }
 
 /// Runs the `motif` binary from the repository root; fails the test (with its stderr) if it
-/// does not exit 0, and returns its standard output's JSON lines.
-pub fn motif_json_lines(args: &[&str]) -> Vec<serde_json::Value> {
+/// does not exit 0, and returns its standard output.
+pub fn motif_stdout(args: &[&str]) -> Vec<u8> {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
         .args(args)
         .current_dir(repo())
@@ -104,7 +104,12 @@ pub fn motif_json_lines(args: &[&str]) -> Vec<serde_json::Value> {
         "motif {args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    String::from_utf8(out.stdout)
+    out.stdout
+}
+
+/// [`motif_stdout`]'s JSON lines.
+pub fn motif_json_lines(args: &[&str]) -> Vec<serde_json::Value> {
+    String::from_utf8(motif_stdout(args))
         .expect("motif prints UTF-8")
         .lines()
         .map(|l| serde_json::from_str(l).expect("one JSON object per line"))
