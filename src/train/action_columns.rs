@@ -160,7 +160,9 @@ impl Fill {
                     log_probs: out,
                 }
             }
-            _ => unreachable!("the config check allows action_joints with gaussian or bins only"),
+            // The config check refuses a codebook with action_joints; a config built in code
+            // without that check gets the same refusal here instead of a panic.
+            _ => return Err(TrainError::ActionColumnsEmission),
         };
         Ok(Hmm::new(&hmm.start_probs(), &hmm.trans_probs(), emission)?)
     }
@@ -205,6 +207,22 @@ mod tests {
             .sum();
         assert!((gap_a - unseen).abs() < 1e-9, "{gap_a} vs {unseen}");
         assert!((gap_b - unseen).abs() < 1e-9, "{gap_b} vs {unseen}");
+    }
+
+    /// A codebook model (one symbol for every column) cannot be widened: an error, not a panic.
+    #[test]
+    fn a_codebook_model_is_refused_not_widened() {
+        let codebook = Hmm::new(
+            &[1.0],
+            &[1.0],
+            Emission::Categorical {
+                symbols: 2,
+                log_probs: vec![0.5f64.ln(), 0.5f64.ln()],
+            },
+        )
+        .unwrap();
+        let err = Fill::StandardNormal.widen(&codebook, &[0], 2).unwrap_err();
+        assert!(matches!(err, TrainError::ActionColumnsEmission), "{err}");
     }
 
     #[test]

@@ -58,6 +58,11 @@ pub enum TrainError {
     /// `model.action_joints` selects none of the features' joints.
     #[error("model.action_joints {0} selects none of the features' joints")]
     NoActionColumns(String),
+    /// `model.action_joints` with an emission that covers every column at once (a codebook).
+    #[error(
+        "model.action_joints needs gaussian or bins emissions (a codebook symbol covers every column)"
+    )]
+    ActionColumnsEmission,
     /// A trained model could not be extended (a bug if it happens).
     #[error(transparent)]
     Model(#[from] crate::model::hmm::HmmError),
