@@ -152,3 +152,70 @@ fn filters_match_scipy_and_the_one_euro_reference_on_real_clips() {
     }
     println!("{}", report.join("\n"));
 }
+
+/// The band-limited resampler (what `motif` runs going down in rate offline) against SciPy's
+/// `resample_poly` with the same Kaiser-windowed sinc (`tests/reference/resample_reference.py`),
+/// on every channel of real clips: the shipped 60 fps CMU clip and, when `../shared/data` is
+/// there, a 120 fps Xia clip, both to 30 fps. Tolerance: 1e-9 · max(1, |x|).
+#[test]
+fn band_limited_decimation_matches_scipy_resample_poly_on_real_clips() {
+    use motif::transforms::band_limited;
+    let Some(python) = common::reference_python() else {
+        return;
+    };
+    let mut files = vec![common::repo().join("replay/cmu/007_01.bvh.gz")];
+    if let Some(data) = common::shared_data() {
+        files.push(data.join("xia2015-style-cmu-skeleton/data/xia_test/neutral_01_000.bvh.gz"));
+    }
+    for file in &files {
+        let clip = Clip::read(file).unwrap();
+        let fs = motif::frame::nominal_fps(clip.motion.fps());
+        let down = (fs / 30.0).round() as usize;
+        assert!(
+            down >= 2 && (fs - 30.0 * down as f64).abs() < 1e-9,
+            "{fs} fps"
+        );
+        let cases: Vec<Value> = columns(&clip)
+            .iter()
+            .map(|signal| {
+                json!({
+                    "down": down, "beta": band_limited::BETA,
+                    "half_width_periods": band_limited::HALF_WIDTH_PERIODS, "cutoff": 1.0,
+                    "signal": signal
+                })
+            })
+            .collect();
+        let mut child = Command::new(&python)
+            .arg(common::repo().join("tests/reference/resample_reference.py"))
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let request = serde_json::to_vec(&json!({ "cases": cases })).unwrap();
+        child.stdin.take().unwrap().write_all(&request).unwrap();
+        let output = child.wait_with_output().unwrap();
+        assert!(output.status.success(), "{}", file.display());
+        let response: Value = serde_json::from_slice(&output.stdout).unwrap();
+        let results = response["results"].as_array().unwrap();
+
+        let ours = band_limited::resample(&clip.skeleton, &clip.motion, 30.0, 1.0).unwrap();
+        let channels = clip.motion.channels();
+        let mut worst_error: f64 = 0.0;
+        for (c, reference) in results.iter().enumerate() {
+            worst_error = worst_error.max(worst(
+                ours.values().iter().skip(c).step_by(channels).copied(),
+                reference,
+            ));
+        }
+        println!(
+            "{} {fs} → 30 fps, {channels} channels, {} frames out: worst {worst_error:.1e}",
+            clip.file_name(),
+            ours.len()
+        );
+        assert!(
+            worst_error <= TOLERANCE,
+            "{}: {worst_error:e}",
+            file.display()
+        );
+    }
+}

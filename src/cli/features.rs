@@ -112,18 +112,15 @@ fn explain(
         clip.motion.len()
     );
     if (fps - source_fps).abs() > 1e-9 {
-        let note = if fps < source_fps {
+        let how = if fps < source_fps {
             format!(
-                "; anti-alias butter4 at {:.3} Hz first (zero phase)",
-                0.4 * fps
+                "band-limited: windowed sinc, cutoff at {:.3} Hz",
+                0.5 * fps
             )
         } else {
-            String::new()
+            "slerp rotations, lerp positions".to_string()
         };
-        let _ = writeln!(
-            out,
-            "resample:  {source_fps} → {fps} fps (slerp rotations, lerp positions{note})"
-        );
+        let _ = writeln!(out, "resample:  {source_fps} → {fps} fps ({how})");
     }
     let delay = args.filter.group_delay_frames(fps)?;
     let mode = if args.zero_phase {

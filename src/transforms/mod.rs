@@ -5,6 +5,7 @@
 //! past after a gap in the stream. The order in the live pipeline is
 //! [`filter`] → [`resample`] → [`features`] → [`quantize`].
 
+pub mod band_limited;
 pub mod features;
 pub mod filter;
 pub mod quantize;

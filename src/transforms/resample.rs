@@ -9,8 +9,12 @@
 //! Timing uses the source's nominal rate ([`nominal_fps`]: `Frame Time: 0.0333333` is 30 fps),
 //! so 30 → 120 fps lands every 4th output frame exactly on a source frame.
 //!
-//! Going down in rate, an anti-alias low-pass runs first: a 4th-order Butterworth at 0.4 × the
-//! target rate (80% of its Nyquist frequency), zero-phase offline and causal online.
+//! Going down in rate offline, the clip goes through the band-limited resampler
+//! ([`crate::transforms::band_limited`]: a windowed sinc with its cutoff at the target's
+//! Nyquist frequency, flat to 90% of it), which filters and decimates in one. Online, an
+//! anti-alias low-pass runs first: a causal 4th-order Butterworth at 0.4 × the target rate (80%
+//! of its Nyquist frequency), because the sinc's linear phase would delay every frame by half
+//! its length (1.07 s at 30 fps).
 //!
 //! Online ([`StreamResampler`]), an output frame at time `t` is emitted when the first source
 //! frame at or after `t` arrives: the delay is under one source frame period, plus the
@@ -21,7 +25,8 @@ use nalgebra::UnitQuaternion;
 use crate::frame::{Motion, nominal_fps};
 use crate::skeleton::euler::{from_matrix, nearest_turn, quaternion, slerp, to_matrix};
 use crate::skeleton::{Axis, ChannelKind, Skeleton};
-use crate::transforms::filter::{self, ChannelFilter, FilterConfig, FilterError};
+use crate::transforms::band_limited;
+use crate::transforms::filter::{ChannelFilter, FilterConfig, FilterError};
 
 /// A rate that cannot be resampled to.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -29,6 +34,9 @@ pub enum ResampleError {
     /// The target rate is not a positive finite number.
     #[error("target rate must be a positive number of frames per second, got {0}")]
     Rate(f64),
+    /// A band-limited resampler's cutoff is not in (0, 2] × the lower Nyquist frequency.
+    #[error("resampling cutoff must be in (0, 2] times the lower Nyquist frequency, got {0}")]
+    Cutoff(f64),
     /// Interpolation overflowed (inputs near the limits of `f64`).
     #[error("resampling overflowed: the input has values too large to interpolate")]
     Overflow,
@@ -125,13 +133,10 @@ pub fn resample(
         )
         .expect("same values, valid frame time"));
     }
-    let filtered;
-    let source = if target_fps < source_fps {
-        filtered = filter::zero_phase(&anti_alias(target_fps), skeleton, motion)?;
-        &filtered
-    } else {
-        motion
-    };
+    if target_fps < source_fps {
+        return band_limited::resample(skeleton, motion, target_fps, 1.0);
+    }
+    let source = motion;
     let ratio = source_fps / target_fps;
     let last = (motion.len() - 1) as f64;
     let count = (last / ratio + 1e-9).floor() as usize + 1;
