@@ -461,6 +461,102 @@ fn held_out_streams_at_120_fps_give_the_same_segments() {
     assert!(linear.within * 100 >= linear.boundaries * 95);
 }
 
+/// The same, live: each held-out stream band-limited to 120 fps and sent frame by frame
+/// through a performer's pipeline (the causal resampler, then the segmenter) gives as many
+/// segments as at 30 fps, in the input's 120 fps frame numbers corrected for the anti-alias
+/// filter's delay. Measured: 78 of 80 boundaries within one frame at 30 fps, two runs' boundaries
+/// 2 frames early (the causal filter's phase is not linear; docs/RESULTS.md, "30 and 120 fps").
+#[test]
+fn held_out_streams_at_120_fps_through_the_live_pipeline_give_the_same_segments() {
+    use motif::engine::config::Rate;
+    use motif::engine::performer::{Input, Pipeline};
+    let model = std::sync::Arc::new(
+        Recognizer::load(&common::repo().join("models/default.motif")).unwrap(),
+    );
+    let mut list = Vec::new();
+    for offset in [0, 1] {
+        let Some(part) = held_out_streams(&model, offset) else {
+            return;
+        };
+        list.extend(part);
+    }
+    let (mut boundaries, mut within, mut moves) = (0, 0, Vec::new());
+    for (names, template, stream) in &list {
+        let at120 = motif::transforms::band_limited::resample(
+            &template.skeleton,
+            &stream.motion,
+            120.0,
+            1.0,
+        )
+        .unwrap();
+        let mut pipeline = Pipeline::new(
+            "p",
+            model.clone(),
+            template.skeleton.clone(),
+            Rate::Fixed(120.0),
+            SegmenterConfig::default(),
+            CanonicalMaps::builtin(),
+        )
+        .unwrap();
+        let mut live = Vec::new();
+        let mut keep = |v: serde_json::Value| {
+            if v["event"] == "segment" {
+                live.push((
+                    v["action"].as_str().unwrap().to_string(),
+                    v["start_frame"].as_u64().unwrap(),
+                    v["end_frame"].as_u64().unwrap(),
+                ));
+            }
+        };
+        for (i, frame) in at120.frames().enumerate() {
+            let input = Input {
+                number: i as u64,
+                values: frame.to_vec(),
+                capture_time: None,
+                arrival: i as f64 / 120.0,
+            };
+            pipeline.push(input, &mut keep);
+        }
+        pipeline.finish(0, &mut keep);
+        let at30: Vec<(String, u64, u64)> = segment(&model, template, &stream.motion)
+            .into_iter()
+            .map(|(s, n)| (n, s.start_frame, s.end_frame))
+            .collect();
+        assert_eq!(
+            at30.len(),
+            live.len(),
+            "{names:?}: {at30:?} at 30 fps, {live:?} live"
+        );
+        for ((na, sa, ea), (nb, sb, eb)) in at30.iter().zip(&live) {
+            assert_eq!(na, nb, "{names:?}");
+            boundaries += 2;
+            // In 30 fps frames: |120 fps frame / 4 - 30 fps frame|.
+            for m in [
+                (*sb as f64 / 4.0 - *sa as f64).abs(),
+                (*eb as f64 / 4.0 - *ea as f64).abs(),
+            ] {
+                if m <= 1.0 {
+                    within += 1;
+                } else {
+                    moves.push((
+                        names[1].clone(),
+                        names[3].clone(),
+                        na.clone(),
+                        *sa,
+                        *ea,
+                        *sb,
+                        *eb,
+                    ));
+                }
+            }
+        }
+    }
+    println!(
+        "live at 120 fps: {within}/{boundaries} boundaries within one frame at 30 fps; others {moves:?}"
+    );
+    assert!(within * 100 >= boundaries * 95, "{within} of {boundaries}");
+}
+
 /// `motif eval segment` on the shared data: the Table 7.3 layout and issue 5's targets that this
 /// version meets (detection, start error, false segments, latency), with a guard on the end
 /// error (the thesis's 1.61 frames is missed; docs/RESULTS.md).

@@ -113,10 +113,7 @@ fn explain(
     );
     if (fps - source_fps).abs() > 1e-9 {
         let how = if fps < source_fps {
-            format!(
-                "band-limited: windowed sinc, cutoff at {:.3} Hz",
-                0.5 * fps
-            )
+            format!("band-limited: windowed sinc, cutoff at {:.3} Hz", 0.5 * fps)
         } else {
             "slerp rotations, lerp positions".to_string()
         };

@@ -5,14 +5,33 @@ use serde_json::{Map, Value, json};
 
 use crate::segment::{Event, Segmenter};
 
-/// One event as JSON, with names; `to_input` turns a model frame number into the input's,
-/// and times are input frames over `fps_in`.
-pub fn event_json(
-    s: &Segmenter,
-    event: &Event,
-    to_input: &dyn Fn(u64) -> u64,
-    fps_in: f64,
-) -> Value {
+/// How model frame numbers become the input's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameMap {
+    /// Input frames per model frame.
+    pub ratio: f64,
+    /// How far the resampler's output lags its input, in input frames (a causal anti-alias
+    /// filter's delay; 0 offline and going up).
+    pub delay: f64,
+}
+
+impl FrameMap {
+    /// Where the motion of model frame `f` was in the input: a segment's start and end, a
+    /// likelihood's frame.
+    pub fn content(&self, f: u64) -> u64 {
+        (f as f64 * self.ratio - self.delay).round().max(0.0) as u64
+    }
+
+    /// The input frame that had arrived when model frame `f` was scored: when an event was
+    /// sent (`frame` of an onset or cancel, `decided_frame`).
+    pub fn arrived(&self, f: u64) -> u64 {
+        (f as f64 * self.ratio).round() as u64
+    }
+}
+
+/// One event as JSON, with names; `frames` turns model frame numbers into the input's, and
+/// times are input frames over `fps_in`.
+pub fn event_json(s: &Segmenter, event: &Event, frames: &FrameMap, fps_in: f64) -> Value {
     match *event {
         Event::Onset {
             action,
@@ -26,8 +45,8 @@ pub fn event_json(
         } => json!({
             "event": if matches!(event, Event::Onset { .. }) { "onset" } else { "cancel" },
             "action": s.action_name(action),
-            "start_frame": to_input(start_frame), "frame": to_input(frame),
-            "time": to_input(frame) as f64 / fps_in,
+            "start_frame": frames.content(start_frame), "frame": frames.arrived(frame),
+            "time": frames.arrived(frame) as f64 / fps_in,
         }),
         Event::Likelihoods {
             frame,
@@ -41,12 +60,15 @@ pub fn event_json(
                 .map(|(m, l)| (s.action_name(m).to_string(), (*l).into()))
                 .collect();
             json!({
-                "event": "likelihoods", "frame": to_input(frame), "time": to_input(frame) as f64 / fps_in,
+                "event": "likelihoods", "frame": frames.content(frame), "time": frames.content(frame) as f64 / fps_in,
                 "leader": s.action_name(leader), "phase": phase, "likelihoods": likelihoods,
             })
         }
         Event::Segment(seg) => {
-            let (start, end) = (to_input(seg.start_frame), to_input(seg.end_frame));
+            let (start, end) = (
+                frames.content(seg.start_frame),
+                frames.content(seg.end_frame),
+            );
             let action_scores: Map<String, Value> = (1..s.segment_scores().len())
                 .map(|a| (s.action_name(a).to_string(), s.segment_scores()[a].into()))
                 .collect();
@@ -63,8 +85,8 @@ pub fn event_json(
                 "start_time": start as f64 / fps_in, "end_time": end as f64 / fps_in,
                 "confidence": seg.confidence, "style_confidence": seg.style_confidence,
                 "action_scores": action_scores, "style_scores": style_scores,
-                "decided_frame": to_input(seg.decided_frame),
-                "latency_s": (to_input(seg.decided_frame) as f64 - end as f64) / fps_in,
+                "decided_frame": frames.arrived(seg.decided_frame),
+                "latency_s": (frames.arrived(seg.decided_frame) as f64 - end as f64) / fps_in,
             })
         }
     }
@@ -93,12 +115,40 @@ pub fn clip_events(
     let fps = recognizer.preprocess.fps;
     let motion = crate::transforms::resample::resample(&clip.skeleton, &clip.motion, fps)?;
     let mut segmenter = Segmenter::new(recognizer, &clip.skeleton, maps, config)?;
-    let to_input = |f: u64| (f as f64 * fps_in / fps).round() as u64;
+    // Offline resampling is zero phase: no delay.
+    let frames = FrameMap {
+        ratio: fps_in / fps,
+        delay: 0.0,
+    };
     let mut lines = Vec::new();
-    let mut collect = |s: &Segmenter, e: Event| lines.push(event_json(s, &e, &to_input, fps_in));
+    let mut collect = |s: &Segmenter, e: Event| lines.push(event_json(s, &e, &frames, fps_in));
     for frame in motion.frames() {
         segmenter.process(frame, &mut collect);
     }
     segmenter.flush(&mut collect);
     Ok(lines)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::FrameMap;
+
+    #[test]
+    fn motion_frames_lose_the_resampler_delay_and_arrival_frames_do_not() {
+        // 120 fps in, a 30 fps model, an anti-alias filter 4.02 input frames behind.
+        let frames = FrameMap {
+            ratio: 4.0,
+            delay: 4.02,
+        };
+        assert_eq!(frames.content(100), 396);
+        assert_eq!(frames.arrived(100), 400);
+        // Never before the stream's first frame.
+        assert_eq!(frames.content(0), 0);
+        assert_eq!(frames.content(1), 0);
+        let same = FrameMap {
+            ratio: 1.0,
+            delay: 0.0,
+        };
+        assert_eq!((same.content(7), same.arrived(7)), (7, 7));
+    }
 }

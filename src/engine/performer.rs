@@ -13,7 +13,7 @@ use serde_json::Value;
 use std::path::PathBuf;
 
 use super::config::{Rate, SNAP_RATES};
-use super::events::event_json;
+use super::events::{FrameMap, event_json};
 use super::pose::PoseStream;
 use super::restyle::{self, LiveRestyleConfig, Stage, StyleCommand};
 use super::ws::Metrics;
@@ -80,6 +80,9 @@ struct Running {
     scratch: Vec<f64>,
     /// Model frame number of the resampler's next output.
     out_next: u64,
+    /// The resampler's content delay in input frames: a model frame's content is this much
+    /// older than its number says, so input frame numbers in events are moved back by it.
+    delay_in: f64,
     /// Poses for the monitor, when the engine serves them.
     poses: Option<PoseStream>,
 }
@@ -263,6 +266,9 @@ impl Pipeline {
         } else {
             None
         };
+        let delay_in = resampler
+            .as_ref()
+            .map_or(0.0, StreamResampler::content_delay_frames);
         let segmenter = Segmenter::new(&self.recognizer, &self.skeleton, &self.maps, self.config)?;
         let channels = self.skeleton.channel_count();
         let stage = match &self.restyle {
@@ -308,6 +314,7 @@ impl Pipeline {
             previous: vec![0.0; channels],
             scratch: vec![0.0; channels],
             out_next: 0,
+            delay_in,
             poses: self.poses.as_ref().map(|(fps, metrics)| {
                 PoseStream::new(&self.skeleton, fps_in, *fps, metrics.clone())
             }),
@@ -393,9 +400,12 @@ impl Pipeline {
         }
         let model_fps = self.recognizer.preprocess.fps;
         let fps_in = run.fps_in;
-        let to_input = |f: u64| (f as f64 * fps_in / model_fps).round() as u64;
+        let frames = FrameMap {
+            ratio: fps_in / model_fps,
+            delay: run.delay_in,
+        };
         let mut out = |s: &Segmenter, e: crate::segment::Event| {
-            let mut v = event_json(s, &e, &to_input, fps_in);
+            let mut v = event_json(s, &e, &frames, fps_in);
             if let Value::Object(map) = &mut v {
                 map.insert("performer".into(), name.into());
             }
@@ -477,9 +487,12 @@ impl Pipeline {
             if let Some(stage) = &mut run.stage {
                 stage.finish(fps_in);
             }
-            let to_input = |f: u64| (f as f64 * fps_in / model_fps).round() as u64;
+            let frames = FrameMap {
+                ratio: fps_in / model_fps,
+                delay: run.delay_in,
+            };
             run.segmenter.flush(|s, e| {
-                let mut v = event_json(s, &e, &to_input, fps_in);
+                let mut v = event_json(s, &e, &frames, fps_in);
                 if let Value::Object(map) = &mut v {
                     map.insert("performer".into(), name.as_str().into());
                 }

@@ -216,6 +216,13 @@ impl StreamResampler {
         (1.0 + self.delay_frames) / self.source_fps
     }
 
+    /// How far an output frame's content lags its time, in source frames: the anti-alias
+    /// filter's group delay (0 going up). The time at which a frame is emitted is
+    /// [`Self::delay_seconds`]; this is what a frame's number should be corrected by.
+    pub fn content_delay_frames(&self) -> f64 {
+        self.delay_frames
+    }
+
     /// Starts again as if the next frame were the first (after a gap).
     pub fn reset(&mut self) {
         self.index = 0;
