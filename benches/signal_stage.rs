@@ -82,5 +82,27 @@ fn stage(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, stage);
+/// Offline resampling down in rate, per source frame, on the shipped CMU/CC clip (60 fps, 306
+/// channels) to 30 fps: the band-limited resampler that `resample` runs against, as the
+/// baseline measured in the same run, the zero-phase Butterworth-4 at 12 Hz that was the
+/// anti-alias filter before it (filtering alone, without the decimation).
+fn resample_down(c: &mut Criterion) {
+    use motif::transforms::{band_limited, filter};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let clip = Clip::read(root.join("replay/cmu/007_01.bvh.gz")).unwrap();
+    let mut group = c.benchmark_group("resample/cmu_60_to_30");
+    group.throughput(Throughput::Elements(clip.motion.len() as u64));
+    let butter: FilterConfig = "butter4:12".parse().unwrap();
+    group.bench_function("zero_phase_butter4", |b| {
+        b.iter(|| filter::zero_phase(&butter, &clip.skeleton, black_box(&clip.motion)).unwrap())
+    });
+    group.bench_function("band_limited", |b| {
+        b.iter(|| {
+            band_limited::resample(&clip.skeleton, black_box(&clip.motion), 30.0, 1.0).unwrap()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, stage, resample_down);
 criterion_main!(benches);
