@@ -47,6 +47,27 @@ fn case(config: &FilterConfig, fs: f64, signal: &[f64]) -> Value {
     }
 }
 
+/// `{"cases": cases}` sent to `tests/reference/<script>`; its `results`, one per case.
+fn reference(python: &std::path::Path, script: &str, cases: Vec<Value>) -> Vec<Value> {
+    let mut child = Command::new(python)
+        .arg(common::repo().join("tests/reference").join(script))
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let request = serde_json::to_vec(&json!({ "cases": &cases })).unwrap();
+    child.stdin.take().unwrap().write_all(&request).unwrap();
+    let output = child.wait_with_output().unwrap();
+    assert!(output.status.success(), "{script} failed");
+    let mut response: Value = serde_json::from_slice(&output.stdout).unwrap();
+    let results = response["results"].take();
+    let Value::Array(results) = results else {
+        panic!("{script} sent no results");
+    };
+    assert_eq!(results.len(), cases.len());
+    results
+}
+
 fn worst(ours: impl Iterator<Item = f64>, reference: &Value) -> f64 {
     let reference = reference.as_array().unwrap();
     let mut worst: f64 = 0.0;
@@ -104,18 +125,7 @@ fn filters_match_scipy_and_the_one_euro_reference_on_real_clips() {
                 cases.push(case(config, fs, column));
             }
         }
-        let mut child = Command::new(&python)
-            .arg(common::repo().join("tests/reference/filter_reference.py"))
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let request = serde_json::to_vec(&json!({ "cases": cases })).unwrap();
-        child.stdin.take().unwrap().write_all(&request).unwrap();
-        let output = child.wait_with_output().unwrap();
-        assert!(output.status.success());
-        let response: Value = serde_json::from_slice(&output.stdout).unwrap();
-        let results = response["results"].as_array().unwrap();
+        let results = reference(&python, "filter_reference.py", cases);
 
         let channels = clip.motion.channels();
         for (k, config) in configs.iter().enumerate() {
@@ -185,18 +195,7 @@ fn band_limited_decimation_matches_scipy_resample_poly_on_real_clips() {
                 })
             })
             .collect();
-        let mut child = Command::new(&python)
-            .arg(common::repo().join("tests/reference/resample_reference.py"))
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let request = serde_json::to_vec(&json!({ "cases": cases })).unwrap();
-        child.stdin.take().unwrap().write_all(&request).unwrap();
-        let output = child.wait_with_output().unwrap();
-        assert!(output.status.success(), "{}", file.display());
-        let response: Value = serde_json::from_slice(&output.stdout).unwrap();
-        let results = response["results"].as_array().unwrap();
+        let results = reference(&python, "resample_reference.py", cases);
 
         let ours = band_limited::resample(&clip.skeleton, &clip.motion, 30.0, 1.0).unwrap();
         let channels = clip.motion.channels();
