@@ -136,7 +136,6 @@ pub fn resample(
     if target_fps < source_fps {
         return band_limited::resample(skeleton, motion, target_fps, 1.0);
     }
-    let source = motion;
     let ratio = source_fps / target_fps;
     let last = (motion.len() - 1) as f64;
     let count = (last / ratio + 1e-9).floor() as usize + 1;
@@ -147,10 +146,10 @@ pub fn resample(
         let t = j as f64 * ratio;
         let i = (t + 1e-9).floor() as usize;
         let frac = t - i as f64;
-        if frac <= 1e-9 || i + 1 >= source.len() {
-            out.copy_from_slice(source.frame(i.min(source.len() - 1)));
+        if frac <= 1e-9 || i + 1 >= motion.len() {
+            out.copy_from_slice(motion.frame(i.min(motion.len() - 1)));
         } else {
-            interpolator.interpolate(source.frame(i), source.frame(i + 1), frac, out);
+            interpolator.interpolate(motion.frame(i), motion.frame(i + 1), frac, out);
         }
     }
     // Interpolating ordinary values stays finite; values near f64::MAX can overflow.
