@@ -162,6 +162,27 @@ fn a_bad_training_config_lists_every_problem() {
     }
 }
 
+/// `motif train --quiet` on config `text`, written as `dir/name.toml`, to `dir/name.motif`: the
+/// process output and the model path.
+fn train_config(
+    dir: &std::path::Path,
+    name: &str,
+    text: &str,
+) -> (std::process::Output, std::path::PathBuf) {
+    let config = dir.join(format!("{name}.toml"));
+    std::fs::write(&config, text).unwrap();
+    let model = dir.join(format!("{name}.motif"));
+    let out = motif(&[
+        "train",
+        "--config",
+        config.to_str().unwrap(),
+        "-o",
+        model.to_str().unwrap(),
+        "--quiet",
+    ]);
+    (out, model)
+}
+
 /// `model.action_joints`: the action models see fewer columns than the style models; a
 /// selection with none of the features' joints, or a codebook (one symbol for every column),
 /// is refused.
@@ -169,20 +190,7 @@ fn a_bad_training_config_lists_every_problem() {
 fn action_joints_narrow_the_action_models_and_bad_selections_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let tiny = std::fs::read_to_string(common::repo().join("tests/data/train/tiny.toml")).unwrap();
-    let train = |name: &str, text: String| {
-        let config = dir.path().join(format!("{name}.toml"));
-        std::fs::write(&config, text).unwrap();
-        let model = dir.path().join(format!("{name}.motif"));
-        let out = motif(&[
-            "train",
-            "--config",
-            config.to_str().unwrap(),
-            "-o",
-            model.to_str().unwrap(),
-            "--quiet",
-        ]);
-        (out, model)
-    };
+    let train = |name: &str, text: String| train_config(dir.path(), name, &text);
     let (out, model) = train(
         "narrow",
         tiny.replace(r#"joints = "lower7""#, r#"joints = "all""#)
@@ -229,6 +237,71 @@ fn action_joints_narrow_the_action_models_and_bad_selections_are_refused() {
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("model.action_joints"), "{stderr}");
+}
+
+/// `model.jitter`: the trained Gaussians are widened by the velocity variance of that
+/// jitter (means and transitions as without it) and `model show` says so; a negative jitter,
+/// or one with binned emissions, is refused.
+#[test]
+fn jitter_widens_the_trained_gaussians_and_bad_values_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let tiny = std::fs::read_to_string(common::repo().join("tests/data/train/tiny.toml")).unwrap();
+    let train = |name: &str, text: String| train_config(dir.path(), name, &text);
+    let (out, plain) = train("plain", tiny.clone());
+    ok(&out);
+    let (out, widened) = train("widened", tiny.replace("[model]", "[model]\njitter = 0.2"));
+    ok(&out);
+    let shown = ok(&motif(&["model", "show", widened.to_str().unwrap()]));
+    assert!(
+        shown.contains("jitter: 0.2 deg or cm a frame at 30 fps"),
+        "{shown}"
+    );
+    assert!(ok(&motif(&["model", "show", plain.to_str().unwrap()])).contains("jitter: none"));
+    // Same means and transitions; every variance at least as large, some larger.
+    let export = |m: &std::path::Path| -> Value {
+        serde_json::from_str(&ok(&motif(&[
+            "model",
+            "export",
+            m.to_str().unwrap(),
+            "--json",
+        ])))
+        .unwrap()
+    };
+    let (a, b) = (export(&plain), export(&widened));
+    let walk = |v: &Value, key: &str| v["actions"]["walk"]["emission"][key].clone();
+    assert_eq!(walk(&a, "means"), walk(&b, "means"));
+    assert_eq!(
+        a["actions"]["walk"]["transitions"],
+        b["actions"]["walk"]["transitions"]
+    );
+    let flat = |v: Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
+            .collect()
+    };
+    let (va, vb) = (flat(walk(&a, "variances")), flat(walk(&b, "variances")));
+    assert_eq!(va.len(), vb.len());
+    assert!(va.iter().zip(&vb).all(|(x, y)| y >= x));
+    assert!(va.iter().zip(&vb).any(|(x, y)| y > &(x + 1e-3)));
+
+    let (out, _) = train(
+        "negative",
+        tiny.replace("[model]", "[model]\njitter = -1.0"),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("model.jitter"));
+    let (out, _) = train(
+        "bins",
+        tiny.replace(
+            r#"emission = { type = "gaussian" }"#,
+            "emission = { type = \"bins\", step = 3.0, max_bin = 10 }\njitter = 0.2",
+        ),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("model.jitter needs gaussian"), "{stderr}");
 }
 
 #[test]

@@ -375,9 +375,9 @@ fn the_same_clip_at_30_and_120_fps_gives_the_same_segments() {
     }
 }
 
-/// How the segments of 20 streams at 30 fps compare with those of the same streams made 120 fps
-/// by `up` and brought back down by `motif segment`'s resampler.
-struct RateComparison {
+/// How the segments of the 20 streams compare with those of the same streams changed (made
+/// 120 fps and brought back down, or jittered).
+struct Comparison {
     streams: usize,
     same_count: usize,
     boundaries: usize,
@@ -385,12 +385,33 @@ struct RateComparison {
     moves: Vec<u64>,
 }
 
+/// The 20 held-out streams of `held_out_streams` (both offsets), or `None` without the data.
+fn all_held_out_streams(model: &Recognizer) -> Option<Vec<([String; 5], Clip, streams::Stream)>> {
+    let mut list = held_out_streams(model, 0)?;
+    list.extend(held_out_streams(model, 1)?);
+    Some(list)
+}
+
+/// The streams at 30 fps against the same streams made 120 fps by `up` and brought back down by
+/// `motif segment`'s resampler.
 fn compare_rates(
     model: &Recognizer,
     list: &[([String; 5], Clip, streams::Stream)],
     up: impl Fn(&Clip, &Motion) -> Motion,
-) -> RateComparison {
-    let mut c = RateComparison {
+) -> Comparison {
+    compare(model, list, |_, clip, motion| {
+        resample::resample(&clip.skeleton, &up(clip, motion), 30.0).unwrap()
+    })
+}
+
+/// The streams against the same streams changed by `change` (given the stream's index), by the
+/// segments the online stage finds in each.
+fn compare(
+    model: &Recognizer,
+    list: &[([String; 5], Clip, streams::Stream)],
+    change: impl Fn(usize, &Clip, &Motion) -> Motion,
+) -> Comparison {
+    let mut c = Comparison {
         streams: 0,
         same_count: 0,
         boundaries: 0,
@@ -402,14 +423,13 @@ fn compare_rates(
             .map(|(s, n)| (n, s.start_frame, s.end_frame))
             .collect()
     };
-    for (names, template, stream) in list {
-        let at120 = up(template, &stream.motion);
-        let back = resample::resample(&template.skeleton, &at120, 30.0).unwrap();
+    for (i, (names, template, stream)) in list.iter().enumerate() {
+        let changed = change(i, template, &stream.motion);
         let a = span(segment(model, template, &stream.motion));
-        let b = span(segment(model, template, &back));
+        let b = span(segment(model, template, &changed));
         c.streams += 1;
         if a.len() != b.len() {
-            println!("{names:?}: {a:?} at 30 fps, {b:?} from 120 fps");
+            println!("{names:?}: {a:?} as it is, {b:?} changed");
             continue;
         }
         c.same_count += 1;
@@ -442,13 +462,9 @@ fn compare_rates(
 #[test]
 fn held_out_streams_at_120_fps_give_the_same_segments() {
     let model = Recognizer::load(&common::repo().join("models/default.motif")).unwrap();
-    let mut list = Vec::new();
-    for offset in [0, 1] {
-        let Some(part) = held_out_streams(&model, offset) else {
-            return;
-        };
-        list.extend(part);
-    }
+    let Some(list) = all_held_out_streams(&model) else {
+        return;
+    };
     let band_limited = compare_rates(&model, &list, |clip, motion| {
         motif::transforms::band_limited::resample(&clip.skeleton, motion, 120.0, 1.0).unwrap()
     });
@@ -473,13 +489,9 @@ fn held_out_streams_at_120_fps_through_the_live_pipeline_give_the_same_segments(
     let model = std::sync::Arc::new(
         Recognizer::load(&common::repo().join("models/default.motif")).unwrap(),
     );
-    let mut list = Vec::new();
-    for offset in [0, 1] {
-        let Some(part) = held_out_streams(&model, offset) else {
-            return;
-        };
-        list.extend(part);
-    }
+    let Some(list) = all_held_out_streams(&model) else {
+        return;
+    };
     let (mut boundaries, mut within, mut moves) = (0, 0, Vec::new());
     for (names, template, stream) in &list {
         let at120 = motif::transforms::band_limited::resample(
@@ -557,9 +569,62 @@ fn held_out_streams_at_120_fps_through_the_live_pipeline_give_the_same_segments(
     assert!(within * 100 >= boundaries * 95, "{within} of {boundaries}");
 }
 
-/// `motif eval segment` on the shared data: the Table 7.3 layout and issue 5's targets that this
-/// version meets (detection, start error, false segments, latency), with a guard on the end
-/// error (the thesis's 1.61 frames is missed; docs/RESULTS.md).
+/// `stream` with seeded Gaussian jitter of `sigma` (degrees, centimetres) on every channel that
+/// moves: what a live capture adds to the cleaned Bandai takes. Channels that never change (the
+/// Bandai skeleton's zero root, the bone offsets) carry no measurement, so no jitter either.
+fn jittered(motion: &Motion, sigma: f64, seed: u64) -> Motion {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let channels = motion.channels();
+    let moves: Vec<bool> = (0..channels)
+        .map(|c| {
+            let first = motion.frame(0)[c];
+            motion.frames().any(|f| (f[c] - first).abs() > 1e-9)
+        })
+        .collect();
+    let mut values = motion.values().to_vec();
+    for (k, v) in values.iter_mut().enumerate() {
+        if moves[k % channels] {
+            // Box-Muller.
+            let (u1, u2): (f64, f64) = (1.0 - rng.random::<f64>(), rng.random::<f64>());
+            *v += sigma * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+        }
+    }
+    Motion::new(motion.frame_time(), channels, values).unwrap()
+}
+
+/// Capture jitter: the 20 held-out streams with 0.2° (and 0.2 cm on the hips) of white jitter
+/// on every moving channel give the same segments as the clean streams, within one frame. The
+/// default model widens its Gaussians by that jitter's velocity variance (`model.jitter`);
+/// trained without it, the same jitter left 16 of the 20 streams with no segment (a few columns
+/// vary by only 2–4 deg/s over the cleaned training takes, while 0.2° of jitter gives a velocity
+/// column 8.5 deg/s; docs/RESULTS.md, "Capture jitter").
+#[test]
+fn held_out_streams_with_capture_jitter_give_the_same_segments() {
+    let model = Recognizer::load(&common::repo().join("models/default.motif")).unwrap();
+    let Some(list) = all_held_out_streams(&model) else {
+        return;
+    };
+    for sigma in [0.1, 0.2, 0.4] {
+        println!("jitter {sigma}:");
+        let c = compare(&model, &list, |i, _, motion| {
+            jittered(motion, sigma, i as u64)
+        });
+        if sigma <= 0.2 {
+            assert_eq!(c.same_count, c.streams, "jitter {sigma}");
+            assert!(
+                c.within * 100 >= c.boundaries * 95,
+                "jitter {sigma}: {}/{}",
+                c.within,
+                c.boundaries
+            );
+        }
+    }
+}
+
+/// `motif eval segment` on the shared data: the Table 7.3 layout and issue 5's targets
+/// (detection, start and end errors below the thesis's, false segments, latency;
+/// docs/RESULTS.md).
 #[test]
 fn eval_segment_prints_the_table_and_meets_its_current_figures() {
     let Some(data) = common::shared_data() else {
@@ -722,8 +787,9 @@ fn onsets_are_settled(label: &str, events: &[serde_json::Value]) -> (usize, usiz
 }
 
 /// `cancel`: an onset that the segmenter gives up is cancelled, so a subscriber never waits
-/// for a segment that will not come. On the shipped tired run (whose runner the segmenter loses
-/// for half a second) and, with the data, on every dataset-1 clip.
+/// for a segment that will not come. On the shipped tired run (whose first second the
+/// segmenter takes for a run, then a walk, then a run from a later start, before it settles
+/// on one run over the whole clip) and, with the data, on every dataset-1 clip.
 #[test]
 fn every_onset_is_settled_by_its_segment_or_a_cancel() {
     let tired = "replay/bandai/dataset-1_run_tired_001.bvh.gz";
@@ -735,7 +801,13 @@ fn every_onset_is_settled_by_its_segment_or_a_cancel() {
         tired,
     ]);
     let (onsets, cancels) = onsets_are_settled(tired, &events);
-    assert_eq!((onsets, cancels), (3, 1), "{events:?}");
+    assert_eq!((onsets, cancels), (3, 2), "{events:?}");
+    let segments: Vec<_> = events.iter().filter(|e| e["event"] == "segment").collect();
+    assert_eq!(segments.len(), 1, "{events:?}");
+    assert_eq!(
+        (&segments[0]["action"], &segments[0]["start_frame"]),
+        (&serde_json::json!("run"), &serde_json::json!(0))
+    );
     let Some(data) = common::shared_data() else {
         println!("skipped the dataset-1 clips: ../shared/data is not there");
         return;

@@ -119,6 +119,14 @@ pub struct ModelConfig {
     /// every column.
     #[serde(default)]
     pub action_joints: Option<JointSelection>,
+    /// The capture's frame-to-frame jitter that the models should shrug off, in degrees for
+    /// rotations and centimetres for positions, per frame at the model's rate (Gaussian
+    /// emissions; omit: none). Every state's variance in every column grows by the variance
+    /// that jitter gives the column (`2 (jitter · fps)²` for a velocity, `jitter²` for a
+    /// position, in standardised units): the trained Gaussians convolved with the noise
+    /// ([`crate::model::hmm::Hmm::add_variance`], `train::jitter`).
+    #[serde(default)]
+    pub jitter: Option<f64>,
 }
 
 /// The background model's outlier state ([`crate::model::hmm::Hmm::with_outlier_state`]): it
@@ -220,6 +228,17 @@ impl TrainConfig {
             check(
                 o.enter > 0.0 && o.enter < 1.0,
                 "model.outlier.enter must be in (0, 1)",
+            );
+        }
+        if let Some(j) = m.jitter {
+            check(
+                j >= 0.0 && j.is_finite(),
+                "model.jitter must be a finite number ≥ 0",
+            );
+            check(
+                matches!(m.emission, EmissionConfig::Gaussian { .. }),
+                "model.jitter needs gaussian emissions (binned and codebook emissions have no \
+                 variance to widen)",
             );
         }
         check(

@@ -14,6 +14,7 @@ mod action_columns;
 pub mod config;
 mod data;
 mod initial;
+mod jitter;
 pub mod others;
 
 use action_columns::ActionColumns;
@@ -257,6 +258,33 @@ pub fn train(
         ),
     };
     let dim = encoder.dim(columns);
+    // model.jitter: the variance that frame-to-frame jitter gives each column, in standardised
+    // units, added to every state. Position features are in leg lengths: the first training
+    // clip's, as its first frame gives it.
+    let jitter_variance: Option<Vec<f64>> = match (&encoder, config.model.jitter) {
+        (Encoder::Standardize { std, .. }, Some(j)) => {
+            let mut probe = extractor.clone();
+            let mut row = vec![0.0; columns];
+            if let Some(frame) = first.motion.frames().next() {
+                probe.process(frame, &mut row);
+            }
+            let leg_cm = probe.leg_length() * map.length_unit_cm;
+            Some(jitter::column_variances(
+                extractor.columns(),
+                std,
+                j,
+                pre.fps,
+                leg_cm,
+            ))
+        }
+        _ => None,
+    };
+    let add_jitter = |mut hmm: Hmm| -> Result<Hmm, TrainError> {
+        if let Some(extra) = &jitter_variance {
+            hmm.add_variance(extra)?;
+        }
+        Ok(hmm)
+    };
     let encode = |r: &[f64]| {
         let mut out = Vec::with_capacity(r.len() / columns * dim);
         for row in r.chunks_exact(columns) {
@@ -300,7 +328,8 @@ pub fn train(
                 let hmm = match subset {
                     Some(n) => n.widen(&hmm),
                     None => Ok(hmm),
-                };
+                }
+                .and_then(add_jitter);
                 let frames = data.iter().map(|s| s.len() / model_dim.max(1)).sum();
                 let summary = ModelSummary {
                     name,
@@ -351,6 +380,7 @@ pub fn train(
         if let Some(outlier) = config.model.outlier {
             hmm = hmm.with_outlier_from(&data, dim, outlier.spread, outlier.enter)?;
         }
+        let hmm = add_jitter(hmm)?;
         summaries.push(ModelSummary {
             name: "background".into(),
             sequences: data.len(),
@@ -440,6 +470,16 @@ pub fn train(
             match (&m.action_joints, &narrow) {
                 (Some(j), Some(n)) => format!("{j:?} ({} of {columns} columns)", n.seen()),
                 _ => "every column".into(),
+            },
+        ),
+        (
+            "jitter",
+            match (m.jitter, &jitter_variance) {
+                (Some(j), Some(_)) => format!(
+                    "{j} deg or cm a frame at {} fps, added to every Gaussian state's variance",
+                    pre.fps
+                ),
+                _ => "none".into(),
             },
         ),
         ("holdout", config.data.holdout.to_string()),

@@ -49,6 +49,9 @@ pub enum HmmError {
         /// The state.
         state: usize,
     },
+    /// A variance to add is negative or not finite.
+    #[error("a variance to add is negative or not finite")]
+    AddedVariance,
 }
 
 /// An HMM with `states` hidden states.
@@ -135,6 +138,30 @@ impl Hmm {
     /// Number of hidden states.
     pub fn states(&self) -> usize {
         self.states
+    }
+
+    /// Adds `extra[d]` to every state's variance in dimension `d` (Gaussian emissions; other
+    /// emissions are left as they are): each state's Gaussian convolved with independent
+    /// zero-mean noise of those variances, so frames carrying that noise score as the clean
+    /// ones would have on average. `extra` must be `dim` long, each value finite and ≥ 0.
+    pub fn add_variance(&mut self, extra: &[f64]) -> Result<(), HmmError> {
+        if let Emission::Gaussian { dim, variances, .. } = &mut self.emission {
+            if extra.len() != *dim {
+                return Err(HmmError::Shape {
+                    what: "added variances",
+                    found: extra.len(),
+                    expected: *dim,
+                });
+            }
+            if extra.iter().any(|e| !(*e >= 0.0 && e.is_finite())) {
+                return Err(HmmError::AddedVariance);
+            }
+            for row in variances.chunks_exact_mut((*dim).max(1)) {
+                row.iter_mut().zip(extra).for_each(|(v, e)| *v += e);
+            }
+            self.emission.refresh();
+        }
+        Ok(())
     }
 
     /// `ln` start probabilities.
@@ -485,6 +512,47 @@ mod tests {
             gauss.with_outlier_state(&[0.0], &[1.0], 1e-3),
             Err(HmmError::Shape { .. })
         ));
+    }
+
+    #[test]
+    fn added_variance_widens_every_gaussian_state_and_nothing_else() {
+        let mut gauss = Hmm::new(
+            &[0.5, 0.5],
+            &[0.9, 0.1, 0.2, 0.8],
+            Emission::gaussian(2, vec![0.0, 1.0, 2.0, -1.0], vec![1.0, 0.5, 2.0, 0.25]),
+        )
+        .unwrap();
+        gauss.add_variance(&[3.0, 0.0]).unwrap();
+        let widened = Hmm::new(
+            &[0.5, 0.5],
+            &[0.9, 0.1, 0.2, 0.8],
+            Emission::gaussian(2, vec![0.0, 1.0, 2.0, -1.0], vec![4.0, 0.5, 5.0, 0.25]),
+        )
+        .unwrap();
+        let seq = [0.3, 0.9, 2.5, -1.2, -3.0, 4.0];
+        assert_eq!(gauss.log_likelihood(&seq), widened.log_likelihood(&seq));
+        // One state, x ~ N(0, 1): ln N(x; 0, 1 + 3) at x = 2.
+        let mut one =
+            Hmm::new(&[1.0], &[1.0], Emission::gaussian(1, vec![0.0], vec![1.0])).unwrap();
+        one.add_variance(&[3.0]).unwrap();
+        let expected = -0.5 * (std::f64::consts::TAU * 4.0).ln() - 0.5;
+        assert!((one.log_likelihood(&[2.0]) - expected).abs() < 1e-12);
+        assert!(matches!(
+            one.add_variance(&[1.0, 1.0]),
+            Err(HmmError::Shape { .. })
+        ));
+        assert!(matches!(
+            one.add_variance(&[-1.0]),
+            Err(HmmError::AddedVariance)
+        ));
+        assert!(matches!(
+            one.add_variance(&[f64::NAN]),
+            Err(HmmError::AddedVariance)
+        ));
+        // Discrete emissions have no variance: unchanged.
+        let mut discrete = model();
+        discrete.add_variance(&[1.0]).unwrap();
+        assert_eq!(discrete, model());
     }
 
     #[test]
