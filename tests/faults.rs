@@ -281,7 +281,8 @@ fn sigterm_during_a_busy_stream_loses_no_event_and_recordings_replay() {
 /// A sender that switches to another skeleton mid-walk (a joint more: 6 channels more per
 /// frame) and back: the other skeleton's frames are counted as the wrong channel count and
 /// skipped, the gap they leave is bridged or restarts the stage, and the walk around them is
-/// still found.
+/// still found, all of it: the 6 bridged frames may end a segment (the decision delay is 9
+/// frames), but the walk after them is a segment of its own to the last frame.
 #[test]
 fn a_skeleton_change_mid_session_is_counted_and_the_stream_goes_on() {
     let clip = Clip::read(common::repo().join(WALK)).unwrap();
@@ -304,8 +305,27 @@ fn a_skeleton_change_mid_session_is_counted_and_the_stream_goes_on() {
     assert_eq!(count(c, "received"), n, "{c}");
     assert_eq!(count(c, "bridged"), to - from, "{c}");
     let segments = of(&events, "segment", "p");
-    assert_eq!(segments.len(), 1, "{segments:?}");
-    assert_eq!(segments[0]["action"], "walk");
+    assert!((1..=2).contains(&segments.len()), "{segments:?}");
+    assert!(
+        segments.iter().all(|s| s["action"] == "walk"),
+        "{segments:?}"
+    );
+    assert_eq!(segments[0]["start_frame"], 0, "{segments:?}");
+    assert_eq!(
+        segments[segments.len() - 1]["end_frame"],
+        n - 1,
+        "{segments:?}"
+    );
+    for pair in segments.windows(2) {
+        let (end, start) = (
+            pair[0]["end_frame"].as_u64(),
+            pair[1]["start_frame"].as_u64(),
+        );
+        assert!(
+            end >= Some(from - 1) && start <= Some(to + 1),
+            "{segments:?}"
+        );
+    }
 }
 
 /// The MQTT broker goes away and a new one comes up on its port: the engine keeps scoring

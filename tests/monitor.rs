@@ -209,8 +209,10 @@ fn monitor_in(kind: Browser) {
     assert!(shot.is_file());
 }
 
-/// The shipped tired run (`motif demo --session`), whose runner the segmenter loses for half a
-/// second: the page counts the onset that is cancelled there, and shows the two decided runs.
+/// A session of the shipped masculine walk and then the shipped tired run (`motif demo
+/// --session`, looped), whose first second the segmenter takes for a run, then a walk, then a
+/// run from a later start: the page counts the onsets cancelled there and shows the walk and the
+/// run decided. The run comes 7 s into each pass, so the page has connected by then.
 #[test]
 fn the_monitor_counts_a_cancelled_onset_in_chromium() {
     let Some(script) = browser(Browser::Chromium) else {
@@ -218,8 +220,29 @@ fn the_monitor_counts_a_cancelled_onset_in_chromium() {
     };
     let dir = tempfile::tempdir().unwrap();
     let config = demo_config(dir.path(), "");
-    let session = "replay/bandai/dataset-1_run_tired_001.bvh.gz";
-    let (_demo, port) = demo(&config, &dir.path().join("port"), &["--session", session]);
+    let read =
+        |name: &str| motif::clip::Clip::read(common::repo().join("replay/bandai").join(name));
+    let walk = read("dataset-2_walk_masculine_002.bvh.gz").unwrap();
+    let run = read("dataset-1_run_tired_001.bvh.gz").unwrap();
+    let maps = motif::skeleton::canonical::CanonicalMaps::builtin();
+    let joined = motif::eval::streams::join(&[&walk, &run], &maps.resolve(&walk.skeleton).unwrap());
+    let session = dir.path().join("walk-then-tired-run.bvh");
+    motif::clip::Clip {
+        skeleton: walk.skeleton.clone(),
+        motion: joined.motion,
+        source: None,
+        warnings: Vec::new(),
+    }
+    .write(
+        std::fs::File::create(&session).unwrap(),
+        &Default::default(),
+    )
+    .unwrap();
+    let (_demo, port) = demo(
+        &config,
+        &dir.path().join("port"),
+        &["--session", session.to_str().unwrap()],
+    );
     let shot = shots().join("monitor-cancel-chromium.png");
     let seen = check(
         &script,
@@ -238,7 +261,10 @@ fn the_monitor_counts_a_cancelled_onset_in_chromium() {
         .iter()
         .filter_map(|s| s["action"].as_str())
         .collect();
-    assert_eq!(actions, ["run", "run"], "{seen}");
+    assert!(
+        actions.contains(&"walk") && actions.contains(&"run"),
+        "{seen}"
+    );
     let count = |key: &str| -> u64 { seen["counters"][key].as_str().unwrap().parse().unwrap() };
     assert!(count("cancelled") >= 1, "{seen}");
     assert!(count("onsets") > count("cancelled"), "{seen}");

@@ -569,6 +569,34 @@ fn held_out_streams_at_120_fps_through_the_live_pipeline_give_the_same_segments(
     assert!(within * 100 >= boundaries * 95, "{within} of {boundaries}");
 }
 
+/// Three takes of the shipped tired run joined: three run segments, each at its piece's frames.
+/// Once a segment is decided the decoder is held to it (`Decoder::commit`); before, the best path
+/// later switched to one running straight through the first decided end, and the second and
+/// third runs were never reported.
+#[test]
+fn the_same_action_three_times_in_a_row_gives_three_segments() {
+    let model = Recognizer::load(&common::repo().join("models/default.motif")).unwrap();
+    let clip =
+        Clip::read(common::repo().join("replay/bandai/dataset-1_run_tired_001.bvh.gz")).unwrap();
+    let maps = CanonicalMaps::builtin();
+    let map = maps.resolve(&clip.skeleton).unwrap();
+    let stream = streams::join(&[&clip, &clip, &clip], &map);
+    let segments = segment(&model, &clip, &stream.motion);
+    let got: Vec<(String, u64, u64)> = segments
+        .iter()
+        .map(|(s, n)| (n.clone(), s.start_frame, s.end_frame))
+        .collect();
+    assert_eq!(got.len(), 3, "{got:?}; pieces {:?}", stream.pieces);
+    for ((action, start, end), (first, last)) in got.iter().zip(&stream.pieces) {
+        assert_eq!(action, "run");
+        assert!(
+            start.abs_diff(*first) <= 1 && end.abs_diff(*last) <= 1,
+            "{got:?}; pieces {:?}",
+            stream.pieces
+        );
+    }
+}
+
 /// `stream` with seeded Gaussian jitter of `sigma` (degrees, centimetres) on every channel that
 /// moves: what a live capture adds to the cleaned Bandai takes. Channels that never change (the
 /// Bandai skeleton's zero root, the bone offsets) carry no measurement, so no jitter either.

@@ -339,6 +339,26 @@ impl Decoder {
         self.frame += 1;
     }
 
+    /// Holds the decoder to a segment that was decided (emitted): every path that contradicts
+    /// it is dropped, so that later frames cannot revive a path on which it never ended. A path
+    /// agrees with `span` when its last completed segment is `span` or a later one, and, inside
+    /// an action, its current segment began after `span` ended. The path `span` was decided on
+    /// agrees, so some path always survives. Without this, a best path could later switch to one
+    /// that ran straight through the decided end (one long segment), and the segments after it
+    /// were never reported: their start was the decided one's.
+    pub fn commit(&mut self, span: Span) {
+        let agrees = |last: Option<Span>| last.is_some_and(|l| l == span || l.start > span.end);
+        let background = self.states(0);
+        for (j, tok) in self.tokens.iter_mut().enumerate() {
+            let inside = !background.contains(&j);
+            if tok.score > f64::NEG_INFINITY
+                && !(agrees(tok.last) && (!inside || tok.start > span.end))
+            {
+                *tok = NONE;
+            }
+        }
+    }
+
     /// On the best path now: the action (0 = background), the current segment's start (for an
     /// action), and the last completed segment.
     pub fn best_path(&self) -> (usize, u64, Option<Span>) {

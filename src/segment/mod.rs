@@ -15,7 +15,10 @@
 //!   leaving an action (or at [`Segmenter::flush`] when the stream ends inside one). Its action
 //!   is the decoder's; its style is decided over the segment's own frames (kept in a ring
 //!   buffer) by the action's style models, by per-frame log-likelihood; confidences are the
-//!   softmax of the per-frame log-likelihoods of the rival models over those frames.
+//!   softmax of the per-frame log-likelihoods of the rival models over those frames. A
+//!   segment is final: once it is emitted, the decoder drops every path that contradicts it
+//!   ([`decoder::Decoder::commit`]), so the best path cannot later run through its end and
+//!   swallow the segments after it.
 //!
 //! Frame numbers are the input stream's (at the model's rate; resample first otherwise): given
 //! by the source with [`Segmenter::process_numbered`], or counted by [`Segmenter::process`]. A
@@ -85,6 +88,8 @@ pub struct Segmenter {
     scores: Vec<f64>,
     style_scores: Vec<f64>,
     emitted: Option<Span>,
+    /// The last segment the decoder was held to (once is enough: every path after it agrees).
+    committed: Option<Span>,
     onset: Option<(usize, u64)>,
     /// The last onset, while no segment has confirmed or passed it.
     pending: Option<Pending>,
@@ -216,6 +221,7 @@ impl Segmenter {
             ring: vec![0.0; capacity as usize * dim],
             capacity,
             emitted: None,
+            committed: None,
             onset: None,
             pending: None,
             frames: 0,
@@ -292,6 +298,7 @@ impl Segmenter {
         self.features.reset();
         self.decoder.reset();
         self.emitted = None;
+        self.committed = None;
         self.onset = None;
         self.pending = None;
     }
@@ -472,6 +479,10 @@ impl Segmenter {
             && now.saturating_sub(span.end) >= delay
         {
             self.emit_new(span, emit);
+            if self.committed != Some(span) {
+                self.decoder.commit(span);
+                self.committed = Some(span);
+            }
         }
         // Back in the background for the decision delay, on a path without the onset's
         // action: it will not become a segment.
