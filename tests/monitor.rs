@@ -209,10 +209,10 @@ fn monitor_in(kind: Browser) {
     assert!(shot.is_file());
 }
 
-/// A session of the shipped masculine walk and then the shipped tired run (`motif demo
-/// --session`, looped), whose first second the segmenter takes for a run, then a walk, then a
-/// run from a later start: the page counts the onsets cancelled there and shows the walk and the
-/// run decided. The run comes 7 s into each pass, so the page has connected by then.
+/// A session of the shipped tired run after 4 s held still in its first pose (`motif demo
+/// --session`, looped): the segmenter takes the run's first second for a run, then a walk, then
+/// a run again, so every pass cancels two onsets (the first pass before the page has connected,
+/// perhaps), and the page counts them and shows the runs decided.
 #[test]
 fn the_monitor_counts_a_cancelled_onset_in_chromium() {
     let Some(script) = browser(Browser::Chromium) else {
@@ -220,16 +220,24 @@ fn the_monitor_counts_a_cancelled_onset_in_chromium() {
     };
     let dir = tempfile::tempdir().unwrap();
     let config = demo_config(dir.path(), "");
-    let read =
-        |name: &str| motif::clip::Clip::read(common::repo().join("replay/bandai").join(name));
-    let walk = read("dataset-2_walk_masculine_002.bvh.gz").unwrap();
-    let run = read("dataset-1_run_tired_001.bvh.gz").unwrap();
-    let maps = motif::skeleton::canonical::CanonicalMaps::builtin();
-    let joined = motif::eval::streams::join(&[&walk, &run], &maps.resolve(&walk.skeleton).unwrap());
-    let session = dir.path().join("walk-then-tired-run.bvh");
+    let run = motif::clip::Clip::read(
+        common::repo().join("replay/bandai/dataset-1_run_tired_001.bvh.gz"),
+    )
+    .unwrap();
+    let motion = &run.motion;
+    let hold = (4.0 * motion.fps()).round() as usize;
+    let mut values: Vec<f64> = motion
+        .frame(0)
+        .iter()
+        .copied()
+        .cycle()
+        .take(hold * motion.channels())
+        .collect();
+    values.extend_from_slice(motion.values());
+    let session = dir.path().join("held-then-tired-run.bvh");
     motif::clip::Clip {
-        skeleton: walk.skeleton.clone(),
-        motion: joined.motion,
+        skeleton: run.skeleton.clone(),
+        motion: motif::frame::Motion::new(motion.frame_time(), motion.channels(), values).unwrap(),
         source: None,
         warnings: Vec::new(),
     }
@@ -261,10 +269,7 @@ fn the_monitor_counts_a_cancelled_onset_in_chromium() {
         .iter()
         .filter_map(|s| s["action"].as_str())
         .collect();
-    assert!(
-        actions.contains(&"walk") && actions.contains(&"run"),
-        "{seen}"
-    );
+    assert_eq!(actions, ["run", "run"], "{seen}");
     let count = |key: &str| -> u64 { seen["counters"][key].as_str().unwrap().parse().unwrap() };
     assert!(count("cancelled") >= 1, "{seen}");
     assert!(count("onsets") > count("cancelled"), "{seen}");

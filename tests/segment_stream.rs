@@ -829,7 +829,7 @@ fn every_onset_is_settled_by_its_segment_or_a_cancel() {
         tired,
     ]);
     let (onsets, cancels) = onsets_are_settled(tired, &events);
-    assert_eq!((onsets, cancels), (3, 2), "{events:?}");
+    assert_eq!((onsets, cancels), (2, 1), "{events:?}");
     let segments: Vec<_> = events.iter().filter(|e| e["event"] == "segment").collect();
     assert_eq!(segments.len(), 1, "{events:?}");
     assert_eq!(

@@ -497,25 +497,38 @@ impl Segmenter {
             && now.saturating_sub(start) >= (self.config.onset_s * self.fps) as u64
             && self.onset != Some((model, start))
         {
-            if self.pending.is_some() {
-                self.cancel(emit);
-            }
+            // The same action still under way, from another start on the best path: only the
+            // estimate of where it began moved, so nothing is sent (the segment will say where);
+            // the onset now stands for this path.
             self.onset = Some((model, start));
-            let start_frame = self.first_frame(start, now).saturating_sub(self.lag);
-            self.pending = Some(Pending {
-                action: model,
-                start,
-                at: now,
-                start_frame,
-            });
-            emit(
-                self,
-                Event::Onset {
+            let moved = match self.pending.as_mut() {
+                Some(p) if p.action == model => {
+                    p.start = start;
+                    p.at = now;
+                    true
+                }
+                _ => false,
+            };
+            if !moved {
+                if self.pending.is_some() {
+                    self.cancel(emit);
+                }
+                let start_frame = self.first_frame(start, now).saturating_sub(self.lag);
+                self.pending = Some(Pending {
                     action: model,
+                    start,
+                    at: now,
                     start_frame,
-                    frame: self.frames - 1,
-                },
-            );
+                });
+                emit(
+                    self,
+                    Event::Onset {
+                        action: model,
+                        start_frame,
+                        frame: self.frames - 1,
+                    },
+                );
+            }
         }
         let every = self.config.likelihood_every;
         if every > 0 && self.frames % every == 0 {
