@@ -1,0 +1,65 @@
+//! How decided segments and onsets are settled: a segment is emitted once, an onset it does not
+//! confirm is cancelled, and the end of the stream settles whatever is still open.
+
+use super::decoder::Span;
+use super::{Event, Segmenter};
+
+impl Segmenter {
+    /// Emits `span` as a segment unless it (or a later one) was already emitted.
+    pub(super) fn emit_new(&mut self, span: Span, emit: &mut impl FnMut(&Self, Event)) {
+        if self
+            .emitted
+            .is_none_or(|e| e.start < span.start || e.action != span.action)
+        {
+            self.emitted = Some(span);
+            if let Some(p) = self.pending {
+                if p.confirmed_by(&span) {
+                    self.pending = None;
+                } else if span.end >= p.start {
+                    // A segment decided over or past the onset's frames, not its own.
+                    self.cancel(emit);
+                }
+            }
+            let segment = self.decide(span);
+            emit(self, Event::Segment(segment));
+        }
+    }
+
+    /// Emits the pending onset's `cancel`.
+    pub(super) fn cancel(&mut self, emit: &mut impl FnMut(&Self, Event)) {
+        if let Some(p) = self.pending.take() {
+            emit(
+                self,
+                Event::Cancel {
+                    action: p.action,
+                    start_frame: p.start_frame,
+                    frame: self.frames.saturating_sub(1),
+                },
+            );
+        }
+    }
+
+    /// Ends the stream: a segment still open (or decided but not yet emitted) is emitted now,
+    /// and an onset that none of them confirms is cancelled.
+    pub fn flush(&mut self, mut emit: impl FnMut(&Self, Event)) {
+        if self.decoder.frame() == 0 {
+            return;
+        }
+        let now = self.decoder.frame() - 1;
+        let (model, start, last) = self.decoder.best_path();
+        if let Some(span) = last {
+            self.emit_new(span, &mut emit);
+        }
+        if model > 0 {
+            self.emit_new(
+                Span {
+                    action: model,
+                    start,
+                    end: now,
+                },
+                &mut emit,
+            );
+        }
+        self.cancel(&mut emit);
+    }
+}
