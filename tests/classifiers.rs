@@ -85,6 +85,14 @@ fn held_out_accuracy_of_every_method() {
     ]);
     assert_eq!(greedy["clips"], 82);
     assert!(greedy["action_accuracy"].as_f64().unwrap() > 0.6556);
+    // Held-out takes of the training sessions are familiar to their classes (1 of 82 styles
+    // below the line measured; docs/RESULTS.md, "Familiarity"); only the HMMs report it.
+    let familiar = &of("hmm")["familiarity"];
+    println!("hmm familiarity: {familiar}");
+    assert_eq!(familiar["clips"], 82);
+    assert!(familiar["style_unfamiliar"].as_u64().unwrap() * 20 <= 82);
+    assert!(familiar["action_unfamiliar"].as_u64().unwrap() * 20 <= 82);
+    assert!(of("forest")["familiarity"].is_null());
     let forest = of("forest");
     assert!(forest["action_accuracy"].as_f64().unwrap() > 0.8778);
     assert!(forest["style_accuracy"].as_f64().unwrap() > 0.7778);

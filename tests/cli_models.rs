@@ -320,8 +320,28 @@ fn the_default_model_loads_and_classifies_the_shipped_bandai_clips() {
         .collect();
     assert_eq!(lines[0]["action"], "walk");
     assert_eq!(lines[1]["action"], "run");
+    // The shipped model stores its training clips' scores: these two takes' sessions are in
+    // its training data, so they are not flagged as unlike it.
+    for line in &lines {
+        for key in ["familiarity", "style_familiarity"] {
+            let f = line[key].as_f64().unwrap_or(-1.0);
+            assert!((0.01..=1.0).contains(&f), "{key}: {line}");
+        }
+    }
+    let text = ok(&motif(&[
+        "classify",
+        "--model",
+        "models/default.motif",
+        "replay/bandai/dataset-2_run_feminine_002.bvh.gz",
+    ]));
+    assert!(text.contains(", familiarity "), "{text}");
+    assert!(!text.contains("unlike"), "{text}");
     let show = ok(&motif(&["model", "show", "models/default.motif"]));
     assert!(show.contains("feminine") && show.contains("neutral"));
+    assert!(
+        show.contains("familiar:   the scores of 326 training clips"),
+        "{show}"
+    );
 }
 
 /// `motif plot` draws the shipped session: the segments it labels are those `motif segment`

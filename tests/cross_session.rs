@@ -32,8 +32,9 @@ fn hmm_config(name: &str, data: &Path) -> String {
     toml::to_string(&config).unwrap()
 }
 
-/// Trains `config` and scores it on dataset-1: (clips, actions right, styles right).
-fn train_and_score(config: &str, data: &Path) -> (u64, u64, u64) {
+/// Trains `config` and scores it on dataset-1: (clips, actions right, styles right), and the
+/// report's familiarity counts.
+fn train_and_score(config: &str, data: &Path) -> (u64, u64, u64, Value) {
     let dir = tempfile::tempdir().unwrap();
     let (file, model) = (dir.path().join("c.toml"), dir.path().join("c.motif"));
     std::fs::write(&file, hmm_config(config, data)).unwrap();
@@ -60,7 +61,12 @@ fn train_and_score(config: &str, data: &Path) -> (u64, u64, u64) {
             .map(|r| r[key].as_u64().unwrap())
             .sum()
     };
-    (sum("clips"), sum("action_correct"), sum("style_correct"))
+    (
+        sum("clips"),
+        sum("action_correct"),
+        sum("style_correct"),
+        report["familiarity"].clone(),
+    )
 }
 
 /// Issue 4's cross-session action target (≥ 95%), met by the action models on the lower 7
@@ -71,11 +77,22 @@ fn cross_session_actions_meet_the_target_and_styles_beat_speed_alone() {
     let Some(data) = common::shared_data() else {
         return;
     };
-    let (clips, actions, styles) = train_and_score("cross-session.toml", &data);
+    let (clips, actions, styles, familiar) = train_and_score("cross-session.toml", &data);
     println!("cross-session: {actions}/{clips} actions, {styles}/{clips} styles");
     assert_eq!(clips, 21, "walk, run and dash in seven styles");
     assert!(actions * 100 >= clips * 95, "{actions}/{clips} actions");
     assert!(styles > 6, "{styles}/{clips} styles");
+    // The performers are new to the style models, and the familiarity says so (20 of 21
+    // measured, 12 of the 13 wrong styles), where held-out takes of the training sessions are
+    // flagged 1 time in 82 (tests/classifiers.rs).
+    println!("familiarity: {familiar}");
+    let count = |key: &str| familiar[key].as_u64().unwrap();
+    assert_eq!(count("clips"), clips);
+    assert!(count("style_unfamiliar") * 3 >= clips * 2, "{familiar}");
+    assert!(
+        count("style_wrong_unfamiliar") * 3 >= count("style_wrong") * 2,
+        "{familiar}"
+    );
 }
 
 /// The three styles that each dataset captured in one session: 6/9 measured; speed alone
@@ -85,7 +102,7 @@ fn one_session_styles_carry_to_the_other_dataset_better_than_speed_alone() {
     let Some(data) = common::shared_data() else {
         return;
     };
-    let (clips, actions, styles) = train_and_score("one-session.toml", &data);
+    let (clips, actions, styles, _) = train_and_score("one-session.toml", &data);
     println!("one-session: {actions}/{clips} actions, {styles}/{clips} styles");
     assert_eq!(clips, 9, "walk, run and dash in three styles");
     assert_eq!(actions, clips);

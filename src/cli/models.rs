@@ -128,15 +128,33 @@ pub fn classify(args: &ClassifyArgs) -> anyhow::Result<bool> {
                 println!("{}", serde_json::to_string(&value)?);
             }
             Ok(c) => println!(
-                "{shown}: {} ({:.0}%), style {} ({:.0}%)",
+                "{shown}: {} ({:.0}%), style {} ({:.0}%){}",
                 c.action,
                 100.0 * c.confidence,
                 c.style.as_deref().unwrap_or("-"),
-                100.0 * c.style_confidence.unwrap_or(0.0)
+                100.0 * c.style_confidence.unwrap_or(0.0),
+                familiarity_note(&c)
             ),
         }
     }
     Ok(all_ok)
+}
+
+/// `, familiarity 42% / 0% (style unlike its training clips)` for a model that has training
+/// scores; empty otherwise.
+fn familiarity_note(c: &motif::recognizer::Classification) -> String {
+    let (Some(action), style) = (c.familiarity, c.style_familiarity) else {
+        return String::new();
+    };
+    let unlike = |f: Option<f64>| f.is_some_and(|f| f < motif::recognizer::UNFAMILIAR);
+    let warning = match (unlike(Some(action)), unlike(style)) {
+        (true, true) => " (action and style unlike their training clips)",
+        (true, false) => " (action unlike its training clips)",
+        (false, true) => " (style unlike its training clips)",
+        (false, false) => "",
+    };
+    let style = style.map_or("-".into(), |f| format!("{:.0}%", 100.0 * f));
+    format!(", familiarity {:.0}% / {style}{warning}", 100.0 * action)
 }
 
 /// `motif eval …`.
@@ -496,6 +514,18 @@ pub fn model(command: &ModelCommand) -> anyhow::Result<()> {
             );
             let methods: Vec<&str> = r.methods().iter().map(|m| m.name()).collect();
             println!("methods:    {}", methods.join(", "));
+            let scored: usize = r.actions.iter().map(|m| m.familiar.len()).sum();
+            println!(
+                "familiar:   {}",
+                if scored == 0 {
+                    "no training scores (a model file older than format 4): familiarity is null"
+                        .to_string()
+                } else {
+                    format!(
+                        "the scores of {scored} training clips under their action models, and under their style models"
+                    )
+                }
+            );
             if !r.restyle.is_empty() {
                 let pairs: Vec<String> = r
                     .restyle

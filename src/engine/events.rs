@@ -84,6 +84,7 @@ pub fn event_json(s: &Segmenter, event: &Event, frames: &FrameMap, fps_in: f64) 
                 "start_frame": start, "end_frame": end,
                 "start_time": start as f64 / fps_in, "end_time": end as f64 / fps_in,
                 "confidence": seg.confidence, "style_confidence": seg.style_confidence,
+                "familiarity": seg.familiarity, "style_familiarity": seg.style_familiarity,
                 "action_scores": action_scores, "style_scores": style_scores,
                 "decided_frame": frames.arrived(seg.decided_frame),
                 "latency_s": (frames.arrived(seg.decided_frame) as f64 - end as f64) / fps_in,

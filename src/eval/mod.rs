@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::clip::Clip;
-use crate::recognizer::{Method, Recognizer};
+use crate::recognizer::{Method, Recognizer, UNFAMILIAR};
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::train::Selected;
 
@@ -33,6 +33,55 @@ pub struct Verdict {
     pub predicted_action: String,
     /// Predicted style.
     pub predicted_style: Option<String>,
+    /// The predicted action's familiarity (HMMs of a model with training scores).
+    pub familiarity: Option<f64>,
+    /// The predicted style's familiarity.
+    pub style_familiarity: Option<f64>,
+}
+
+/// How many clips scored below [`UNFAMILIAR`] against the training clips of their predicted
+/// class, and how many of those were wrong.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Familiarity {
+    /// Clips with a familiarity (the others' models have no training scores).
+    pub clips: usize,
+    /// Clips whose action is unfamiliar.
+    pub action_unfamiliar: usize,
+    /// Clips with the wrong action.
+    pub action_wrong: usize,
+    /// Clips with the wrong action that are flagged unfamiliar.
+    pub action_wrong_unfamiliar: usize,
+    /// Clips whose style is unfamiliar.
+    pub style_unfamiliar: usize,
+    /// Clips with the wrong style.
+    pub style_wrong: usize,
+    /// Clips with the wrong style that are flagged unfamiliar.
+    pub style_wrong_unfamiliar: usize,
+}
+
+impl Familiarity {
+    fn of(verdicts: &[Verdict]) -> Option<Familiarity> {
+        let scored: Vec<&Verdict> = verdicts
+            .iter()
+            .filter(|v| v.familiarity.is_some())
+            .collect();
+        if scored.is_empty() {
+            return None;
+        }
+        let low = |f: Option<f64>| f.is_some_and(|f| f < UNFAMILIAR);
+        let count = |keep: &dyn Fn(&Verdict) -> bool| scored.iter().filter(|v| keep(v)).count();
+        let action_wrong = |v: &Verdict| v.predicted_action != v.action;
+        let style_wrong = |v: &Verdict| v.predicted_style.as_deref() != Some(v.style.as_str());
+        Some(Familiarity {
+            clips: scored.len(),
+            action_unfamiliar: count(&|v| low(v.familiarity)),
+            action_wrong: count(&action_wrong),
+            action_wrong_unfamiliar: count(&|v| action_wrong(v) && low(v.familiarity)),
+            style_unfamiliar: count(&|v| low(v.style_familiarity)),
+            style_wrong: count(&style_wrong),
+            style_wrong_unfamiliar: count(&|v| style_wrong(v) && low(v.style_familiarity)),
+        })
+    }
 }
 
 /// One (action, style) row of the table.
@@ -73,6 +122,8 @@ pub struct Report {
     pub verdicts: Vec<Verdict>,
     /// Clips that could not be scored, with why.
     pub failures: Vec<(String, String)>,
+    /// Clips unlike their predicted class's training clips (HMMs; `None` for the others).
+    pub familiarity: Option<Familiarity>,
 }
 
 /// Classifies every clip with `method` and tallies the results.
@@ -105,6 +156,8 @@ pub fn evaluate(
                     style: s.style.clone(),
                     predicted_action: c.action,
                     predicted_style: c.style,
+                    familiarity: c.familiarity,
+                    style_familiarity: c.style_familiarity,
                 }),
                 seconds,
             )
@@ -197,6 +250,8 @@ pub fn evaluate_greedy(
             style: s.style.clone(),
             predicted_action: reference.action.clone(),
             predicted_style: Some(reference.style.clone()),
+            familiarity: None,
+            style_familiarity: None,
         });
     }
     let seconds = started.elapsed().as_secs_f64() / tests.len().max(1) as f64;
@@ -256,6 +311,7 @@ fn tally(
         clips,
         action_confusion,
         style_confusion,
+        familiarity: Familiarity::of(&verdicts),
         verdicts,
         failures,
     }
@@ -350,6 +406,21 @@ impl Report {
             self.method.name(),
             1e3 * self.seconds_per_clip
         );
+        if let Some(f) = &self.familiarity {
+            let _ = writeln!(
+                out,
+                "unlike their predicted class's training clips (familiarity < {UNFAMILIAR}): \
+                 actions {} of {} ({} of the {} wrong), styles {} of {} ({} of the {} wrong)",
+                f.action_unfamiliar,
+                f.clips,
+                f.action_wrong_unfamiliar,
+                f.action_wrong,
+                f.style_unfamiliar,
+                f.clips,
+                f.style_wrong_unfamiliar,
+                f.style_wrong
+            );
+        }
         confusion_text(&mut out, "action confusion", &self.action_confusion);
         confusion_text(&mut out, "style confusion", &self.style_confusion);
         for (file, why) in &self.failures {

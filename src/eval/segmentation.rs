@@ -20,7 +20,7 @@ use super::streams;
 use crate::clip::Clip;
 use crate::frame::Motion;
 use crate::model::knn::Metric;
-use crate::recognizer::Recognizer;
+use crate::recognizer::{Recognizer, UNFAMILIAR};
 use crate::segment::{Event, Segment, Segmenter, SegmenterConfig, nearest};
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::train::Selected;
@@ -53,6 +53,13 @@ pub struct Trial {
     pub onset_latency_s: Option<f64>,
     /// Segments that matched nothing.
     pub extra_segments: usize,
+    /// The detected segment's style.
+    pub found_style: Option<String>,
+    /// The detected segment's familiarity to its action's training clips (HMM models with
+    /// training scores; see [`crate::recognizer::familiarity`]).
+    pub familiarity: Option<f64>,
+    /// The same for its style.
+    pub style_familiarity: Option<f64>,
 }
 
 /// The whole evaluation.
@@ -264,6 +271,14 @@ pub fn evaluate(
             latency_s: hit.map(|g| (g.decided_frame as f64 - g.end_frame as f64) / fps),
             onset_latency_s: onset.map(|&(_, _, frame)| (frame as f64 - first as f64) / fps),
             extra_segments: found.len() - usize::from(hit.is_some()),
+            found_style: hit.and_then(|g| {
+                let action = &recognizer.actions[g.action - 1].name;
+                g.style
+                    .and_then(|i| recognizer.styles.get(action)?.get(i))
+                    .map(|m| m.name.clone())
+            }),
+            familiarity: hit.and_then(|g| g.familiarity),
+            style_familiarity: hit.and_then(|g| g.style_familiarity),
         });
     }
     // Distractor-only streams: all held-out distractor clips, joined in groups of 8.
@@ -466,7 +481,46 @@ impl SegmentationReport {
         if let Some(onsets) = self.onset_summary() {
             let _ = writeln!(out, "{onsets}");
         }
+        if let Some(styles) = self.style_summary() {
+            let _ = writeln!(out, "{styles}");
+        }
         out
+    }
+
+    /// How many detected segments got the clip's style, and how many were unlike their
+    /// class's training clips (`None` when no detected segment has a style).
+    pub fn style_summary(&self) -> Option<String> {
+        let detected: Vec<&Trial> = self
+            .trials
+            .iter()
+            .filter(|t| t.detected && t.found_style.is_some())
+            .collect();
+        if detected.is_empty() {
+            return None;
+        }
+        let wrong = |t: &&&Trial| t.found_style.as_deref() != Some(t.style.as_str());
+        let low = |f: Option<f64>| f.is_some_and(|f| f < UNFAMILIAR);
+        let mut line = format!(
+            "styles of the detected segments: {} of {} right",
+            detected.len() - detected.iter().filter(wrong).count(),
+            detected.len()
+        );
+        if detected.iter().any(|t| t.familiarity.is_some()) {
+            let _ = write!(
+                line,
+                "; unlike their class's training clips (familiarity < {UNFAMILIAR}): actions {} \
+                 of {}, styles {} ({} of the {} wrong)",
+                detected.iter().filter(|t| low(t.familiarity)).count(),
+                detected.len(),
+                detected.iter().filter(|t| low(t.style_familiarity)).count(),
+                detected
+                    .iter()
+                    .filter(|t| wrong(t) && low(t.style_familiarity))
+                    .count(),
+                detected.iter().filter(wrong).count()
+            );
+        }
+        Some(line)
     }
 
     /// How many clips had an onset, how soon, and how many onsets the distractor-only streams

@@ -2,9 +2,11 @@
 //!
 //! Layout: 8 bytes `MOTIFMDL`, the format version (u32, little-endian), the body's length
 //! (u64 LE) and CRC-32 (u32 LE), then the body: gzipped JSON of [`ModelDocument`] (the schema
-//! of `motif model export --json`, see [`super::params`]). A wrong magic, another version, a
-//! short file or a checksum mismatch each give their own [`ModelFileError`]; nothing is
-//! trusted before the checksum passes.
+//! of `motif model export --json`, see [`super::params`]; since version 4 it holds
+//! `training_scores`: `{"actions": {"walk": [..]}, "styles": {"walk": {"tired": [..]}}}`, each
+//! class's training clips' per-frame log-likelihoods under its model, ascending). A wrong
+//! magic, another version, a short file or a checksum mismatch each give their own
+//! [`ModelFileError`]; nothing is trusted before the checksum passes.
 
 use std::collections::BTreeMap;
 use std::io::{Read, Write};
@@ -19,9 +21,9 @@ use crate::restyle::additive::StyleDelta;
 
 const MAGIC: &[u8; 8] = b"MOTIFMDL";
 /// The model file format this build writes. Version 2 added the optional nearest-neighbour
-/// references and neural forest, version 3 the optional style transfer networks; version 1
-/// files (HMMs only) and version 2 files still load.
-pub const FORMAT_VERSION: u32 = 3;
+/// references and neural forest, version 3 the optional style transfer networks, version 4 the
+/// training clips' scores (familiarity); files of versions 1 to 3 still load.
+pub const FORMAT_VERSION: u32 = 4;
 /// The most a model file's body may expand to (the shipped default's is 8 MiB).
 pub const MAX_BODY: u64 = 512 << 20;
 /// The oldest format this build reads.
@@ -103,6 +105,43 @@ pub struct ModelDocument {
     /// The ANN transfer networks (see [`crate::restyle::forest`]), if trained.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub restyle_forest: Option<crate::restyle::forest::PoseForestParams>,
+    /// Each class's training clips scored by its model (version 4; older files have none).
+    #[serde(default, skip_serializing_if = "TrainingScores::is_empty")]
+    pub training_scores: TrainingScores,
+}
+
+/// The per-frame log-likelihood of every training clip of a class under that class's model,
+/// ascending: what [`ClassModel::familiarity`] compares a clip with.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainingScores {
+    /// Action class → scores.
+    pub actions: BTreeMap<String, Vec<f64>>,
+    /// Action class → style → scores.
+    pub styles: BTreeMap<String, BTreeMap<String, Vec<f64>>>,
+}
+
+impl TrainingScores {
+    /// No class has scores.
+    pub fn is_empty(&self) -> bool {
+        self.actions.is_empty() && self.styles.is_empty()
+    }
+}
+
+/// Checks one class's stored scores (finite, ascending) and attaches them.
+fn attach_scores(model: &mut ClassModel, scores: &[f64], what: &str) -> Result<(), ModelFileError> {
+    if scores.iter().any(|s| !s.is_finite()) {
+        return Err(ModelFileError::Invalid(format!(
+            "training score of {what} is not finite"
+        )));
+    }
+    if scores.windows(2).any(|w| w[0] > w[1]) {
+        return Err(ModelFileError::Invalid(format!(
+            "training scores of {what} are not in ascending order"
+        )));
+    }
+    model.familiar = scores.to_vec();
+    Ok(())
 }
 
 impl Recognizer {
@@ -140,6 +179,26 @@ impl Recognizer {
             forest: self.forest.as_ref().map(ForestParams::from_forest),
             restyle: self.restyle.clone(),
             restyle_forest: self.restyle_forest.as_ref().map(|f| f.to_params()),
+            training_scores: TrainingScores {
+                actions: self
+                    .actions
+                    .iter()
+                    .filter(|m| !m.familiar.is_empty())
+                    .map(|m| (m.name.clone(), m.familiar.clone()))
+                    .collect(),
+                styles: self
+                    .styles
+                    .iter()
+                    .map(|(a, ms)| {
+                        let scored = ms
+                            .iter()
+                            .filter(|m| !m.familiar.is_empty())
+                            .map(|m| (m.name.clone(), m.familiar.clone()));
+                        (a.clone(), scored.collect::<BTreeMap<_, _>>())
+                    })
+                    .filter(|(_, ms)| !ms.is_empty())
+                    .collect(),
+            },
         }
     }
 
@@ -155,13 +214,10 @@ impl Recognizer {
         let encoder = Encoder::from_params(&doc.encoder, doc.columns.len()).map_err(invalid)?;
         let class = |name: &String, p: &HmmParams| {
             p.to_hmm()
-                .map(|hmm| ClassModel {
-                    name: name.clone(),
-                    hmm,
-                })
+                .map(|hmm| ClassModel::new(name.clone(), hmm))
                 .map_err(|e| invalid(format!("model {name}: {e}")))
         };
-        let actions = doc
+        let mut actions = doc
             .actions
             .iter()
             .map(|(n, p)| class(n, p))
@@ -178,6 +234,27 @@ impl Recognizer {
                 })
             });
             styles.insert(action.clone(), list.collect::<Result<Vec<_>, _>>()?);
+        }
+        let scores = &doc.training_scores;
+        for (name, list) in &scores.actions {
+            let model = actions
+                .iter_mut()
+                .find(|m| &m.name == name)
+                .ok_or_else(|| invalid(format!("training scores for unknown action {name}")))?;
+            attach_scores(model, list, name)?;
+        }
+        for (action, by_style) in &scores.styles {
+            for (style, list) in by_style {
+                let model = styles
+                    .get_mut(action)
+                    .and_then(|ms: &mut Vec<ClassModel>| ms.iter_mut().find(|m| &m.name == style))
+                    .ok_or_else(|| {
+                        invalid(format!(
+                            "training scores for unknown style {action}/{style}"
+                        ))
+                    })?;
+                attach_scores(model, list, &format!("{action}/{style}"))?;
+            }
         }
         let background = doc
             .background
@@ -350,27 +427,21 @@ mod tests {
             },
             actions: vec![
                 ClassModel {
-                    name: "walk".into(),
-                    hmm: hmm(1.0),
+                    familiar: vec![-3.0, -2.0, -1.0],
+                    ..ClassModel::new("walk", hmm(1.0))
                 },
-                ClassModel {
-                    name: "run".into(),
-                    hmm: hmm(3.0),
-                },
+                ClassModel::new("run", hmm(3.0)),
             ],
             styles: [(
                 "walk".to_string(),
                 vec![ClassModel {
-                    name: "tired".into(),
-                    hmm: hmm(0.3),
+                    familiar: vec![-2.5, -1.5],
+                    ..ClassModel::new("tired", hmm(0.3))
                 }],
             )]
             .into_iter()
             .collect(),
-            background: Some(ClassModel {
-                name: "background".into(),
-                hmm: hmm(0.0),
-            }),
+            background: Some(ClassModel::new("background", hmm(0.0))),
             knn: Some(Knn {
                 columns: vec![0, 1],
                 scale: vec![1.0, 0.5],
@@ -416,11 +487,15 @@ mod tests {
 
     /// A file with a valid header around any JSON body.
     fn framed(json: &[u8]) -> Vec<u8> {
+        framed_as(FORMAT_VERSION, json)
+    }
+
+    fn framed_as(version: u32, json: &[u8]) -> Vec<u8> {
         let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
         gz.write_all(json).unwrap();
         let body = gz.finish().unwrap();
         let mut out = MAGIC.to_vec();
-        out.extend(FORMAT_VERSION.to_le_bytes());
+        out.extend(version.to_le_bytes());
         out.extend((body.len() as u64).to_le_bytes());
         out.extend(crc32fast::hash(&body).to_le_bytes());
         out.extend(body);
@@ -437,6 +512,55 @@ mod tests {
             back.classify_observations(&obs),
             r.classify_observations(&obs)
         );
+    }
+
+    #[test]
+    fn training_scores_are_kept_checked_and_optional() {
+        let r = recognizer();
+        let back = Recognizer::read_from(&bytes(&r)).unwrap();
+        let action = |name: &str| back.actions.iter().find(|m| m.name == name).unwrap();
+        assert_eq!(action("walk").familiar, [-3.0, -2.0, -1.0]);
+        assert_eq!(back.styles["walk"][0].familiar, [-2.5, -1.5]);
+        assert!(action("run").familiar.is_empty(), "run has none");
+        let doc = |edit: &dyn Fn(&mut serde_json::Value)| {
+            let mut doc = serde_json::to_value(recognizer().document()).unwrap();
+            edit(&mut doc);
+            serde_json::to_vec(&doc).unwrap()
+        };
+        // A version 3 file has no training scores: it loads, with no familiarity.
+        let old = doc(&|d| {
+            d.as_object_mut().unwrap().remove("training_scores");
+        });
+        let old = Recognizer::read_from(&framed_as(3, &old)).unwrap();
+        assert!(old.actions.iter().all(|m| m.familiar.is_empty()));
+        let c = old.classify_observations(&[0.5, 0.2, 1.5, -0.3]);
+        assert_eq!((c.familiarity, c.style_familiarity), (None, None));
+        for (edit, says) in [
+            (
+                &(|d: &mut serde_json::Value| {
+                    d["training_scores"]["actions"]["walk"] = serde_json::json!([1.0, 0.0])
+                }) as &dyn Fn(&mut serde_json::Value),
+                "walk are not in ascending order",
+            ),
+            (
+                &|d: &mut serde_json::Value| {
+                    d["training_scores"]["actions"]["jump"] = serde_json::json!([1.0])
+                },
+                "unknown action jump",
+            ),
+            (
+                &|d: &mut serde_json::Value| {
+                    d["training_scores"]["styles"]["walk"]["old"] = serde_json::json!([1.0])
+                },
+                "unknown style walk/old",
+            ),
+        ] {
+            let err = Recognizer::read_from(&framed(&doc(edit))).unwrap_err();
+            assert!(
+                matches!(&err, ModelFileError::Invalid(m) if m.contains(says)),
+                "{err}"
+            );
+        }
     }
 
     #[test]

@@ -8,7 +8,12 @@
 //! then the style among that action's style models, scored the same way.
 //!
 //! `confidence` is the winner's share of `exp(per-frame score)` over its rivals: the softmax of
-//! the per-frame log-likelihoods, so 1/K means no preference among K classes.
+//! the per-frame log-likelihoods, so 1/K means no preference among K classes. It says how much
+//! better the winner explains the clip than its rivals do, not whether the clip is like anything
+//! the model was trained on: a performer the models never saw gets confidences near 1 for wrong
+//! styles (docs/RESULTS.md). `familiarity` says that: the share of the winning class's own
+//! training clips that scored no higher than this clip under its model (stored in the model file
+//! since format version 4). A clip below every training clip of its class gets 0.
 
 pub mod file;
 mod forest_params;
@@ -163,6 +168,10 @@ pub fn check_columns<A: AsRef<str>, B: AsRef<str>>(
     })
 }
 
+/// Below this familiarity a clip is reported as unlike the class's training clips: it scored
+/// lower than 99% of them.
+pub const UNFAMILIAR: f64 = 0.01;
+
 /// One trained class: its name and HMM.
 #[derive(Debug, Clone)]
 pub struct ClassModel {
@@ -170,6 +179,35 @@ pub struct ClassModel {
     pub name: String,
     /// The model.
     pub hmm: Hmm,
+    /// Per-frame log-likelihood of each of the class's training clips under this model,
+    /// ascending (empty for a model file older than format version 4, and the background).
+    pub familiar: Vec<f64>,
+}
+
+impl ClassModel {
+    /// A model with no training scores.
+    pub fn new(name: impl Into<String>, hmm: Hmm) -> ClassModel {
+        ClassModel {
+            name: name.into(),
+            hmm,
+            familiar: Vec::new(),
+        }
+    }
+
+    /// [`familiarity`] against this model's training scores.
+    pub fn familiarity(&self, score: f64) -> Option<f64> {
+        familiarity(&self.familiar, score)
+    }
+}
+
+/// The share of `training` (ascending per-frame scores of a class's training clips) at or
+/// below `score`, or `None` if there are none.
+pub fn familiarity(training: &[f64], score: f64) -> Option<f64> {
+    if training.is_empty() {
+        return None;
+    }
+    let below = training.partition_point(|&s| s <= score);
+    Some(below as f64 / training.len() as f64)
 }
 
 /// What the model file says about how it was made.
@@ -311,16 +349,21 @@ pub struct Classification {
     pub confidence: f64,
     /// The same for the style.
     pub style_confidence: Option<f64>,
+    /// How the clip's score compares with the winning action's training clips (module doc);
+    /// `None` for the other methods and for models without training scores.
+    pub familiarity: Option<f64>,
+    /// The same for the winning style.
+    pub style_familiarity: Option<f64>,
     /// Observation frames scored.
     pub frames: usize,
 }
 
-/// The best class, its softmax share, and every score.
+/// The best class, its softmax share and familiarity, and every score.
 fn decide(
     models: &[ClassModel],
     observations: &[f64],
     frames: usize,
-) -> (String, f64, BTreeMap<String, f64>) {
+) -> (String, f64, Option<f64>, BTreeMap<String, f64>) {
     let scores: Vec<f64> = models
         .iter()
         .map(|m| m.hmm.log_likelihood(observations) / frames.max(1) as f64)
@@ -336,12 +379,11 @@ fn decide(
         .zip(&scores)
         .map(|(m, s)| (m.name.clone(), *s))
         .collect();
+    let winner = models.get(best.0);
     (
-        models
-            .get(best.0)
-            .map(|m| m.name.clone())
-            .unwrap_or_default(),
+        winner.map(|m| m.name.clone()).unwrap_or_default(),
         share,
+        winner.and_then(|m| m.familiarity(best.1)),
         table,
     )
 }
@@ -361,14 +403,16 @@ impl Recognizer {
     pub fn classify_observations(&self, observations: &[f64]) -> Classification {
         let dim = self.encoder.dim(self.columns.len()).max(1);
         let frames = observations.len() / dim;
-        let (action, confidence, action_scores) = decide(&self.actions, observations, frames);
-        let (style, style_confidence, style_scores) = match self.styles.get(&action) {
-            Some(models) if !models.is_empty() => {
-                let (s, c, t) = decide(models, observations, frames);
-                (Some(s), Some(c), t)
-            }
-            _ => (None, None, BTreeMap::new()),
-        };
+        let (action, confidence, familiarity, action_scores) =
+            decide(&self.actions, observations, frames);
+        let (style, style_confidence, style_familiarity, style_scores) =
+            match self.styles.get(&action) {
+                Some(models) if !models.is_empty() => {
+                    let (s, c, f, t) = decide(models, observations, frames);
+                    (Some(s), Some(c), f, t)
+                }
+                _ => (None, None, None, BTreeMap::new()),
+            };
         Classification {
             action,
             style,
@@ -376,6 +420,8 @@ impl Recognizer {
             style_scores,
             confidence,
             style_confidence,
+            familiarity,
+            style_familiarity,
             frames,
         }
     }
@@ -441,6 +487,8 @@ impl Recognizer {
                     style_scores: negate(d.style_errors.into_iter().collect()),
                     confidence: d.confidence,
                     style_confidence: d.style_confidence,
+                    familiarity: None,
+                    style_familiarity: None,
                     frames,
                 })
             }
@@ -460,6 +508,8 @@ impl Recognizer {
                     style_scores: negate(n.style_distances),
                     confidence: n.confidence,
                     style_confidence: Some(n.style_confidence),
+                    familiarity: None,
+                    style_familiarity: None,
                     frames,
                 })
             }
@@ -481,6 +531,51 @@ impl Recognizer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn familiarity_is_the_share_of_training_scores_at_or_below() {
+        let hmm = Hmm::new(
+            &[1.0],
+            &[1.0],
+            crate::model::hmm::Emission::gaussian(1, vec![0.0], vec![1.0]),
+        )
+        .unwrap();
+        let mut model = ClassModel::new("walk", hmm);
+        assert_eq!(model.familiarity(0.0), None, "no training scores");
+        model.familiar = vec![-4.0, -3.0, -3.0, -0.5];
+        assert_eq!(model.familiarity(-5.0), Some(0.0));
+        assert_eq!(
+            model.familiarity(-3.0),
+            Some(0.75),
+            "ties count as at or below"
+        );
+        assert_eq!(model.familiarity(-2.0), Some(0.75));
+        assert_eq!(model.familiarity(0.0), Some(1.0));
+        // A real clip scored by it: one frame at the mean gives ln N(0; 0, 1) per frame.
+        let c = Recognizer {
+            info: ModelInfo::default(),
+            preprocess: PreprocessConfig {
+                fps: 30.0,
+                filter: Default::default(),
+                zero_phase: true,
+                features: Default::default(),
+            },
+            columns: vec!["a".into()],
+            encoder: Encoder::Standardize {
+                mean: vec![0.0],
+                std: vec![1.0],
+            },
+            actions: vec![model],
+            styles: BTreeMap::new(),
+            background: None,
+            knn: None,
+            forest: None,
+            restyle: Vec::new(),
+            restyle_forest: None,
+        }
+        .classify_observations(&[0.0]);
+        assert_eq!(c.familiarity, Some(0.75));
+    }
 
     #[test]
     fn columns_must_match_name_for_name_and_in_order() {

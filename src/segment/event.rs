@@ -17,6 +17,11 @@ pub struct Segment {
     pub confidence: f64,
     /// The same for the style.
     pub style_confidence: Option<f64>,
+    /// How the segment's score under its action's model compares with that model's training
+    /// clips (see [`crate::recognizer::familiarity`]); `None` without training scores.
+    pub familiarity: Option<f64>,
+    /// The same for the style.
+    pub style_familiarity: Option<f64>,
     /// The frame at which the segment was decided.
     pub decided_frame: u64,
 }

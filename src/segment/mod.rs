@@ -41,8 +41,8 @@ pub use event::{Event, Segment};
 
 use crate::model::hmm::{Hmm, OnlineForward};
 use crate::model::logmath::log_sum_exp;
-use crate::recognizer::Recognizer;
 use crate::recognizer::params::Encoder;
+use crate::recognizer::{self, Recognizer};
 use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::transforms::features::FeatureExtractor;
@@ -70,6 +70,10 @@ pub struct Segmenter {
     paths: Vec<Hmm>,
     names: Vec<String>,
     styles: Vec<Vec<(String, Hmm)>>,
+    /// Each model's training scores (index as `models`; see [`crate::recognizer::familiarity`]).
+    familiar: Vec<Vec<f64>>,
+    /// The same per style model, per action.
+    style_familiar: Vec<Vec<Vec<f64>>>,
     filter: ChannelFilter,
     features: FeatureExtractor,
     encoder: Encoder,
@@ -145,7 +149,17 @@ impl Segmenter {
         let mut names = vec!["background".to_string()];
         let mut min_frames = vec![0];
         let mut styles = vec![Vec::new()];
+        let (mut familiar, mut style_familiar) = (vec![Vec::new()], vec![Vec::new()]);
         for action in &recognizer.actions {
+            familiar.push(action.familiar.clone());
+            style_familiar.push(
+                recognizer
+                    .styles
+                    .get(&action.name)
+                    .map_or_else(Vec::new, |list| {
+                        list.iter().map(|m| m.familiar.clone()).collect()
+                    }),
+            );
             models.push(action.hmm.clone());
             names.push(action.name.clone());
             let shortest = recognizer
@@ -209,6 +223,8 @@ impl Segmenter {
             paths,
             names,
             styles,
+            familiar,
+            style_familiar,
             filter,
             features,
             encoder: recognizer.encoder.clone(),
@@ -333,8 +349,10 @@ impl Segmenter {
         }
         self.scores[0] = f64::NEG_INFINITY;
         let confidence = Self::softmax_share(&self.scores[1..], span.action - 1);
+        let familiarity =
+            recognizer::familiarity(&self.familiar[span.action], self.scores[span.action]);
         let n = self.styles[span.action].len();
-        let (mut style, mut style_confidence) = (None, None);
+        let (mut style, mut style_confidence, mut style_familiarity) = (None, None, None);
         if n > 0 {
             for s in 0..n {
                 self.style_scores[s] = self.score(span.action, Some(s), span.start, span.end);
@@ -348,6 +366,10 @@ impl Segmenter {
             });
             style = Some(best);
             style_confidence = Some(Self::softmax_share(&self.style_scores[..n], best));
+            style_familiarity = recognizer::familiarity(
+                &self.style_familiar[span.action][best],
+                self.style_scores[best],
+            );
         }
         Segment {
             action: span.action,
@@ -358,6 +380,8 @@ impl Segmenter {
             end_frame: self.last_frame(span.end).saturating_sub(self.lag),
             confidence,
             style_confidence,
+            familiarity,
+            style_familiarity,
             decided_frame: self.frames.saturating_sub(1),
         }
     }

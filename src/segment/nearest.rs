@@ -43,6 +43,8 @@ pub fn segment(
                     end_frame: f.end as u64 + 1,
                     confidence,
                     style_confidence: None,
+                    familiarity: None,
+                    style_familiarity: None,
                     decided_frame: f.end as u64 + 1,
                 },
                 f.distance,

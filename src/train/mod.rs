@@ -360,12 +360,43 @@ pub fn train(
         };
         summaries.push(summary);
         match style {
-            None => actions.push(ClassModel { name: action, hmm }),
+            None => actions.push(ClassModel::new(action, hmm)),
             Some(s) => styles
                 .entry(action)
                 .or_default()
-                .push(ClassModel { name: s, hmm }),
+                .push(ClassModel::new(s, hmm)),
         }
+    }
+    // Each class's training clips scored by its final model: what a familiar clip scores.
+    let per_frame =
+        |hmm: &Hmm, seq: &[f64]| hmm.log_likelihood(seq) / (seq.len() / dim.max(1)).max(1) as f64;
+    let scored: Vec<(Option<f64>, Option<f64>)> = sequences
+        .par_iter()
+        .map(|(a, st, seq)| {
+            let action = actions.iter().find(|m| &m.name == a);
+            let style = styles
+                .get(a)
+                .and_then(|ms| ms.iter().find(|m| &m.name == st));
+            (
+                action.map(|m| per_frame(&m.hmm, seq)),
+                style.map(|m| per_frame(&m.hmm, seq)),
+            )
+        })
+        .collect();
+    for ((a, st, _), (action_score, style_score)) in sequences.iter().zip(&scored) {
+        if let (Some(m), Some(v)) = (actions.iter_mut().find(|m| &m.name == a), action_score) {
+            m.familiar.push(*v);
+        }
+        let style = styles
+            .get_mut(a)
+            .and_then(|ms| ms.iter_mut().find(|m| &m.name == st));
+        if let (Some(m), Some(v)) = (style, style_score) {
+            m.familiar.push(*v);
+        }
+    }
+    for m in actions.iter_mut().chain(styles.values_mut().flatten()) {
+        m.familiar.retain(|v| v.is_finite());
+        m.familiar.sort_by(f64::total_cmp);
     }
     let background = if distractor_rows.is_empty() {
         None
@@ -388,10 +419,7 @@ pub fn train(
             iterations,
             log_likelihood_per_frame: ll,
         });
-        Some(ClassModel {
-            name: "background".into(),
-            hmm,
-        })
+        Some(ClassModel::new("background", hmm))
     };
     let started = std::time::Instant::now();
     let knn = config
