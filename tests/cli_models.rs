@@ -1,5 +1,6 @@
 //! `motif train`, `classify`, `eval classify` and `model show|export`, as the real binary, on
-//! the clips shipped in `replay/` and the shipped default model.
+//! the clips shipped in `replay/` and the shipped default model (and the familiarity of an
+//! edited clip, through the library).
 
 mod common;
 
@@ -341,6 +342,39 @@ fn the_default_model_loads_and_classifies_the_shipped_bandai_clips() {
     assert!(
         show.contains("familiar:   the scores of 326 training clips"),
         "{show}"
+    );
+}
+
+/// A walk whose arms never move (a performer carrying something, say) is still a walk, but its
+/// style is unlike every style model's training clips, and the familiarity says so where the
+/// confidence does not.
+#[test]
+fn a_walk_with_frozen_arms_is_flagged_as_unlike_the_style_training_clips() {
+    use motif::clip::Clip;
+    use motif::recognizer::{Recognizer, UNFAMILIAR};
+    use motif::skeleton::canonical::CanonicalMaps;
+
+    let repo = common::repo();
+    let model = Recognizer::load(&repo.join("models/default.motif")).unwrap();
+    let maps = CanonicalMaps::builtin();
+    let clip = Clip::read(repo.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz")).unwrap();
+    let frozen = common::walk_with_frozen_arms();
+    let as_is = model.classify(&clip, &maps).unwrap();
+    let held = model.classify(&frozen, &maps).unwrap();
+    println!(
+        "as captured: {:?} / {:?}; frozen arms: {:?} / {:?}, confidence {:?}",
+        as_is.familiarity,
+        as_is.style_familiarity,
+        held.familiarity,
+        held.style_familiarity,
+        held.style_confidence
+    );
+    assert_eq!(held.action, "walk");
+    assert!(as_is.style_familiarity.unwrap() >= UNFAMILIAR);
+    assert!(held.style_familiarity.unwrap() < UNFAMILIAR);
+    assert!(
+        held.style_confidence.unwrap() > 0.99,
+        "the confidence does not tell"
     );
 }
 

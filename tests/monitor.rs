@@ -175,6 +175,9 @@ fn monitor_in(kind: Browser) {
     for s in segments {
         assert!(s["style"].is_string(), "{s}");
         assert!(s["width"].as_f64().unwrap() > 10.0, "{s} in {segments:?}");
+        // The demo's walk and run are like their styles' training clips: shown plainly.
+        assert!(s["style_familiarity"].as_f64().unwrap() >= 0.01, "{s}");
+        assert_eq!(s["unfamiliar"], false, "{s}");
     }
     // The bars as sampled: walk leads at first, run later.
     let samples = seen["samples"].as_array().unwrap();
@@ -273,6 +276,50 @@ fn the_monitor_counts_a_cancelled_onset_in_chromium() {
     let count = |key: &str| -> u64 { seen["counters"][key].as_str().unwrap().parse().unwrap() };
     assert!(count("cancelled") >= 1, "{seen}");
     assert!(count("onsets") > count("cancelled"), "{seen}");
+}
+
+/// A session of the shipped walk with its arms held still (looped): the page shows each walk
+/// segment's style dashed and with a question mark, because its familiarity is below 1%; the
+/// demo session's segments (the test above) are shown plainly.
+#[test]
+fn the_monitor_marks_a_style_unlike_its_training_clips_in_chromium() {
+    let Some(script) = browser(Browser::Chromium) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let config = demo_config(dir.path(), "");
+    let session = dir.path().join("walk-with-frozen-arms.bvh");
+    common::walk_with_frozen_arms()
+        .write(
+            std::fs::File::create(&session).unwrap(),
+            &Default::default(),
+        )
+        .unwrap();
+    let (_demo, port) = demo(
+        &config,
+        &dir.path().join("port"),
+        &["--session", session.to_str().unwrap()],
+    );
+    let shot = shots().join("monitor-unfamiliar-chromium.png");
+    let seen = check(
+        &script,
+        Browser::Chromium,
+        &[
+            "monitor",
+            &format!("http://127.0.0.1:{port}/"),
+            shot.to_str().unwrap(),
+        ],
+    );
+    println!("{seen}");
+    assert_eq!(seen["errors"], serde_json::json!([]), "{seen}");
+    let segments = seen["segments"].as_array().unwrap();
+    assert!(segments.len() >= 2, "{seen}");
+    for s in segments {
+        assert_eq!(s["action"], "walk", "{s}");
+        assert!(s["style_familiarity"].as_f64().unwrap() < 0.01, "{s}");
+        assert_eq!(s["unfamiliar"], true, "{s}");
+        assert!(s["text"].as_str().unwrap().ends_with('?'), "{s}");
+    }
 }
 
 /// Runs `motif eval ARGS --report DIR` and opens the report in the browser: every image

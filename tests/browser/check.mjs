@@ -85,6 +85,9 @@ async function monitor(page) {
   }
   out.segments = await page.evaluate((sel) => [...document.querySelectorAll(sel)].map((s) => ({
     action: s.dataset.action, style: s.dataset.style || null, text: s.textContent,
+    style_familiarity: s.dataset.styleFamiliarity === undefined ? null
+      : Number(s.dataset.styleFamiliarity),
+    unfamiliar: s.classList.contains("unfamiliar"),
     width: s.getBoundingClientRect().width,
   })), decided);
   out.poses = await page.$eval(`${performer} canvas.figure`,

@@ -115,3 +115,32 @@ pub fn motif_json_lines(args: &[&str]) -> Vec<serde_json::Value> {
         .map(|l| serde_json::from_str(l).expect("one JSON object per line"))
         .collect()
 }
+
+/// The shipped masculine walk with both arms held in their first pose all through (a performer
+/// carrying something, say): still a walk, in a style unlike any style model's training clips.
+pub fn walk_with_frozen_arms() -> motif::clip::Clip {
+    let clip =
+        motif::clip::Clip::read(repo().join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"))
+            .expect("the shipped walk reads");
+    let arms: Vec<usize> = ["Shoulder_L", "UpperArm_L", "LowerArm_L", "Hand_L"]
+        .iter()
+        .chain(&["Shoulder_R", "UpperArm_R", "LowerArm_R", "Hand_R"])
+        .flat_map(|name| {
+            let joint = clip.skeleton.find(name).expect("a Bandai arm joint");
+            clip.skeleton.joints()[joint].channel_range()
+        })
+        .collect();
+    let width = clip.motion.channels();
+    let first = clip.motion.frame(0).to_vec();
+    let mut values = clip.motion.values().to_vec();
+    for frame in values.chunks_exact_mut(width) {
+        for &c in &arms {
+            frame[c] = first[c];
+        }
+    }
+    motif::clip::Clip {
+        motion: motif::frame::Motion::new(clip.motion.frame_time(), width, values)
+            .expect("same shape"),
+        ..clip
+    }
+}

@@ -5,6 +5,8 @@
 const TYPES = "segment,onset,cancel,likelihoods,pose,style,style_refused,cycle";
 const WINDOW_S = 30; // seconds of timeline shown
 const MAX_SEGMENTS = 200; // segments kept per performer
+// Below this familiarity a style is unlike its class's training clips (recognizer::UNFAMILIAR).
+const UNFAMILIAR = 0.01;
 const PALETTE = ["#35608f", "#c0392b", "#2a7d3a", "#8e44ad", "#d35400", "#16a085",
   "#7f8c8d", "#b7950b"];
 
@@ -133,6 +135,8 @@ function segment(p, event) {
     start: event.start_time,
     end: event.end_time,
     confidence: event.confidence,
+    familiarity: event.familiarity,
+    styleFamiliarity: event.style_familiarity,
   });
   if (p.segments.length > MAX_SEGMENTS) p.segments.shift();
   drawTimeline(p);
@@ -146,11 +150,18 @@ function drawTimeline(p) {
   const shown = p.segments.filter((s) => s.end > from);
   track.replaceChildren();
   for (const s of shown) {
-    const node = el(track, "div", "segment", s.style ? `${s.action} · ${s.style}` : s.action);
+    // A style unlike its training clips (a performer the model never saw, say) is shown with a
+    // question mark and dashed, so nobody takes it for a finding.
+    const unlike = typeof s.styleFamiliarity === "number" && s.styleFamiliarity < UNFAMILIAR;
+    const label = s.style ? `${s.action} · ${s.style}${unlike ? "?" : ""}` : s.action;
+    const node = el(track, "div", unlike ? "segment unfamiliar" : "segment", label);
     node.dataset.action = s.action;
     if (s.style) node.dataset.style = s.style;
+    if (typeof s.styleFamiliarity === "number") node.dataset.styleFamiliarity = s.styleFamiliarity;
+    const percent = (f) => (typeof f === "number" ? `${(100 * f).toFixed(0)}%` : "-");
     node.title = `${s.action} ${s.style || ""} ${s.start.toFixed(2)}–${s.end.toFixed(2)} s` +
-      ` (confidence ${s.confidence})`;
+      ` (confidence ${s.confidence}; familiarity ${percent(s.familiarity)} /` +
+      ` ${percent(s.styleFamiliarity)}${unlike ? ": style unlike its training clips" : ""})`;
     node.style.left = x(Math.max(s.start, from));
     node.style.width = `${(100 * (s.end - Math.max(s.start, from)) / WINDOW_S).toFixed(2)}%`;
     node.style.background = colour(s.action);
