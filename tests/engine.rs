@@ -503,6 +503,14 @@ fn python_osc_receives_the_segment_over_osc_out() {
     let live = &of(&events, "segment", "alice")[0];
     assert_eq!(segment[5], live["start_frame"]);
     assert_eq!(segment[6], live["end_frame"]);
+    for (at, key) in [(7, "familiarity"), (8, "style_familiarity")] {
+        let sent = segment[at].as_f64().unwrap();
+        let json = live[key].as_f64().unwrap();
+        assert!(
+            (sent - json).abs() < 1e-6,
+            "{key}: {sent} over OSC, {json} in JSON"
+        );
+    }
     assert!(got.iter().any(|m| m[0] == "/motif/onset"));
 }
 

@@ -27,9 +27,13 @@ def main():
     def on_message(address, *values):
         received.append([address, *values])
         if address == "/motif/segment" and not args.until:
-            performer, action, style, confidence, start, end = values
+            performer, action, style, confidence, start, end = values[:6]
+            # The style's familiarity (-1: the model has none); below 0.01 the style is unlike
+            # its training clips (a performer the model never saw): trust the action only.
+            style_familiarity = values[7] if len(values) > 7 else -1.0
+            doubt = " (style unlike its training clips)" if 0 <= style_familiarity < 0.01 else ""
             # React here: trigger a sound, a light, a game event...
-            print(f"{performer}: {action} ({style}) frames {start}-{end}", flush=True)
+            print(f"{performer}: {action} ({style}) frames {start}-{end}{doubt}", flush=True)
         if args.until and address == args.until:
             done.set()
 

@@ -1,8 +1,9 @@
 //! OSC out: events as OSC messages to configured `host:port` targets (what Unreal's OSC plugin,
 //! Unity's OscJack / extOSC and Godot's godOSC read). `docs/PROTOCOL.md` lists the messages:
 //!
-//! - `/motif/segment s performer, s action, s style, f confidence, i start_frame, i end_frame`
-//!   (style `""` when the action has no style models);
+//! - `/motif/segment s performer, s action, s style, f confidence, i start_frame, i end_frame,
+//!   f familiarity, f style_familiarity` (style `""` when the action has no style models; a
+//!   familiarity OSC cannot leave out, `null` in the JSON event, is sent as −1);
 //! - `/motif/onset s performer, s action, i start_frame, i frame`;
 //! - `/motif/likelihoods s performer` then `s class, f value` pairs.
 //!
@@ -20,6 +21,7 @@ pub fn message(event: &Value) -> Option<OscMessage> {
     let int =
         |key: &str| OscType::Int(event[key].as_u64().unwrap_or(0).min(i32::MAX as u64) as i32);
     let float = |key: &str| OscType::Float(event[key].as_f64().unwrap_or(0.0) as f32);
+    let share = |key: &str| OscType::Float(event[key].as_f64().map_or(-1.0, |f| f as f32));
     let (addr, args) = match event["event"].as_str()? {
         "segment" => (
             "/motif/segment",
@@ -30,6 +32,8 @@ pub fn message(event: &Value) -> Option<OscMessage> {
                 float("confidence"),
                 int("start_frame"),
                 int("end_frame"),
+                share("familiarity"),
+                share("style_familiarity"),
             ],
         ),
         kind @ ("onset" | "cancel") => (
@@ -110,7 +114,8 @@ mod tests {
     #[test]
     fn events_become_the_documented_messages() {
         let segment = serde_json::json!({"event": "segment", "performer": "a", "action": "walk",
-            "style": "masculine", "confidence": 0.75, "start_frame": 4, "end_frame": 860});
+            "style": "masculine", "confidence": 0.75, "start_frame": 4, "end_frame": 860,
+            "familiarity": 0.5, "style_familiarity": null});
         let m = message(&segment).unwrap();
         assert_eq!(m.addr, "/motif/segment");
         assert_eq!(
@@ -121,7 +126,9 @@ mod tests {
                 OscType::String("masculine".into()),
                 OscType::Float(0.75),
                 OscType::Int(4),
-                OscType::Int(860)
+                OscType::Int(860),
+                OscType::Float(0.5),
+                OscType::Float(-1.0)
             ]
         );
         let l = serde_json::json!({"event": "likelihoods", "performer": "a",
