@@ -358,6 +358,12 @@ pub struct Classification {
     pub frames: usize,
 }
 
+/// A class's score for a clip: `ln P(O | λ) / T` over its `frames` observation frames (the
+/// same for deciding and for the training scores familiarity compares with).
+pub fn per_frame_score(hmm: &Hmm, observations: &[f64], frames: usize) -> f64 {
+    hmm.log_likelihood(observations) / frames.max(1) as f64
+}
+
 /// The best class, its softmax share and familiarity, and every score.
 fn decide(
     models: &[ClassModel],
@@ -366,7 +372,7 @@ fn decide(
 ) -> (String, f64, Option<f64>, BTreeMap<String, f64>) {
     let scores: Vec<f64> = models
         .iter()
-        .map(|m| m.hmm.log_likelihood(observations) / frames.max(1) as f64)
+        .map(|m| per_frame_score(&m.hmm, observations, frames))
         .collect();
     let best =
         scores.iter().enumerate().fold(

@@ -34,7 +34,7 @@ use crate::dataset::labels::LabelSchemes;
 use crate::model::hmm::Hmm;
 use crate::model::hmm::train::BaumWelch;
 use crate::recognizer::params::Encoder;
-use crate::recognizer::{ClassModel, ModelInfo, Recognizer};
+use crate::recognizer::{ClassModel, ModelInfo, Recognizer, per_frame_score};
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::transforms::features::{FeatureExtractor, Unit};
 use crate::transforms::quantize::{Codebook, FixedBins};
@@ -368,8 +368,7 @@ pub fn train(
         }
     }
     // Each class's training clips scored by its final model: what a familiar clip scores.
-    let per_frame =
-        |hmm: &Hmm, seq: &[f64]| hmm.log_likelihood(seq) / (seq.len() / dim.max(1)).max(1) as f64;
+    let per_frame = |hmm: &Hmm, seq: &[f64]| per_frame_score(hmm, seq, seq.len() / dim.max(1));
     let scored: Vec<(Option<f64>, Option<f64>)> = sequences
         .par_iter()
         .map(|(a, st, seq)| {
