@@ -389,6 +389,24 @@ impl Report {
         out
     }
 
+    /// How many clips were unlike their predicted class's training clips, and how many of
+    /// them were wrong (`None` for a method or model without familiarity).
+    pub fn familiarity_summary(&self) -> Option<String> {
+        let f = self.familiarity.as_ref()?;
+        Some(format!(
+            "unlike their predicted class's training clips (familiarity < {UNFAMILIAR}): \
+             actions {} of {} ({} of the {} wrong), styles {} of {} ({} of the {} wrong)",
+            f.action_unfamiliar,
+            f.clips,
+            f.action_wrong_unfamiliar,
+            f.action_wrong,
+            f.style_unfamiliar,
+            f.clips,
+            f.style_wrong_unfamiliar,
+            f.style_wrong
+        ))
+    }
+
     /// The report as text: [`Self::table`], the timing, the confusion matrices, failures.
     pub fn to_text(&self) -> String {
         let mut out = String::new();
@@ -406,20 +424,8 @@ impl Report {
             self.method.name(),
             1e3 * self.seconds_per_clip
         );
-        if let Some(f) = &self.familiarity {
-            let _ = writeln!(
-                out,
-                "unlike their predicted class's training clips (familiarity < {UNFAMILIAR}): \
-                 actions {} of {} ({} of the {} wrong), styles {} of {} ({} of the {} wrong)",
-                f.action_unfamiliar,
-                f.clips,
-                f.action_wrong_unfamiliar,
-                f.action_wrong,
-                f.style_unfamiliar,
-                f.clips,
-                f.style_wrong_unfamiliar,
-                f.style_wrong
-            );
+        if let Some(line) = self.familiarity_summary() {
+            let _ = writeln!(out, "{line}");
         }
         confusion_text(&mut out, "action confusion", &self.action_confusion);
         confusion_text(&mut out, "style confusion", &self.style_confusion);

@@ -42,6 +42,9 @@ pub fn add(doc: &mut Document, report: &Report) -> Result<(), PlotError> {
         super::percent(report.style_accuracy),
         1e3 * report.seconds_per_clip
     ));
+    if let Some(line) = report.familiarity_summary() {
+        doc.text(&super::sentence(line));
+    }
     let mut table = Table::new(&[
         "action",
         "style",

@@ -275,6 +275,15 @@ pub fn percent(x: f64) -> String {
     format!("{:.1}%", 100.0 * x)
 }
 
+/// A summary line as a sentence: its first letter capitalised, a full stop at the end.
+pub fn sentence(mut line: String) -> String {
+    if let Some(first) = line.get_mut(0..1) {
+        first.make_ascii_uppercase();
+    }
+    line.push('.');
+    line
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

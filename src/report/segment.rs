@@ -24,11 +24,11 @@ pub fn add(doc: &mut Document, report: &SegmentationReport) -> Result<(), PlotEr
             report.false_segments,
             report.distractor_minutes
         ));
-    if let Some(mut onsets) = report.onset_summary() {
-        if let Some(first) = onsets.get_mut(0..1) {
-            first.make_ascii_uppercase();
-        }
-        doc.text(&format!("{onsets}."));
+    for line in [report.onset_summary(), report.style_summary()]
+        .into_iter()
+        .flatten()
+    {
+        doc.text(&super::sentence(line));
     }
     let mut table = Table::new(&[
         "action",
