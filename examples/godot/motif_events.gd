@@ -21,10 +21,15 @@ func _process(_delta: float) -> void:
 			continue
 		match event["event"]:
 			"segment":
-				on_segment(event["performer"], event["action"], event["style"], event["confidence"])
+				on_segment(event["performer"], event["action"], event["style"], event["confidence"],
+					event.get("style_familiarity"))
 			"onset":
 				print("motif: %s started to %s" % [event["performer"], event["action"]])
 
-func on_segment(performer: String, action: String, style, confidence: float) -> void:
+func on_segment(performer: String, action: String, style, confidence: float, style_familiarity) -> void:
+	# Below 0.01 the style is unlike its training clips (a performer the model never saw):
+	# react to the action only. null: the model file has no training scores.
+	if style_familiarity != null and style_familiarity < 0.01:
+		style = null
 	# React here: play an animation, change the music, spawn an effect...
 	print("motif: %s did %s (%s), confidence %.2f" % [performer, action, style, confidence])
