@@ -75,6 +75,10 @@ fn train_classify_eval_show_and_export_a_tiny_model() {
         lines[0]["action_scores"]["walk"].as_f64().unwrap()
             > lines[0]["action_scores"]["run"].as_f64().unwrap()
     );
+    // The walk is the only walk (and walk/masculine) training clip: classified, it scores
+    // exactly what training stored for it, so every stored score is at or below its own.
+    assert_eq!(lines[0]["familiarity"], 1.0, "{}", lines[0]);
+    assert_eq!(lines[0]["style_familiarity"], 1.0, "{}", lines[0]);
 
     let table = ok(&motif(&[
         "eval",
@@ -111,6 +115,12 @@ fn train_classify_eval_show_and_export_a_tiny_model() {
         3
     );
     assert!(export["styles"]["walk"]["masculine"]["emission"]["means"].is_array());
+    let scores = &export["training_scores"];
+    assert_eq!(scores["actions"]["run"].as_array().unwrap().len(), 2);
+    assert_eq!(
+        scores["styles"]["walk"]["masculine"][0],
+        lines[0]["style_scores"]["masculine"]
+    );
 
     // A damaged copy: clear errors, exit 2.
     let bytes = std::fs::read(model).unwrap();
