@@ -221,8 +221,6 @@ fn the_monitor_counts_a_cancelled_onset_in_chromium() {
     let Some(script) = browser(Browser::Chromium) else {
         return;
     };
-    let dir = tempfile::tempdir().unwrap();
-    let config = demo_config(dir.path(), "");
     let run = motif::clip::Clip::read(
         common::repo().join("replay/bandai/dataset-1_run_tired_001.bvh.gz"),
     )
@@ -237,35 +235,13 @@ fn the_monitor_counts_a_cancelled_onset_in_chromium() {
         .take(hold * motion.channels())
         .collect();
     values.extend_from_slice(motion.values());
-    let session = dir.path().join("held-then-tired-run.bvh");
-    motif::clip::Clip {
+    let held = motif::clip::Clip {
         skeleton: run.skeleton.clone(),
         motion: motif::frame::Motion::new(motion.frame_time(), motion.channels(), values).unwrap(),
         source: None,
         warnings: Vec::new(),
-    }
-    .write(
-        std::fs::File::create(&session).unwrap(),
-        &Default::default(),
-    )
-    .unwrap();
-    let (_demo, port) = demo(
-        &config,
-        &dir.path().join("port"),
-        &["--session", session.to_str().unwrap()],
-    );
-    let shot = shots().join("monitor-cancel-chromium.png");
-    let seen = check(
-        &script,
-        Browser::Chromium,
-        &[
-            "monitor",
-            &format!("http://127.0.0.1:{port}/"),
-            shot.to_str().unwrap(),
-        ],
-    );
-    println!("{seen}");
-    assert_eq!(seen["errors"], serde_json::json!([]), "{seen}");
+    };
+    let seen = watch_session(&script, &held, "cancel");
     let actions: Vec<&str> = seen["segments"]
         .as_array()
         .unwrap()
@@ -286,23 +262,36 @@ fn the_monitor_marks_a_style_unlike_its_training_clips_in_chromium() {
     let Some(script) = browser(Browser::Chromium) else {
         return;
     };
+    let seen = watch_session(&script, &common::walk_with_frozen_arms(), "unfamiliar");
+    let segments = seen["segments"].as_array().unwrap();
+    assert!(segments.len() >= 2, "{seen}");
+    for s in segments {
+        assert_eq!(s["action"], "walk", "{s}");
+        assert!(s["style_familiarity"].as_f64().unwrap() < 0.01, "{s}");
+        assert_eq!(s["unfamiliar"], true, "{s}");
+        assert!(s["text"].as_str().unwrap().ends_with('?'), "{s}");
+    }
+}
+
+/// Plays `clip` through `motif demo --monitor --session` (looped) and watches the page in
+/// Chromium until two segments are decided; the page saw no script error.
+fn watch_session(script: &Path, clip: &motif::clip::Clip, name: &str) -> Value {
     let dir = tempfile::tempdir().unwrap();
     let config = demo_config(dir.path(), "");
-    let session = dir.path().join("walk-with-frozen-arms.bvh");
-    common::walk_with_frozen_arms()
-        .write(
-            std::fs::File::create(&session).unwrap(),
-            &Default::default(),
-        )
-        .unwrap();
+    let session = dir.path().join(format!("{name}.bvh"));
+    clip.write(
+        std::fs::File::create(&session).unwrap(),
+        &Default::default(),
+    )
+    .unwrap();
     let (_demo, port) = demo(
         &config,
         &dir.path().join("port"),
         &["--session", session.to_str().unwrap()],
     );
-    let shot = shots().join("monitor-unfamiliar-chromium.png");
+    let shot = shots().join(format!("monitor-{name}-chromium.png"));
     let seen = check(
-        &script,
+        script,
         Browser::Chromium,
         &[
             "monitor",
@@ -312,14 +301,7 @@ fn the_monitor_marks_a_style_unlike_its_training_clips_in_chromium() {
     );
     println!("{seen}");
     assert_eq!(seen["errors"], serde_json::json!([]), "{seen}");
-    let segments = seen["segments"].as_array().unwrap();
-    assert!(segments.len() >= 2, "{seen}");
-    for s in segments {
-        assert_eq!(s["action"], "walk", "{s}");
-        assert!(s["style_familiarity"].as_f64().unwrap() < 0.01, "{s}");
-        assert_eq!(s["unfamiliar"], true, "{s}");
-        assert!(s["text"].as_str().unwrap().ends_with('?'), "{s}");
-    }
+    seen
 }
 
 /// Runs `motif eval ARGS --report DIR` and opens the report in the browser: every image
