@@ -56,7 +56,7 @@ pub struct Trial {
     /// The detected segment's style.
     pub found_style: Option<String>,
     /// The detected segment's familiarity to its action's training clips (HMM models with
-    /// training scores; see [`crate::recognizer::familiarity`]).
+    /// training scores; see [`mod@crate::recognizer::familiarity`]).
     pub familiarity: Option<f64>,
     /// The same for its style.
     pub style_familiarity: Option<f64>,

@@ -13,6 +13,7 @@ use std::io::{Read, Write};
 
 use serde::{Deserialize, Serialize};
 
+pub use super::familiarity::TrainingScores;
 pub use super::forest_params::ForestParams;
 use super::params::{Encoder, EncoderParams, HmmParams};
 use super::{ClassModel, ModelInfo, PreprocessConfig, Recognizer};
@@ -110,40 +111,6 @@ pub struct ModelDocument {
     pub training_scores: TrainingScores,
 }
 
-/// The per-frame log-likelihood of every training clip of a class under that class's model,
-/// ascending: what [`ClassModel::familiarity`] compares a clip with.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrainingScores {
-    /// Action class → scores.
-    pub actions: BTreeMap<String, Vec<f64>>,
-    /// Action class → style → scores.
-    pub styles: BTreeMap<String, BTreeMap<String, Vec<f64>>>,
-}
-
-impl TrainingScores {
-    /// No class has scores.
-    pub fn is_empty(&self) -> bool {
-        self.actions.is_empty() && self.styles.is_empty()
-    }
-}
-
-/// Checks one class's stored scores (finite, ascending) and attaches them.
-fn attach_scores(model: &mut ClassModel, scores: &[f64], what: &str) -> Result<(), ModelFileError> {
-    if scores.iter().any(|s| !s.is_finite()) {
-        return Err(ModelFileError::Invalid(format!(
-            "training score of {what} is not finite"
-        )));
-    }
-    if scores.windows(2).any(|w| w[0] > w[1]) {
-        return Err(ModelFileError::Invalid(format!(
-            "training scores of {what} are not in ascending order"
-        )));
-    }
-    model.familiar = scores.to_vec();
-    Ok(())
-}
-
 impl Recognizer {
     /// The stored form.
     pub fn document(&self) -> ModelDocument {
@@ -179,26 +146,7 @@ impl Recognizer {
             forest: self.forest.as_ref().map(ForestParams::from_forest),
             restyle: self.restyle.clone(),
             restyle_forest: self.restyle_forest.as_ref().map(|f| f.to_params()),
-            training_scores: TrainingScores {
-                actions: self
-                    .actions
-                    .iter()
-                    .filter(|m| !m.familiar.is_empty())
-                    .map(|m| (m.name.clone(), m.familiar.clone()))
-                    .collect(),
-                styles: self
-                    .styles
-                    .iter()
-                    .map(|(a, ms)| {
-                        let scored = ms
-                            .iter()
-                            .filter(|m| !m.familiar.is_empty())
-                            .map(|m| (m.name.clone(), m.familiar.clone()));
-                        (a.clone(), scored.collect::<BTreeMap<_, _>>())
-                    })
-                    .filter(|(_, ms)| !ms.is_empty())
-                    .collect(),
-            },
+            training_scores: TrainingScores::of(&self.actions, &self.styles),
         }
     }
 
@@ -235,27 +183,9 @@ impl Recognizer {
             });
             styles.insert(action.clone(), list.collect::<Result<Vec<_>, _>>()?);
         }
-        let scores = &doc.training_scores;
-        for (name, list) in &scores.actions {
-            let model = actions
-                .iter_mut()
-                .find(|m| &m.name == name)
-                .ok_or_else(|| invalid(format!("training scores for unknown action {name}")))?;
-            attach_scores(model, list, name)?;
-        }
-        for (action, by_style) in &scores.styles {
-            for (style, list) in by_style {
-                let model = styles
-                    .get_mut(action)
-                    .and_then(|ms: &mut Vec<ClassModel>| ms.iter_mut().find(|m| &m.name == style))
-                    .ok_or_else(|| {
-                        invalid(format!(
-                            "training scores for unknown style {action}/{style}"
-                        ))
-                    })?;
-                attach_scores(model, list, &format!("{action}/{style}"))?;
-            }
-        }
+        doc.training_scores
+            .attach(&mut actions, &mut styles)
+            .map_err(invalid)?;
         let background = doc
             .background
             .as_ref()

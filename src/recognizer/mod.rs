@@ -8,13 +8,10 @@
 //! then the style among that action's style models, scored the same way.
 //!
 //! `confidence` is the winner's share of `exp(per-frame score)` over its rivals: the softmax of
-//! the per-frame log-likelihoods, so 1/K means no preference among K classes. It says how much
-//! better the winner explains the clip than its rivals do, not whether the clip is like anything
-//! the model was trained on: a performer the models never saw gets confidences near 1 for wrong
-//! styles (docs/RESULTS.md). `familiarity` says that: the share of the winning class's own
-//! training clips that scored no higher than this clip under its model (stored in the model file
-//! since format version 4). A clip below every training clip of its class gets 0.
+//! the per-frame log-likelihoods, so 1/K means no preference among K classes. Whether the clip
+//! is like anything the class was trained on is its familiarity ([`mod@familiarity`]).
 
+pub mod familiarity;
 pub mod file;
 mod forest_params;
 pub mod params;
@@ -33,6 +30,7 @@ use crate::skeleton::canonical::CanonicalMaps;
 use crate::transforms::features::{FeatureConfig, FeatureExtractor};
 use crate::transforms::filter::{self, FilterConfig};
 use crate::transforms::resample;
+pub use familiarity::{UNFAMILIAR, familiarity};
 use params::Encoder;
 
 /// How clips become feature rows before encoding: stored in the model file.
@@ -168,10 +166,6 @@ pub fn check_columns<A: AsRef<str>, B: AsRef<str>>(
     })
 }
 
-/// Below this familiarity a clip is reported as unlike the class's training clips: it scored
-/// lower than 99% of them.
-pub const UNFAMILIAR: f64 = 0.01;
-
 /// One trained class: its name and HMM.
 #[derive(Debug, Clone)]
 pub struct ClassModel {
@@ -194,20 +188,10 @@ impl ClassModel {
         }
     }
 
-    /// [`familiarity`] against this model's training scores.
+    /// [`familiarity()`] against this model's training scores.
     pub fn familiarity(&self, score: f64) -> Option<f64> {
         familiarity(&self.familiar, score)
     }
-}
-
-/// The share of `training` (ascending per-frame scores of a class's training clips) at or
-/// below `score`, or `None` if there are none.
-pub fn familiarity(training: &[f64], score: f64) -> Option<f64> {
-    if training.is_empty() {
-        return None;
-    }
-    let below = training.partition_point(|&s| s <= score);
-    Some(below as f64 / training.len() as f64)
 }
 
 /// What the model file says about how it was made.
@@ -539,7 +523,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn familiarity_is_the_share_of_training_scores_at_or_below() {
+    fn a_classification_reports_the_winners_familiarity() {
         let hmm = Hmm::new(
             &[1.0],
             &[1.0],
@@ -549,15 +533,7 @@ mod tests {
         let mut model = ClassModel::new("walk", hmm);
         assert_eq!(model.familiarity(0.0), None, "no training scores");
         model.familiar = vec![-4.0, -3.0, -3.0, -0.5];
-        assert_eq!(model.familiarity(-5.0), Some(0.0));
-        assert_eq!(
-            model.familiarity(-3.0),
-            Some(0.75),
-            "ties count as at or below"
-        );
-        assert_eq!(model.familiarity(-2.0), Some(0.75));
-        assert_eq!(model.familiarity(0.0), Some(1.0));
-        // A real clip scored by it: one frame at the mean gives ln N(0; 0, 1) per frame.
+        // One frame at the mean scores ln N(0; 0, 1) = -0.92 per frame: above three of four.
         let c = Recognizer {
             info: ModelInfo::default(),
             preprocess: PreprocessConfig {

@@ -18,7 +18,7 @@ pub struct Segment {
     /// The same for the style.
     pub style_confidence: Option<f64>,
     /// How the segment's score under its action's model compares with that model's training
-    /// clips (see [`crate::recognizer::familiarity`]); `None` without training scores.
+    /// clips (see [`mod@crate::recognizer::familiarity`]); `None` without training scores.
     pub familiarity: Option<f64>,
     /// The same for the style.
     pub style_familiarity: Option<f64>,

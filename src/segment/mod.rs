@@ -70,7 +70,7 @@ pub struct Segmenter {
     paths: Vec<Hmm>,
     names: Vec<String>,
     styles: Vec<Vec<(String, Hmm)>>,
-    /// Each model's training scores (index as `models`; see [`crate::recognizer::familiarity`]).
+    /// Each model's training scores (index as `models`; see [`mod@crate::recognizer::familiarity`]).
     familiar: Vec<Vec<f64>>,
     /// The same per style model, per action.
     style_familiar: Vec<Vec<Vec<f64>>>,
