@@ -355,11 +355,11 @@ fn the_default_model_loads_and_classifies_the_shipped_bandai_clips() {
     );
 }
 
-/// A walk whose arms never move (a performer carrying something, say) is still a walk, but its
-/// style is unlike every style model's training clips, and the familiarity says so where the
-/// confidence does not.
+/// A walk with its arm swing doubled is still a walk, but its style is unlike every style
+/// model's training clips, and the familiarity says so; and so it does through the 0.2° of
+/// capture jitter the model is built for, which leaves the walk as captured familiar.
 #[test]
-fn a_walk_with_frozen_arms_is_flagged_as_unlike_the_style_training_clips() {
+fn a_walk_with_doubled_arm_swing_is_flagged_as_unlike_the_style_training_clips() {
     use motif::clip::Clip;
     use motif::recognizer::{Recognizer, UNFAMILIAR};
     use motif::skeleton::canonical::CanonicalMaps;
@@ -368,24 +368,36 @@ fn a_walk_with_frozen_arms_is_flagged_as_unlike_the_style_training_clips() {
     let model = Recognizer::load(&repo.join("models/default.motif")).unwrap();
     let maps = CanonicalMaps::builtin();
     let clip = Clip::read(repo.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz")).unwrap();
-    let frozen = common::walk_with_frozen_arms();
+    let swung = common::walk_with_doubled_arm_swing();
     let as_is = model.classify(&clip, &maps).unwrap();
-    let held = model.classify(&frozen, &maps).unwrap();
+    let swung_as = model.classify(&swung, &maps).unwrap();
     println!(
-        "as captured: {:?} / {:?}; frozen arms: {:?} / {:?}, confidence {:?}",
+        "as captured: {:?} / {:?}; arm swing doubled: {:?} / {:?}, confidence {:?}",
         as_is.familiarity,
         as_is.style_familiarity,
-        held.familiarity,
-        held.style_familiarity,
-        held.style_confidence
+        swung_as.familiarity,
+        swung_as.style_familiarity,
+        swung_as.style_confidence
     );
-    assert_eq!(held.action, "walk");
+    assert_eq!(swung_as.action, "walk");
     assert!(as_is.style_familiarity.unwrap() >= UNFAMILIAR);
-    assert!(held.style_familiarity.unwrap() < UNFAMILIAR);
-    assert!(
-        held.style_confidence.unwrap() > 0.99,
-        "the confidence does not tell"
-    );
+    assert!(swung_as.style_familiarity.unwrap() < UNFAMILIAR);
+    for seed in 0..3 {
+        let noisy = |c: &Clip| Clip {
+            motion: common::jittered(&c.motion, 0.2, seed),
+            ..c.clone()
+        };
+        let (a, b) = (
+            model.classify(&noisy(&clip), &maps).unwrap(),
+            model.classify(&noisy(&swung), &maps).unwrap(),
+        );
+        println!(
+            "jitter 0.2, seed {seed}: {:?} and {:?}",
+            a.style_familiarity, b.style_familiarity
+        );
+        assert!(a.style_familiarity.unwrap() >= UNFAMILIAR);
+        assert!(b.style_familiarity.unwrap() < UNFAMILIAR);
+    }
 }
 
 /// `motif plot` draws the shipped session: the segments it labels are those `motif segment`

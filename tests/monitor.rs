@@ -254,7 +254,7 @@ fn the_monitor_counts_a_cancelled_onset_in_chromium() {
     assert!(count("onsets") > count("cancelled"), "{seen}");
 }
 
-/// A session of the shipped walk with its arms held still (looped): the page shows each walk
+/// A session of the shipped walk with its arm swing doubled (looped): the page shows each walk
 /// segment's style dashed and with a question mark, because its familiarity is below 1%; the
 /// demo session's segments (the test above) are shown plainly.
 #[test]
@@ -262,7 +262,11 @@ fn the_monitor_marks_a_style_unlike_its_training_clips_in_chromium() {
     let Some(script) = browser(Browser::Chromium) else {
         return;
     };
-    let seen = watch_session(&script, &common::walk_with_frozen_arms(), "unfamiliar");
+    let seen = watch_session(
+        &script,
+        &common::walk_with_doubled_arm_swing(),
+        "unfamiliar",
+    );
     let segments = seen["segments"].as_array().unwrap();
     assert!(segments.len() >= 2, "{seen}");
     for s in segments {

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use motif::clip::Clip;
 use motif::eval::streams;
 use motif::frame::Motion;
-use motif::recognizer::Recognizer;
+use motif::recognizer::{Recognizer, UNFAMILIAR};
 use motif::segment::{Event, Segment, Segmenter, SegmenterConfig};
 use motif::skeleton::canonical::CanonicalMaps;
 use motif::transforms::resample;
@@ -383,6 +383,10 @@ struct Comparison {
     boundaries: usize,
     within: usize,
     moves: Vec<u64>,
+    /// Segments of the changed streams, and how many of them have a style familiarity below
+    /// the line.
+    changed_segments: usize,
+    unfamiliar_styles: usize,
 }
 
 /// The 20 held-out streams of `held_out_streams` (both offsets), or `None` without the data.
@@ -417,6 +421,8 @@ fn compare(
         boundaries: 0,
         within: 0,
         moves: Vec::new(),
+        changed_segments: 0,
+        unfamiliar_styles: 0,
     };
     let span = |v: Vec<(Segment, String)>| -> Vec<(String, u64, u64)> {
         v.into_iter()
@@ -426,7 +432,13 @@ fn compare(
     for (i, (names, template, stream)) in list.iter().enumerate() {
         let changed = change(i, template, &stream.motion);
         let a = span(segment(model, template, &stream.motion));
-        let b = span(segment(model, template, &changed));
+        let found = segment(model, template, &changed);
+        c.changed_segments += found.len();
+        c.unfamiliar_styles += found
+            .iter()
+            .filter(|(s, _)| s.style_familiarity.is_some_and(|f| f < UNFAMILIAR))
+            .count();
+        let b = span(found);
         c.streams += 1;
         if a.len() != b.len() {
             println!("{names:?}: {a:?} as it is, {b:?} changed");
@@ -447,8 +459,15 @@ fn compare(
     }
     println!(
         "{}/{} streams give as many segments; {}/{} boundaries within one frame; the others \
-         move {:?} frames",
-        c.same_count, c.streams, c.within, c.boundaries, c.moves
+         move {:?} frames; {} of the changed streams' {} segments have a style unlike its \
+         training clips",
+        c.same_count,
+        c.streams,
+        c.within,
+        c.boundaries,
+        c.moves,
+        c.unfamiliar_styles,
+        c.changed_segments
     );
     c
 }
@@ -597,32 +616,9 @@ fn the_same_action_three_times_in_a_row_gives_three_segments() {
     }
 }
 
-/// `stream` with seeded Gaussian jitter of `sigma` (degrees, centimetres) on every channel that
-/// moves: what a live capture adds to the cleaned Bandai takes. Channels that never change (the
-/// Bandai skeleton's zero root, the bone offsets) carry no measurement, so no jitter either.
-fn jittered(motion: &Motion, sigma: f64, seed: u64) -> Motion {
-    use rand::{RngExt, SeedableRng};
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let channels = motion.channels();
-    let moves: Vec<bool> = (0..channels)
-        .map(|c| {
-            let first = motion.frame(0)[c];
-            motion.frames().any(|f| (f[c] - first).abs() > 1e-9)
-        })
-        .collect();
-    let mut values = motion.values().to_vec();
-    for (k, v) in values.iter_mut().enumerate() {
-        if moves[k % channels] {
-            // Box-Muller.
-            let (u1, u2): (f64, f64) = (1.0 - rng.random::<f64>(), rng.random::<f64>());
-            *v += sigma * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
-        }
-    }
-    Motion::new(motion.frame_time(), channels, values).unwrap()
-}
-
 /// Capture jitter: the 20 held-out streams with 0.2° (and 0.2 cm on the hips) of white jitter
-/// on every moving channel give the same segments as the clean streams, within one frame. The
+/// on every moving channel give the same segments as the clean streams, within one frame, and
+/// at most 1 in 20 of their styles is flagged unfamiliar (0 of 40 measured). The
 /// default model widens its Gaussians by that jitter's velocity variance (`model.jitter`);
 /// trained without it, the same jitter left 16 of the 20 streams with no segment (a few columns
 /// vary by only 2–4 deg/s over the cleaned training takes, while 0.2° of jitter gives a velocity
@@ -636,10 +632,18 @@ fn held_out_streams_with_capture_jitter_give_the_same_segments() {
     for sigma in [0.1, 0.2, 0.4] {
         println!("jitter {sigma}:");
         let c = compare(&model, &list, |i, _, motion| {
-            jittered(motion, sigma, i as u64)
+            common::jittered(motion, sigma, i as u64)
         });
         if sigma <= 0.2 {
             assert_eq!(c.same_count, c.streams, "jitter {sigma}");
+            // The jitter the model is built for does not make the styles look unfamiliar (its
+            // training scores are measured through it; docs/RESULTS.md, "Familiarity").
+            assert!(
+                c.unfamiliar_styles * 20 <= c.changed_segments,
+                "jitter {sigma}: {} of {} styles unfamiliar",
+                c.unfamiliar_styles,
+                c.changed_segments
+            );
             assert!(
                 c.within * 100 >= c.boundaries * 95,
                 "jitter {sigma}: {}/{}",

@@ -35,6 +35,26 @@ pub fn column_variances(
         .collect()
 }
 
+/// `observations` (rows of `variances.len()` standardised values) with seeded white Gaussian
+/// noise of those variances added: the clips as a capture with that jitter would give them.
+/// The noise of a velocity column is drawn independently per frame, where a differenced jitter
+/// is correlated between neighbouring frames (−0.5); per frame, the variance is the same.
+pub fn with_noise(observations: &[f64], variances: &[f64], seed: u64) -> Vec<f64> {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let width = variances.len().max(1);
+    observations
+        .iter()
+        .enumerate()
+        .map(|(k, x)| {
+            // Box-Muller.
+            let (u1, u2): (f64, f64) = (1.0 - rng.random::<f64>(), rng.random::<f64>());
+            let normal = (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+            x + variances[k % width].sqrt() * normal
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -65,6 +85,28 @@ mod tests {
             column_variances(&columns, &[1.0; 4], 0.0, 30.0, 80.0),
             vec![0.0; 4]
         );
+    }
+
+    #[test]
+    fn noise_has_each_columns_variance_and_is_seeded() {
+        let rows = vec![1.0; 2 * 50_000];
+        let noisy = with_noise(&rows, &[0.25, 4.0], 9);
+        assert_eq!(
+            noisy,
+            with_noise(&rows, &[0.25, 4.0], 9),
+            "same seed, same noise"
+        );
+        assert_ne!(noisy, with_noise(&rows, &[0.25, 4.0], 10));
+        for (c, want) in [(0, 0.25), (1, 4.0)] {
+            let column: Vec<f64> = noisy.iter().skip(c).step_by(2).copied().collect();
+            let mean = column.iter().sum::<f64>() / column.len() as f64;
+            let var = column.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / column.len() as f64;
+            assert!((mean - 1.0).abs() < 0.03, "column {c}: mean {mean}");
+            assert!(
+                (var / want - 1.0).abs() < 0.03,
+                "column {c}: variance {var}"
+            );
+        }
     }
 
     /// The formula against the real thing: the backward-difference velocity of white jitter

@@ -367,11 +367,19 @@ pub fn train(
                 .push(ClassModel::new(s, hmm)),
         }
     }
-    // Each class's training clips scored by its final model: what a familiar clip scores.
+    // Each class's training clips scored by its final model: what a familiar clip scores. With
+    // model.jitter, the clips as a capture with that jitter would give them (the models are
+    // widened for it, and a live clip carries it), so that jitter alone does not make a clip
+    // look unfamiliar.
     let per_frame = |hmm: &Hmm, seq: &[f64]| per_frame_score(hmm, seq, seq.len() / dim.max(1));
     let scored: Vec<(Option<f64>, Option<f64>)> = sequences
         .par_iter()
-        .map(|(a, st, seq)| {
+        .enumerate()
+        .map(|(i, (a, st, seq))| {
+            let noisy = jitter_variance
+                .as_ref()
+                .map(|v| jitter::with_noise(seq, v, config.model.seed ^ i as u64));
+            let seq = noisy.as_deref().unwrap_or(seq);
             let action = actions.iter().find(|m| &m.name == a);
             let style = styles
                 .get(a)

@@ -116,9 +116,9 @@ pub fn motif_json_lines(args: &[&str]) -> Vec<serde_json::Value> {
         .collect()
 }
 
-/// The shipped masculine walk with both arms held in their first pose all through (a performer
-/// carrying something, say): still a walk, in a style unlike any style model's training clips.
-pub fn walk_with_frozen_arms() -> motif::clip::Clip {
+/// The shipped masculine walk with the arms' swing doubled (every arm rotation twice as far
+/// from its first-frame angle): still a walk, in a style unlike any style model's training clips.
+pub fn walk_with_doubled_arm_swing() -> motif::clip::Clip {
     let clip =
         motif::clip::Clip::read(repo().join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"))
             .expect("the shipped walk reads");
@@ -135,7 +135,7 @@ pub fn walk_with_frozen_arms() -> motif::clip::Clip {
     let mut values = clip.motion.values().to_vec();
     for frame in values.chunks_exact_mut(width) {
         for &c in &arms {
-            frame[c] = first[c];
+            frame[c] = first[c] + 2.0 * (frame[c] - first[c]);
         }
     }
     motif::clip::Clip {
@@ -143,4 +143,28 @@ pub fn walk_with_frozen_arms() -> motif::clip::Clip {
             .expect("same shape"),
         ..clip
     }
+}
+
+/// `motion` with seeded Gaussian jitter of `sigma` (degrees, centimetres) on every channel that
+/// moves: what a live capture adds to the cleaned Bandai takes. Channels that never change (the
+/// Bandai skeleton's zero root, the bone offsets) carry no measurement, so no jitter either.
+pub fn jittered(motion: &motif::frame::Motion, sigma: f64, seed: u64) -> motif::frame::Motion {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let channels = motion.channels();
+    let moves: Vec<bool> = (0..channels)
+        .map(|c| {
+            let first = motion.frame(0)[c];
+            motion.frames().any(|f| (f[c] - first).abs() > 1e-9)
+        })
+        .collect();
+    let mut values = motion.values().to_vec();
+    for (k, v) in values.iter_mut().enumerate() {
+        if moves[k % channels] {
+            // Box-Muller.
+            let (u1, u2): (f64, f64) = (1.0 - rng.random::<f64>(), rng.random::<f64>());
+            *v += sigma * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+        }
+    }
+    motif::frame::Motion::new(motion.frame_time(), channels, values).unwrap()
 }
