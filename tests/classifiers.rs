@@ -34,11 +34,13 @@ fn every_method_of_the_default_model_classifies_the_shipped_clips() {
     }
 }
 
-/// On the default model's held-out takes (in-session), the forest beats the thesis's forest
-/// (87.78% action / 77.78% style) and every method gets the actions right at least as often as
-/// the thesis's NN (65.56%).
+/// On the default model's held-out takes (in-session), every method's action and style accuracy
+/// is what `docs/RESULTS.md` states ("The thesis's other classifiers": HMM 98.78% / 96.34%, NN
+/// abs 95.12% / 45.12%, NN euclid 95.12% / 43.90%, DTW 100% / 85.37%, forest 100% / 98.78%, to
+/// the page's rounding, over 82 clips); so the forest beats the thesis's forest (87.78% /
+/// 77.78%) and every method the thesis's NN on actions (65.56%).
 #[test]
-fn held_out_accuracy_of_every_method() {
+fn held_out_accuracy_of_every_method_is_as_documented() {
     let Some(data) = common::shared_data() else {
         return;
     };
@@ -58,18 +60,36 @@ fn held_out_accuracy_of_every_method() {
     let reports = reports.as_array().unwrap();
     assert_eq!(reports.len(), 5);
     let of = |m: &str| reports.iter().find(|r| r["method"] == m).unwrap();
-    for r in reports {
-        println!(
-            "{}: action {:.4}, style {:.4} over {} clips",
-            r["method"], r["action_accuracy"], r["style_accuracy"], r["clips"]
+    let right = |r: &Value, key: &str| {
+        (r[key].as_f64().unwrap() * r["clips"].as_f64().unwrap()).round() as usize
+    };
+    for (method, action, style) in [
+        ("hmm", "98.78%", "96.34%"),
+        ("knn-abs", "95.12%", "45.12%"),
+        ("knn-euclid", "95.12%", "43.90%"),
+        ("dtw", "100%", "85.37%"),
+        ("forest", "100%", "98.78%"),
+    ] {
+        let r = of(method);
+        assert_eq!(r["clips"], 82, "{method}");
+        let what = format!("default model, held out, {method}");
+        common::figures::share(
+            &format!("{what}, action"),
+            right(r, "action_accuracy"),
+            82,
+            action,
         );
-        assert_eq!(r["clips"], 82);
-        assert!(
-            r["action_accuracy"].as_f64().unwrap() > 0.6556,
-            "{}",
-            r["method"]
+        common::figures::share(
+            &format!("{what}, style"),
+            right(r, "style_accuracy"),
+            82,
+            style,
         );
+        assert!(r["action_accuracy"].as_f64().unwrap() > 0.6556, "{method}");
     }
+    common::figures::stated_phrase(
+        "HMM 98.78% / 96.34%, NN abs 95.12% / 45.12%, NN euclid 95.12% / 43.90%, DTW 100% / 85.37%, forest 100% / 98.78%",
+    );
     let greedy = motif_json(&[
         "eval",
         "classify",
@@ -85,28 +105,44 @@ fn held_out_accuracy_of_every_method() {
     ]);
     assert_eq!(greedy["clips"], 82);
     assert!(greedy["action_accuracy"].as_f64().unwrap() > 0.6556);
-    // Held-out takes of the training sessions are familiar to their classes (1 of 82 styles
-    // below the line measured; docs/RESULTS.md, "Familiarity"); only the HMMs report it.
+    // Held-out takes of the training sessions are familiar to their classes: 0 actions and 1
+    // style of 82 below the line, 1 of the 3 wrong styles among them (docs/RESULTS.md,
+    // "Familiarity"); only the HMMs report it.
     let familiar = &of("hmm")["familiarity"];
     println!("hmm familiarity: {familiar}");
-    assert_eq!(familiar["clips"], 82);
-    assert!(familiar["style_unfamiliar"].as_u64().unwrap() * 20 <= 82);
-    assert!(familiar["action_unfamiliar"].as_u64().unwrap() * 20 <= 82);
+    let count = |key: &str| familiar[key].as_u64().unwrap();
+    assert_eq!(count("clips"), 82);
+    assert_eq!(
+        [
+            count("action_unfamiliar"),
+            count("style_unfamiliar"),
+            count("style_wrong"),
+            count("style_wrong_unfamiliar")
+        ],
+        [0, 1, 3, 1],
+        "{familiar}"
+    );
+    common::figures::stated_phrase(
+        "default model (`jitter = 0.2`), its 82 held-out takes | 82 | 0 | 1 | 1 of 3 wrong",
+    );
     assert!(of("forest")["familiarity"].is_null());
     let forest = of("forest");
     assert!(forest["action_accuracy"].as_f64().unwrap() > 0.8778);
     assert!(forest["style_accuracy"].as_f64().unwrap() > 0.7778);
 }
 
-/// The thesis's NN segmentation on the padded held-out streams: pseudo-Euclidean and DTW find
-/// boundaries nearer than the absolute difference does (as in the thesis's Table 7.2).
+/// The thesis's NN segmentation on the padded held-out streams, each method's row of
+/// `docs/RESULTS.md` ("Segmentation with nearest neighbour"): detected clips and extra and false
+/// segments exactly, start and end errors within 0.005 frames (the page's rounding); so
+/// pseudo-Euclidean and DTW find boundaries nearer than the absolute difference does (as in the
+/// thesis's Table 7.2).
 #[test]
-fn nearest_neighbour_segmentation_errors_rank_as_in_the_thesis() {
+fn nearest_neighbour_segmentation_is_as_documented_and_ranks_as_in_the_thesis() {
     let Some(data) = common::shared_data() else {
         return;
     };
     let data = data.join("bandai-namco-research-motiondataset");
-    let error = |method: &str| {
+    let measure = |method: &str| {
         let r = motif_json(&[
             "eval",
             "segment",
@@ -118,26 +154,113 @@ fn nearest_neighbour_segmentation_errors_rank_as_in_the_thesis() {
             method,
             "--json",
         ]);
-        let hits: Vec<&Value> = r["trials"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter(|t| t["detected"] == true)
-            .collect();
+        let trials = r["trials"].as_array().unwrap();
+        let hits: Vec<&Value> = trials.iter().filter(|t| t["detected"] == true).collect();
         let mean = |k: &str| {
             hits.iter().map(|t| t[k].as_f64().unwrap()).sum::<f64>() / hits.len().max(1) as f64
         };
-        let e = (mean("start_error") + mean("end_error")) / 2.0;
-        println!(
-            "{method}: {} detected, mean boundary error {e:.2} frames",
-            hits.len()
-        );
-        (hits.len(), e)
+        let extra: u64 = trials
+            .iter()
+            .map(|t| t["extra_segments"].as_u64().unwrap())
+            .sum();
+        let false_segments = r["false_segments"].as_u64().unwrap();
+        (
+            hits.len(),
+            trials.len(),
+            mean("start_error"),
+            mean("end_error"),
+            extra,
+            false_segments,
+        )
     };
-    let (abs_hits, abs) = error("knn-abs");
-    let (euclid_hits, euclid) = error("knn-euclid");
-    let (dtw_hits, dtw) = error("dtw");
-    assert!(abs_hits >= 50 && euclid_hits >= 50 && dtw_hits >= 75);
+    let mut boundary = Vec::new();
+    for (method, detected, start, end, extra, false_segments) in [
+        ("knn-abs", "64/82", "23.36", "23.02", 37, 131),
+        ("knn-euclid", "64/82", "21.47", "22.34", 39, 132),
+        ("dtw", "82/82", "5.96", "6.98", 19, 79),
+    ] {
+        let (hits, trials, s, e, x, f) = measure(method);
+        let what = format!("NN segmentation, {method}");
+        common::figures::share(&format!("{what}, detected"), hits, trials, detected);
+        common::figures::value(&format!("{what}, start error"), s, start, 0.005);
+        common::figures::value(&format!("{what}, end error"), e, end, 0.005);
+        assert_eq!(
+            (x, f),
+            (extra, false_segments),
+            "{what}: extra and false segments"
+        );
+        boundary.push((s + e) / 2.0);
+    }
+    let [abs, euclid, dtw] = boundary[..] else {
+        unreachable!()
+    };
     assert!(euclid < abs, "pseudo-Euclidean {euclid} vs absolute {abs}");
     assert!(dtw < abs, "DTW {dtw} vs absolute {abs}");
+}
+
+/// The marker model (position features, for `/motif/markers` performers) on the default model's
+/// 82 held-out takes, as `docs/RESULTS.md` states ("The marker model"): 97.56% action / 96.34%
+/// style; on the segmentation protocol 82/82 detected, start / end errors 1.89 / 1.30 frames
+/// (within 0.005), 0 false segments and 1 extra segment.
+#[test]
+fn marker_model_figures_are_as_documented() {
+    let Some(data) = common::shared_data() else {
+        return;
+    };
+    let data = data.join("bandai-namco-research-motiondataset");
+    let classified = motif_json(&[
+        "eval",
+        "classify",
+        "--model",
+        "models/markers.motif",
+        "--data",
+        data.to_str().unwrap(),
+        "--validation",
+        "--json",
+    ]);
+    let clips = classified["clips"].as_u64().unwrap() as usize;
+    assert_eq!(clips, 82);
+    let right = |key: &str| (classified[key].as_f64().unwrap() * clips as f64).round() as usize;
+    common::figures::share(
+        "marker model, action",
+        right("action_accuracy"),
+        clips,
+        "97.56%",
+    );
+    common::figures::share(
+        "marker model, style",
+        right("style_accuracy"),
+        clips,
+        "96.34%",
+    );
+    let r = motif_json(&[
+        "eval",
+        "segment",
+        "--model",
+        "models/markers.motif",
+        "--data",
+        data.to_str().unwrap(),
+        "--json",
+    ]);
+    let trials = r["trials"].as_array().unwrap();
+    let hits: Vec<&Value> = trials.iter().filter(|t| t["detected"] == true).collect();
+    let mean =
+        |k: &str| hits.iter().map(|t| t[k].as_f64().unwrap()).sum::<f64>() / hits.len() as f64;
+    common::figures::share("marker model, detected", hits.len(), trials.len(), "82/82");
+    common::figures::value(
+        "marker model, start error",
+        mean("start_error"),
+        "1.89",
+        0.005,
+    );
+    common::figures::value("marker model, end error", mean("end_error"), "1.30", 0.005);
+    let extra: u64 = trials
+        .iter()
+        .map(|t| t["extra_segments"].as_u64().unwrap())
+        .sum();
+    assert_eq!(
+        (r["false_segments"].as_u64().unwrap(), extra),
+        (0, 1),
+        "false and extra"
+    );
 }

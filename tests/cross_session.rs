@@ -70,35 +70,42 @@ fn train_and_score(config: &str, data: &Path) -> (u64, u64, u64, Value) {
 }
 
 /// Issue 4's cross-session action target (≥ 95%), met by the action models on the lower 7
-/// joints; the style figure (8/21 measured, target 60%, missed) must stay above a classifier
-/// that looks only at walking speed (6/21).
+/// joints: 21/21. The style figure is 8/21 (target 60%, missed; a classifier that looks only at
+/// walking speed gets 6/21), and the familiarity flags 20 of the 21 styles, 12 of the 13 wrong
+/// ones; each figure exactly as `docs/RESULTS.md` states it (training is seeded).
 #[test]
-fn cross_session_actions_meet_the_target_and_styles_beat_speed_alone() {
+fn cross_session_figures_are_as_documented() {
     let Some(data) = common::shared_data() else {
         return;
     };
     let (clips, actions, styles, familiar) = train_and_score("cross-session.toml", &data);
     println!("cross-session: {actions}/{clips} actions, {styles}/{clips} styles");
     assert_eq!(clips, 21, "walk, run and dash in seven styles");
-    assert!(actions * 100 >= clips * 95, "{actions}/{clips} actions");
-    assert!(styles > 6, "{styles}/{clips} styles");
+    common::figures::share("cross-session actions", actions as usize, 21, "21/21");
+    common::figures::share("cross-session styles", styles as usize, 21, "8/21");
     // The performers are new to the style models, and the familiarity says so (20 of 21
     // measured, 12 of the 13 wrong styles), where held-out takes of the training sessions are
     // flagged 1 time in 82 (tests/classifiers.rs).
     println!("familiarity: {familiar}");
     let count = |key: &str| familiar[key].as_u64().unwrap();
     assert_eq!(count("clips"), clips);
-    assert!(count("style_unfamiliar") * 3 >= clips * 2, "{familiar}");
-    assert!(
-        count("style_wrong_unfamiliar") * 3 >= count("style_wrong") * 2,
+    assert_eq!(count("action_unfamiliar"), 4, "{familiar}");
+    assert_eq!(count("style_unfamiliar"), 20, "{familiar}");
+    assert_eq!(
+        (count("style_wrong"), count("style_wrong_unfamiliar")),
+        (13, 12),
         "{familiar}"
+    );
+    common::figures::stated_phrase(
+        "`cross-session.toml`, dataset-1 walk/run/dash (other sessions) | 21 | 4 | 20 | 12 of 13 wrong",
     );
 }
 
-/// The three styles that each dataset captured in one session: 6/9 measured; speed alone
-/// gets 4/9 (docs/experiments/one_session_styles.py) and chance is 3/9.
+/// The three styles that each dataset captured in one session: 9/9 actions and 6/9 styles, as
+/// `docs/RESULTS.md` states; speed alone gets 4/9 (docs/experiments/one_session_styles.py) and
+/// chance is 3/9.
 #[test]
-fn one_session_styles_carry_to_the_other_dataset_better_than_speed_alone() {
+fn one_session_figures_are_as_documented() {
     let Some(data) = common::shared_data() else {
         return;
     };
@@ -106,5 +113,5 @@ fn one_session_styles_carry_to_the_other_dataset_better_than_speed_alone() {
     println!("one-session: {actions}/{clips} actions, {styles}/{clips} styles");
     assert_eq!(clips, 9, "walk, run and dash in three styles");
     assert_eq!(actions, clips);
-    assert!(styles > 4, "{styles}/{clips} styles");
+    common::figures::share("one-session styles", styles as usize, 9, "6/9");
 }

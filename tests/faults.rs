@@ -329,7 +329,7 @@ fn a_skeleton_change_mid_session_is_counted_and_the_stream_goes_on() {
 }
 
 /// The MQTT broker goes away and a new one comes up on its port: the engine keeps scoring
-/// (every event in the JSON lines), reconnects within its one-second retry, and the segment
+/// (every event in the JSON lines), reconnects (it retries once a second), and the segment
 /// decided after the restart reaches a subscriber of the new broker.
 #[test]
 fn a_broker_that_goes_away_and_comes_back_gets_the_later_segment() {
@@ -354,13 +354,16 @@ fn a_broker_that_goes_away_and_comes_back_gets_the_later_segment() {
     }
     let later = n + 1_000;
     send(later, 0);
-    std::thread::sleep(Duration::from_millis(500));
+    common::engine::wait_until("the first walk's segment", Duration::from_secs(30), || {
+        std::fs::read_to_string(&engine.events).is_ok_and(|t| t.contains(r#""event":"segment""#))
+    });
     drop(first);
     // A new broker on the same port, and a subscriber there for the next segment.
     let second = common::broker::start_on(port).unwrap();
     let (mut sub, mut out) = common::broker::subscribe(&second, "motif/p/segment", Some(2));
-    // The engine retries once a second.
-    std::thread::sleep(Duration::from_millis(2_500));
+    // The engine retries once a second: wait until it is back (it, the subscriber and the
+    // count's reader make three clients).
+    common::broker::wait_for_clients(&second, 3, Duration::from_secs(30));
     for t in 1..n {
         send(later + t, t);
     }

@@ -119,11 +119,8 @@ fn held_out_clips_classify_the_same_when_turned() {
         .map(|f| dir.join(f))
         .filter(|p| p.is_file())
         .collect();
-    assert!(
-        files.len() > 50,
-        "held-out dataset-2 clips: {}",
-        files.len()
-    );
+    // docs/RESULTS.md: 79 held-out dataset-2 clips, each classified the same at 30°, 90°, 180°.
+    assert_eq!(files.len(), 79, "held-out dataset-2 clips");
     let changed: Vec<String> = common::parallel_map(&files, |path| {
         let clip = Clip::read(path).unwrap();
         let base = recognizer.classify(&clip, &maps).unwrap();

@@ -172,6 +172,10 @@ fn weight_changes_switches_and_the_end_of_the_walk_do_not_pop() {
          {steady:.2}° without changes; allowed {allowed:.2}°"
     );
     assert!(worst < allowed, "{worst} vs {allowed}");
+    // docs/RESULTS.md, "Live re-stylisation": 13.9° ramped, 67.7° unramped, 9.1° steady.
+    common::figures::value("largest extra turn, ramped (°)", worst, "13.9", 0.05);
+    common::figures::value("largest extra turn, unramped (°)", pop, "67.7", 0.05);
+    common::figures::value("largest extra turn, no changes (°)", steady, "9.1", 0.05);
     // The weight ramped (0.25 s = 7.5 frames at 30 fps), not jumped.
     assert!(
         weights[110] > 0.8 && weights[117] == 0.0,
@@ -390,6 +394,15 @@ fn the_engine_restyles_frame_by_frame_to_the_target_and_the_recording() {
     assert!(
         mean < 1.5 && worst < allowed,
         "mean {mean}°, worst {worst}°"
+    );
+    // docs/RESULTS.md, "Live re-stylisation": 0.72° on average, 11.3° at worst (the frames come
+    // back as OSC floats, hence the tolerances).
+    common::figures::value("live against offline restyle, mean (°)", mean, "0.72", 0.01);
+    common::figures::value(
+        "live against offline restyle, worst (°)",
+        worst,
+        "11.3",
+        0.1,
     );
 
     // The recording holds the same frames.

@@ -207,7 +207,26 @@ fn every_example_in_the_protocol_page_is_what_the_engine_sends() {
     );
     let poses = poses_reader.join().unwrap();
     assert!(poses.iter().all(|p| p["event"] == "pose"));
-    std::thread::sleep(Duration::from_millis(1200));
+    // The engine brings /metrics up to date once the stream goes quiet: wait until every
+    // sample the page shows is there with the page's value (the comparison below says which
+    // one differs if the deadline passes).
+    let expected: Vec<(String, String)> = blocks
+        .iter()
+        .filter(|(info, _)| info == "prometheus")
+        .flat_map(|(_, lines)| lines.iter())
+        .filter_map(|l| l.rsplit_once(' '))
+        .filter(|(key, _)| broker.is_some() || !key.starts_with("motif_mqtt_"))
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    let settled = |metrics: &str| {
+        expected
+            .iter()
+            .all(|(key, value)| sample(metrics, key) == Some(value.as_str()))
+    };
+    let deadline = std::time::Instant::now() + Duration::from_secs(30);
+    while !settled(&http_get(port, "/metrics")) && std::time::Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(20));
+    }
     let health: Value = serde_json::from_str(&http_get(port, "/health")).unwrap();
     let status: Value = serde_json::from_str(&http_get(port, "/status")).unwrap();
     let metrics = http_get(port, "/metrics");
@@ -346,7 +365,12 @@ fn the_cancel_examples_are_what_the_engine_sends_for_the_tired_run() {
         &common::repo().join(TIRED_RUN),
         &["--fps", "120", "--speed", "8", "--performer", "demo"],
     );
-    std::thread::sleep(Duration::from_millis(1200));
+    // The cancel is decided in the run's first second: wait until the JSON lines hold one.
+    common::engine::wait_until(
+        "a cancel event in the JSON lines",
+        Duration::from_secs(30),
+        || std::fs::read_to_string(&engine.events).is_ok_and(|t| t.contains(r#""event":"cancel""#)),
+    );
     let events = engine.stop();
     let mut osc_sent = Vec::new();
     let mut buf = [0u8; 65536];

@@ -237,9 +237,18 @@ fn manual_offsets_and_interpolation_work_and_bad_requests_say_why() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("no joint \"Tail\""));
 }
 
-/// `motif eval restyle` on the default model's held-out takes with `extra` arguments: the
-/// shares of PCC successes, style agreement and actions kept, and the number of trials.
-fn held_out(data: &std::path::Path, extra: &[&str]) -> (f64, f64, f64, usize) {
+/// What `motif eval restyle` gives on the default model's held-out takes with `extra`
+/// arguments.
+struct Restyled {
+    trials: usize,
+    pcc: usize,
+    style: usize,
+    action: usize,
+    skate_before: f64,
+    skate_after: f64,
+}
+
+fn held_out(data: &std::path::Path, extra: &[&str]) -> Restyled {
     let out = Command::new(env!("CARGO_BIN_EXE_motif"))
         .args([
             "eval",
@@ -261,43 +270,67 @@ fn held_out(data: &std::path::Path, extra: &[&str]) -> (f64, f64, f64, usize) {
     );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let trials = report["trials"].as_array().unwrap();
-    let share = |f: &dyn Fn(&serde_json::Value) -> bool| {
-        trials.iter().filter(|t| f(t)).count() as f64 / trials.len() as f64
+    let count = |f: &dyn Fn(&serde_json::Value) -> bool| trials.iter().filter(|t| f(t)).count();
+    let mean = |key: &str| {
+        trials.iter().map(|t| t[key].as_f64().unwrap()).sum::<f64>() / trials.len() as f64
     };
-    let pcc = share(&|t| t["rho_target"].as_f64() > t["rho_source"].as_f64());
-    let style = share(&|t| t["classified_style"] == t["to"]);
-    let action = share(&|t| t["classified_action"] == t["action"]);
+    let r = Restyled {
+        trials: trials.len(),
+        pcc: count(&|t| t["rho_target"].as_f64() > t["rho_source"].as_f64()),
+        style: count(&|t| t["classified_style"] == t["to"]),
+        action: count(&|t| t["classified_action"] == t["action"]),
+        skate_before: mean("skate_before"),
+        skate_after: mean("skate_after"),
+    };
     println!(
-        "{extra:?}: {} trials: PCC {pcc:.3}, style {style:.3}, action {action:.3}",
-        trials.len()
+        "{extra:?}: {} trials: PCC {}, style {}, action {}, skate {:.1} -> {:.1}",
+        r.trials, r.pcc, r.style, r.action, r.skate_before, r.skate_after
     );
-    (pcc, style, action, trials.len())
+    r
 }
 
-/// On the default model's held-out takes: the PCC criterion succeeds for at least 90% of
-/// transformations and every action is kept; the style classifier's agreement is what
-/// `docs/RESULTS.md` reports (it falls short of 80%: see there). Retimed, the same holds. The
-/// ANN transfer moves the takes towards the target style far more often than leaving them
-/// does (0%), if less often than the additive model (as in the thesis).
+/// On the default model's held-out takes, each re-stylisation's row of `docs/RESULTS.md`
+/// ("Re-stylisation"): 69 transformations; PCC success, style agreement and actions kept to the
+/// page's rounding; foot skate within 0.05 cm/s. The additive model meets the PCC target (≥ 90%)
+/// and keeps every action, plain and retimed; its style agreement (53.6%, 56.5% retimed) falls
+/// short of 80% (see there). The ANN transfer moves the takes towards the target style far more often than
+/// leaving them does (0%), if less often than the additive model (as in the thesis).
 #[test]
-fn held_out_restyling_meets_the_pcc_target_and_keeps_the_action() {
+fn held_out_restyling_is_as_documented() {
     let Some(data) = common::shared_data() else {
         return;
     };
-    for extra in [
-        &["--space", "rotation"][..],
-        &["--space", "rotation", "--retime"],
+    for (extra, pcc, style, action, skate) in [
+        (
+            &["--space", "rotation"][..],
+            "98.6%",
+            "33.3%",
+            "100%",
+            "133.4",
+        ),
+        (
+            &["--space", "rotation", "--retime"],
+            "98.6%",
+            "33.3%",
+            "100%",
+            "127.7",
+        ),
+        (&["--method", "forest"], "56.5%", "17.4%", "72.5%", "534.5"),
     ] {
-        let (pcc, style, action, trials) = held_out(&data, extra);
-        assert!(trials >= 50, "{trials} trials");
-        assert!(pcc >= 0.9, "PCC success {pcc}");
-        assert_eq!(action, 1.0);
-        assert!(style >= 0.25, "style agreement {style}");
+        let r = held_out(&data, extra);
+        let what = format!("restyle {extra:?}");
+        assert_eq!(r.trials, 69, "{what}: transformations");
+        common::figures::share(&format!("{what}, PCC success"), r.pcc, r.trials, pcc);
+        common::figures::share(&format!("{what}, style = target"), r.style, r.trials, style);
+        common::figures::share(&format!("{what}, action kept"), r.action, r.trials, action);
+        common::figures::value(
+            &format!("{what}, skate before"),
+            r.skate_before,
+            "96.1",
+            0.05,
+        );
+        common::figures::value(&format!("{what}, skate after"), r.skate_after, skate, 0.05);
     }
-    let (pcc, _, action, trials) = held_out(&data, &["--method", "forest"]);
-    assert!(trials >= 50, "{trials} trials");
-    assert!(pcc >= 0.4, "ANN transfer PCC success {pcc}");
-    assert!(action >= 0.5, "ANN transfer keeps the action for {action}");
 }
 
 /// The ANN transfer on the shipped walk: the model file's networks (one per action and style

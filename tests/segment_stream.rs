@@ -155,10 +155,17 @@ fn run_streams(offset: usize) -> Option<Tally> {
     })
 }
 
+/// Streams of held-out clips, each set's row of `docs/RESULTS.md` ("Streams of the held-out
+/// clips"): detected and extra segments exactly, mean errors within 0.005 frames (the page's
+/// rounding), medians and the median latency as written. Both are below issue 5's (the thesis
+/// HMM's) 1.97 / 1.61 frames.
 #[test]
-fn streams_of_held_out_clips_are_segmented_at_the_right_frames() {
+fn streams_of_held_out_clips_are_segmented_at_the_documented_frames() {
     // Set 0 chose the default penalties; set 1 (other held-out clips) is the check.
-    for (offset, label) in [(0, "tuning set"), (1, "check set")] {
+    for (offset, label, start, end) in [
+        (0, "tuning set", "0.40", "0.25"),
+        (1, "check set", "0.75", "0.00"),
+    ] {
         let Some(Tally {
             found,
             total,
@@ -179,17 +186,18 @@ fn streams_of_held_out_clips_are_segmented_at_the_right_frames() {
             median(&mut ends),
             median(&mut latencies)
         );
+        let what = format!("held-out streams, {label}");
+        common::figures::share(&format!("{what}, detected"), found, total, "20/20");
+        common::figures::value(&format!("{what}, start error"), mean(&starts), start, 0.005);
+        common::figures::value(&format!("{what}, end error"), mean(&ends), end, 0.005);
+        assert_eq!(median(&mut starts), 0.0, "{what}: median start error");
+        assert_eq!(median(&mut ends), 0.0, "{what}: median end error");
+        assert_eq!(extra, 0, "{what}: extra segments");
+        let latency = median(&mut latencies);
         assert!(
-            found * 100 >= total * 95,
-            "{label}: detected {found} of {total}"
+            (latency - 0.30).abs() <= 0.005,
+            "{what}: median latency {latency}"
         );
-        // Issue 5: below the thesis HMM's 1.97 / 1.61 frames (METHOD.md §6).
-        assert!(
-            mean(&starts) < 1.97,
-            "{label}: start error {}",
-            mean(&starts)
-        );
-        assert!(mean(&ends) < 1.61, "{label}: end error {}", mean(&ends));
     }
 }
 
@@ -492,8 +500,10 @@ fn held_out_streams_at_120_fps_give_the_same_segments() {
     let linear = compare_rates(&model, &list, |clip, motion| {
         resample::resample(&clip.skeleton, motion, 120.0).unwrap()
     });
-    assert!(linear.same_count + 1 >= linear.streams);
-    assert!(linear.within * 100 >= linear.boundaries * 95);
+    // docs/RESULTS.md: the shipped model, linear (slerp): 19/20 streams, 74/76 boundaries.
+    let what = "linear 120 fps streams";
+    common::figures::share(what, linear.same_count, linear.streams, "19/20");
+    common::figures::share(what, linear.within, linear.boundaries, "74/76");
 }
 
 /// The same, live: each held-out stream band-limited to 120 fps and sent frame by frame
@@ -585,7 +595,12 @@ fn held_out_streams_at_120_fps_through_the_live_pipeline_give_the_same_segments(
     println!(
         "live at 120 fps: {within}/{boundaries} boundaries within one frame at 30 fps; others {moves:?}"
     );
-    assert!(within * 100 >= boundaries * 95, "{within} of {boundaries}");
+    common::figures::share(
+        "live 120 fps streams, boundaries",
+        within,
+        boundaries,
+        "78/80",
+    );
 }
 
 /// Three takes of the shipped tired run joined: three run segments, each at its piece's frames.
@@ -618,7 +633,8 @@ fn the_same_action_three_times_in_a_row_gives_three_segments() {
 
 /// Capture jitter: the 20 held-out streams with 0.2° (and 0.2 cm on the hips) of white jitter
 /// on every moving channel give the same segments as the clean streams, within one frame, and
-/// at most 1 in 20 of their styles is flagged unfamiliar (0 of 40 measured). The
+/// none of their 40 styles is flagged unfamiliar; with 0.4 of jitter, 69/80 boundaries and
+/// 12 unfamiliar (each figure as `docs/RESULTS.md` states it). The
 /// default model widens its Gaussians by that jitter's velocity variance (`model.jitter`);
 /// trained without it, the same jitter left 16 of the 20 streams with no segment (a few columns
 /// vary by only 2–4 deg/s over the cleaned training takes, while 0.2° of jitter gives a velocity
@@ -629,11 +645,17 @@ fn held_out_streams_with_capture_jitter_give_the_same_segments() {
     let Some(list) = all_held_out_streams(&model) else {
         return;
     };
-    for sigma in [0.1, 0.2, 0.4] {
+    // docs/RESULTS.md, "Capture jitter": streams with as many segments, boundaries within a
+    // frame, styles flagged unfamiliar, at each jitter.
+    for (sigma, within, unfamiliar) in [(0.1, "79/80", 0), (0.2, "78/80", 0), (0.4, "69/80", 12)] {
         println!("jitter {sigma}:");
         let c = compare(&model, &list, |i, _, motion| {
             common::jittered(motion, sigma, i as u64)
         });
+        let what = format!("jitter {sigma}");
+        common::figures::share(&what, c.same_count, c.streams, "20/20");
+        common::figures::share(&what, c.within, c.boundaries, within);
+        assert_eq!(c.unfamiliar_styles, unfamiliar, "{what}: unfamiliar styles");
         if sigma <= 0.2 {
             assert_eq!(c.same_count, c.streams, "jitter {sigma}");
             // The jitter the model is built for does not make the styles look unfamiliar (its
@@ -654,11 +676,14 @@ fn held_out_streams_with_capture_jitter_give_the_same_segments() {
     }
 }
 
-/// `motif eval segment` on the shared data: the Table 7.3 layout and issue 5's targets
-/// (detection, start and end errors below the thesis's, false segments, latency;
-/// docs/RESULTS.md).
+/// `motif eval segment` on the shared data: the Table 7.3 layout, and the default model's row of
+/// `docs/RESULTS.md` ("`motif eval segment`"): 82/82 detected, start / end errors 0.52 / 0.55
+/// frames (within 0.005, the page's rounding), median latency 0.30 s, 0 false segments in 23.4
+/// min of distractors, 0 extra segments, every clip's onset announced a median 0.33 s after
+/// its start and 2 false onsets. These meet issue 5's targets (detection ≥ 95%, errors below the
+/// thesis's 1.97 / 1.61, latency < 0.5 s, ≤ 1 false segment per 5 min).
 #[test]
-fn eval_segment_prints_the_table_and_meets_its_current_figures() {
+fn eval_segment_prints_the_table_and_its_figures_are_as_documented() {
     let Some(data) = common::shared_data() else {
         return;
     };
@@ -682,46 +707,55 @@ fn eval_segment_prints_the_table_and_meets_its_current_figures() {
     );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let trials = report["trials"].as_array().unwrap();
-    let detected = trials.iter().filter(|t| t["detected"] == true).count();
-    assert!(trials.len() >= 80, "{} trials", trials.len());
-    assert!(
-        detected * 100 >= trials.len() * 95,
-        "{detected} of {}",
-        trials.len()
-    );
-    let minutes = report["distractor_minutes"].as_f64().unwrap();
-    assert!(minutes > 10.0 && report["false_segments"].as_f64().unwrap() <= minutes / 5.0);
     let hits: Vec<&serde_json::Value> = trials.iter().filter(|t| t["detected"] == true).collect();
+    let figures = common::figures::share;
+    figures("eval segment, detected", hits.len(), trials.len(), "82/82");
+    let minutes = report["distractor_minutes"].as_f64().unwrap();
+    common::figures::value("eval segment, distractor minutes", minutes, "23.4", 0.05);
+    let count = |key: &str| report[key].as_u64().unwrap();
+    assert_eq!(count("false_segments"), 0, "false segments");
+    let extra: u64 = trials
+        .iter()
+        .map(|t| t["extra_segments"].as_u64().unwrap())
+        .sum();
+    assert_eq!(extra, 0, "extra segments in the padded streams");
     let mean =
         |key: &str| hits.iter().map(|t| t[key].as_f64().unwrap()).sum::<f64>() / hits.len() as f64;
-    assert!(
-        mean("start_error") < 1.97,
-        "start error {}",
-        mean("start_error")
+    common::figures::value(
+        "eval segment, start error",
+        mean("start_error"),
+        "0.52",
+        0.005,
     );
-    // The thesis HMM's end error (METHOD.md §6), which issue 5 asks to beat.
-    assert!(mean("end_error") < 1.61, "end error {}", mean("end_error"));
+    common::figures::value("eval segment, end error", mean("end_error"), "0.55", 0.005);
     let mut latencies: Vec<f64> = hits
         .iter()
         .map(|t| t["latency_s"].as_f64().unwrap())
         .collect();
-    assert!(median(&mut latencies) < 0.5);
-    // Onsets: announced for the clips, soon after they start, and rarely among distractors.
+    common::figures::value(
+        "eval segment, median latency (s)",
+        median(&mut latencies),
+        "0.30",
+        0.005,
+    );
+    // Onsets: announced for every clip, soon after it starts, and rarely among distractors.
     let mut onsets: Vec<f64> = trials
         .iter()
         .filter_map(|t| t["onset_latency_s"].as_f64())
         .collect();
-    assert!(
-        onsets.len() * 100 >= trials.len() * 95,
-        "{} onsets",
-        onsets.len()
+    assert_eq!(onsets.len(), trials.len(), "clips with an onset");
+    common::figures::value(
+        "eval segment, median onset latency (s)",
+        median(&mut onsets),
+        "0.33",
+        0.005,
     );
-    assert!(
-        median(&mut onsets) < 0.5,
-        "onset latency {}",
-        median(&mut onsets)
+    assert_eq!(
+        count("false_onsets"),
+        2,
+        "false onsets among the distractors"
     );
-    assert!(report["false_onsets"].as_f64().unwrap() <= minutes / 5.0);
+    common::figures::stated_phrase("the distractor-only streams get 2 onsets in 23.4 min");
     let text = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
         .args([
             "eval",
@@ -867,5 +901,12 @@ fn every_onset_is_settled_by_its_segment_or_a_cancel() {
         files += 1;
     }
     println!("{files} dataset-1 clips: {onsets} onsets, {cancels} cancelled");
-    assert!(files > 100 && cancels > 0);
+    assert_eq!(files, 156, "dataset-1 clips");
+    // docs/RESULTS.md, "Onsets that do not become segments".
+    assert_eq!(
+        (onsets, cancels),
+        (97, 27),
+        "onsets and cancels over dataset-1"
+    );
+    common::figures::stated_phrase("97 onsets, of which 27 were cancelled");
 }

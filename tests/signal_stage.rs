@@ -106,6 +106,14 @@ fn xia_120_to_30_and_back_stays_within_1_cm_rms() {
         "Xia 120→30→120 fps over {} clips: worst joint-position RMS {worst:.3} cm",
         files.len()
     );
+    // docs/RESULTS.md, "Signal stage": 0.42 cm over all 20 shared Xia clips.
+    assert_eq!(files.len(), 20);
+    common::figures::value(
+        "Xia 120 → 30 → 120 fps, worst RMS (cm)",
+        worst,
+        "0.42",
+        0.005,
+    );
 }
 
 #[test]
@@ -232,6 +240,16 @@ fn euler_velocity_has_no_spike_where_an_angle_crosses_180() {
         clip.file_name()
     );
     assert!(at < 1000.0, "spike of {at} deg/s at the crossing");
+    // No spike: the velocity there is an ordinary one of the clip's, below its largest.
+    assert!(
+        at < typical,
+        "{at} deg/s at the crossing, the clip's largest {typical}"
+    );
+    // docs/RESULTS.md, "Signal stage": 39.8 deg/s there, clip maximum 89.1.
+    assert_eq!(clip.file_name(), "dataset-1_bow_active_001.bvh.gz");
+    assert_eq!((joint.as_str(), t), ("UpperLeg_R", 27));
+    common::figures::value("velocity at the ±180° crossing", at, "39.8", 0.05);
+    common::figures::value("largest velocity of that column", typical, "89.1", 0.05);
 }
 
 /// A clip rebuilt on another skeleton: joints renamed to the CMU names, every length × 1.37, every

@@ -51,7 +51,11 @@ pub fn start_on(port: u16) -> Option<Broker> {
     let conf = dir.path().join("mosquitto.conf");
     std::fs::write(
         &conf,
-        format!("listener {port} 127.0.0.1\nallow_anonymous true\npersistence false\n"),
+        // `sys_interval 1`: the broker's client count under `$SYS` is fresh every second,
+        // so a test can wait for a client to connect (see [`wait_for_clients`]).
+        format!(
+            "listener {port} 127.0.0.1\nallow_anonymous true\npersistence false\nsys_interval 1\n"
+        ),
     )
     .unwrap();
     let child = Command::new(binary)
@@ -111,4 +115,31 @@ pub fn subscribe(
     out.read_line(&mut line).unwrap();
     assert_eq!(line.trim(), "test/ready ready");
     (child, out)
+}
+
+/// Waits until `broker` counts at least `clients` connected clients (the `mosquitto_sub` that
+/// reads the count is one of them); fails the test after `deadline`.
+pub fn wait_for_clients(broker: &Broker, clients: u64, deadline: Duration) {
+    use std::io::BufRead;
+    let mut child = Command::new("mosquitto_sub")
+        .args(["-h", "127.0.0.1", "-p", &broker.port.to_string()])
+        .args(["-t", "$SYS/broker/clients/connected"])
+        .args(["-W", &deadline.as_secs().max(1).to_string()])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let out = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut seen = Vec::new();
+    for line in out.lines() {
+        let Ok(line) = line else { break };
+        let count: u64 = line.trim().parse().unwrap_or(0);
+        seen.push(count);
+        if count >= clients {
+            let _ = child.kill();
+            let _ = child.wait();
+            return;
+        }
+    }
+    let _ = child.wait();
+    panic!("the broker never counted {clients} clients within {deadline:?}: {seen:?}");
 }

@@ -11,6 +11,19 @@ use super::repo;
 
 pub const WALK: &str = "replay/bandai/dataset-2_walk_masculine_002.bvh.gz";
 
+/// How long [`Running::stop`] waits for the engine to exit after SIGTERM.
+pub const STOP_DEADLINE: Duration = Duration::from_secs(60);
+
+/// Polls `condition` every 20 ms until it holds; fails the test with `what` if it still does not
+/// after `deadline` (generous: it bounds a hang, the benches measure speed).
+pub fn wait_until(what: &str, deadline: Duration, mut condition: impl FnMut() -> bool) {
+    let end = Instant::now() + deadline;
+    while !condition() {
+        assert!(Instant::now() < end, "{what}: not within {deadline:?}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 /// A running `motif run` with its config in a temporary folder.
 pub struct Running {
     pub child: Child,
@@ -78,13 +91,22 @@ pub fn start_with(output: &str, extra: &str) -> Running {
 }
 
 impl Running {
-    /// SIGTERM, wait, and the events written.
-    pub fn stop(self) -> Vec<Value> {
+    /// SIGTERM, wait, and the events written. Fails (after killing it) if the engine has not
+    /// exited within [`STOP_DEADLINE`]: a generous bound that catches a hang, not a speed.
+    pub fn stop(mut self) -> Vec<Value> {
         let status = Command::new("kill")
             .args(["-TERM", &self.child.id().to_string()])
             .status()
             .unwrap();
         assert!(status.success());
+        let deadline = Instant::now() + STOP_DEADLINE;
+        while self.child.try_wait().unwrap().is_none() {
+            if Instant::now() >= deadline {
+                let _ = self.child.kill();
+                panic!("motif run did not stop within {STOP_DEADLINE:?} of SIGTERM");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
         let out = self.child.wait_with_output().unwrap();
         assert!(
             out.status.success(),

@@ -9,6 +9,7 @@
 
 pub mod broker;
 pub mod engine;
+pub mod figures;
 
 use std::path::{Path, PathBuf};
 
