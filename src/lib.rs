@@ -10,31 +10,31 @@
 //! Beside the live pipeline, offline **training** (Baum-Welch, RPROP) and **evaluation** read
 //! labelled clips from disk and produce model files and the thesis's tables.
 //!
-//! # Modules today
-//! - [`codec`]: BVH text ⇄ [`skeleton::Skeleton`] + [`frame::Motion`], no I/O.
-//! - [`skeleton`]: joints and channels, forward kinematics, Euler conversion, canonical joints.
-//! - [`frame`]: frames of channel values at a fixed rate.
-//! - [`clip`]: a skeleton + motion read from a `.bvh` or `.bvh.gz` file.
-//! - [`dataset`]: label schemes (file name → action, style, take) and folder loading.
-//! - [`transforms`]: per-frame stages: low-pass filters (Butterworth, One Euro; causal and
-//!   zero-phase), resampling, features (thesis, rotvec, position), quantisation.
-//! - [`model`]: log-space HMMs (forward, backward, Viterbi, incremental forward, Baum-Welch).
-//! - [`recognizer`]: preprocessing + action → style HMM hierarchy + background model; the
-//!   versioned model file.
-//! - [`train`]: training a recogniser from a config and labelled clips.
-//! - [`segment`]: the online segmentation stage (composite-model Viterbi over background and
-//!   actions) and the exhaustive oracle.
-//! - [`eval`]: classification tables and test streams.
-//! - [`summary`]: what `motif inspect` reports about a clip.
-//! - [`config`]: loading and validating TOML configuration.
-//! - [`engine`]: the live engine: OSC/UDP source, per-performer pipelines on their own threads,
-//!   JSON-lines, WebSocket, OSC and MQTT sinks, the monitor page; the OSC and Vicon wire formats.
-//! - [`report`]: evaluation reports (HTML and Markdown with SVG plots) and `motif plot`.
+//! # Layers
+//! Dependencies point down this list: a module imports from its own layer or the ones below,
+//! never from above, and no two files import each other, directly or round a circle
+//! (`tests/layers.rs` reads every `use` of `src/` and fails on either).
 //!
-//! Dependencies point down: `report` → `engine` (its event JSON), `eval`; `engine` → `segment`, `eval` → `train`, `segment` → `recognizer` → `model`,
-//! `transforms`, `clip` → `codec` → `skeleton`, `frame`; `dataset` and `summary` sit beside
-//! `clip`; a model knows no transforms, a transform no files or sockets; `config` (TOML
-//! loading) is at the bottom.
+//! 0. `config`, `frame`, `skeleton`, `codec`, `model`: the ground. TOML loading and its
+//!    error type; frames of channel values; joints, channels, forward kinematics, Euler
+//!    conversion, canonical joints; BVH text ⇄ skeleton + motion, no I/O; log-space HMMs,
+//!    nearest-neighbour references and the neural forest.
+//! 1. `clip`, `dataset`, `transforms`: a skeleton + motion read from a `.bvh(.gz)` file;
+//!    label schemes and folder loading; per-frame stages (low-pass filters, resampling,
+//!    features, quantisation), synchronous and allocation-free per frame.
+//! 2. `recognizer`, `restyle`: preprocessing + the action → style HMM hierarchy + background
+//!    model and the versioned model file; the additive style model (offline and live), time
+//!    alignment and the ANN transfer.
+//! 3. `segment`: the online segmentation stage (composite-model Viterbi over background and
+//!    actions) and the exhaustive oracle.
+//! 4. `train`, `eval`, `summary`: fitting a recogniser from a config and labelled clips;
+//!    classification tables, test streams and the segmentation and re-stylisation protocols;
+//!    what `motif inspect` reports about a clip.
+//! 5. `engine`: the live engine: OSC/UDP and Vicon sources, per-performer pipelines, JSON-lines,
+//!    WebSocket, OSC and MQTT sinks, the monitor page.
+//! 6. `report`: evaluation reports (HTML and Markdown with SVG plots) and `motif plot`.
+//!
+//! The command line (`src/main.rs`, `src/cli/`) sits on top of all of them.
 
 #![warn(missing_docs)]
 

@@ -30,7 +30,7 @@ enum Command {
     Restyle(cli::restyle::RestyleArgs),
     /// Evaluate a model on labelled data.
     #[command(subcommand)]
-    Eval(cli::models::EvalCommand),
+    Eval(cli::eval::EvalCommand),
     /// Plot the online stage's likelihoods and segments over one file (SVG).
     Plot(cli::plot::PlotArgs),
     /// Inspect or export a model file.
@@ -71,7 +71,7 @@ fn main() -> ExitCode {
         Command::Classify(args) => cli::models::classify(args),
         Command::Segment(args) => cli::segment::run(args).map(|()| true),
         Command::Restyle(args) => cli::restyle::run(args).map(|()| true),
-        Command::Eval(command) => cli::models::eval(command).map(|()| true),
+        Command::Eval(command) => cli::eval::eval(command).map(|()| true),
         Command::Plot(args) => cli::plot::run(args).map(|()| true),
         Command::Model(command) => cli::models::model(command).map(|()| true),
         Command::Run(args) => cli::engine::run(args).map(|()| true),

@@ -2,10 +2,13 @@
 
 pub mod demo;
 pub mod engine;
+pub mod eval;
 pub mod features;
 pub mod inspect;
+mod model_input;
 pub mod models;
 pub mod plot;
+mod report;
 pub mod restyle;
 pub mod segment;
 

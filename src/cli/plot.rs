@@ -5,10 +5,12 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
+use super::model_input::load;
+use super::report::{document, write_report};
 use super::{ConfigArgs, Reported};
 use motif::clip::Clip;
 use motif::recognizer::Recognizer;
-use motif::report::{Document, classify, trace};
+use motif::report::{classify, trace};
 use motif::skeleton::canonical::CanonicalMaps;
 use motif::train::Selected;
 
@@ -62,7 +64,7 @@ pub fn run(args: &PlotArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    let recognizer = super::models::load(&args.model)?;
+    let recognizer = load(&args.model)?;
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;
     let label = schemes.label(&args.file).and_then(|l| {
@@ -120,25 +122,4 @@ pub(super) fn classify_report(
         }
     }
     write_report(&doc, dir)
-}
-
-/// An empty report titled `title`, made by this command line.
-pub(super) fn document(title: &str) -> Document {
-    let command: Vec<String> = std::iter::once("motif".to_string())
-        .chain(std::env::args().skip(1))
-        .collect();
-    Document::new(title, &command.join(" "))
-}
-
-/// Writes `doc` into `dir` and says where.
-pub(super) fn write_report(doc: &Document, dir: &Path) -> anyhow::Result<()> {
-    let index = doc
-        .write(dir)
-        .map_err(|e| Reported(format!("--report: {e}")))?;
-    eprintln!(
-        "motif: wrote {} ({} plots)",
-        index.display(),
-        doc.figures().len()
-    );
-    Ok(())
 }

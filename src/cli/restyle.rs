@@ -7,7 +7,8 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 
-use super::models::{load, model_clips};
+use super::model_input::{load, model_clips};
+use super::report::{document, write_report};
 use super::{ConfigArgs, Reported};
 use motif::clip::Clip;
 use motif::codec::bvh::WriteOptions;
@@ -344,9 +345,9 @@ pub fn eval_restyle(args: &EvalRestyleArgs) -> anyhow::Result<()> {
         print!("{}", report.to_text());
     }
     if let Some(dir) = &args.report {
-        let mut doc = super::plot::document("motif: re-stylisation");
+        let mut doc = document("motif: re-stylisation");
         motif::report::restyle::add(&mut doc, &report)?;
-        super::plot::write_report(&doc, dir)?;
+        write_report(&doc, dir)?;
     }
     Ok(())
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use serde_json::{Map, Value, json};
 
-use super::models::SegmentMethod as Method;
+use super::eval::SegmentMethod as Method;
 use super::{ConfigArgs, Reported, SegmenterArgs};
 use motif::clip::Clip;
 use motif::frame::nominal_fps;

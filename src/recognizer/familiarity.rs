@@ -11,8 +11,6 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::ClassModel;
-
 /// Below this familiarity a clip is reported as unlike the class's training clips: it scored
 /// lower than 99% of them.
 pub const UNFAMILIAR: f64 = 0.01;
@@ -43,64 +41,6 @@ impl TrainingScores {
     pub fn is_empty(&self) -> bool {
         self.actions.is_empty() && self.styles.is_empty()
     }
-
-    /// The scores the models hold (classes without any left out).
-    pub fn of(actions: &[ClassModel], styles: &BTreeMap<String, Vec<ClassModel>>) -> Self {
-        let scored = |models: &[ClassModel]| -> BTreeMap<String, Vec<f64>> {
-            models
-                .iter()
-                .filter(|m| !m.familiar.is_empty())
-                .map(|m| (m.name.clone(), m.familiar.clone()))
-                .collect()
-        };
-        TrainingScores {
-            actions: scored(actions),
-            styles: styles
-                .iter()
-                .map(|(a, ms)| (a.clone(), scored(ms)))
-                .filter(|(_, ms)| !ms.is_empty())
-                .collect(),
-        }
-    }
-
-    /// Gives each model its scores, checked: every class named exists, every score is finite,
-    /// each list is ascending.
-    pub fn attach(
-        &self,
-        actions: &mut [ClassModel],
-        styles: &mut BTreeMap<String, Vec<ClassModel>>,
-    ) -> Result<(), String> {
-        for (name, list) in &self.actions {
-            let model = actions
-                .iter_mut()
-                .find(|m| &m.name == name)
-                .ok_or_else(|| format!("training scores for unknown action {name}"))?;
-            give(model, list, name)?;
-        }
-        for (action, by_style) in &self.styles {
-            for (style, list) in by_style {
-                let model = styles
-                    .get_mut(action)
-                    .and_then(|ms| ms.iter_mut().find(|m| &m.name == style))
-                    .ok_or_else(|| format!("training scores for unknown style {action}/{style}"))?;
-                give(model, list, &format!("{action}/{style}"))?;
-            }
-        }
-        Ok(())
-    }
-}
-
-fn give(model: &mut ClassModel, scores: &[f64], what: &str) -> Result<(), String> {
-    if scores.iter().any(|s| !s.is_finite()) {
-        return Err(format!("training score of {what} is not finite"));
-    }
-    if scores.windows(2).any(|w| w[0] > w[1]) {
-        return Err(format!(
-            "training scores of {what} are not in ascending order"
-        ));
-    }
-    model.familiar = scores.to_vec();
-    Ok(())
 }
 
 #[cfg(test)]

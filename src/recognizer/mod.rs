@@ -13,7 +13,6 @@
 
 pub mod familiarity;
 pub mod file;
-mod forest_params;
 pub mod params;
 
 use std::collections::BTreeMap;

@@ -6,11 +6,12 @@
 
 use nalgebra::UnitQuaternion;
 
-use super::additive::{DeltaJoint, StyleDelta, low_pass, rotation};
+use super::additive::{DeltaJoint, StyleDelta};
 use super::align::{self, Critical};
+use super::joints::{horizontal_channels, low_pass, rotation};
 use crate::frame::Motion;
+use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMap;
-use crate::skeleton::{ChannelKind, Skeleton};
 
 /// The root's horizontal position channels `(joint's first two horizontal channels)` and the
 /// mean horizontal speed of `takes` in file units per second.
@@ -50,32 +51,6 @@ pub(crate) fn cycle_seconds(
         }
     }
     (count > 0).then(|| total / count as f64)
-}
-
-/// The hips' two horizontal position channels (the third axis is the map's up).
-pub(crate) fn horizontal_channels(skeleton: &Skeleton, map: &CanonicalMap) -> Option<Vec<usize>> {
-    let hips = map.get(crate::skeleton::canonical::CanonicalJoint::Hips)?;
-    let up = map.up.axis();
-    // The position channels may sit on the hips or on a dummy root above them.
-    let mut joint = Some(hips);
-    while let Some(j) = joint {
-        let found: Vec<usize> = skeleton.joints()[j]
-            .channels
-            .iter()
-            .enumerate()
-            .filter_map(|(i, c)| match c {
-                ChannelKind::Position(axis) if *axis != up => {
-                    Some(skeleton.joints()[j].first_channel + i)
-                }
-                _ => None,
-            })
-            .collect();
-        if found.len() == 2 {
-            return Some(found);
-        }
-        joint = skeleton.joints()[j].parent;
-    }
-    None
 }
 
 /// The mean gait cycle of `takes` in `bins` phase bins: per rotation channel of `channels`

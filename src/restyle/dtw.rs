@@ -15,7 +15,7 @@ pub fn pose_rows(skeleton: &Skeleton, joints: &[usize], motion: &Motion) -> Vec<
     let mut out = Vec::with_capacity(motion.len() * joints.len() * 3);
     for f in motion.frames() {
         for &j in joints {
-            let v = super::additive::rotation(skeleton, j, f).scaled_axis();
+            let v = super::joints::rotation(skeleton, j, f).scaled_axis();
             out.extend([v.x, v.y, v.z]);
         }
     }

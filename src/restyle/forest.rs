@@ -15,10 +15,11 @@
 use nalgebra::{DMatrix, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
-use super::additive::{DeltaJoint, RestyleError, order_of, rotation};
+use super::additive::{DeltaJoint, RestyleError};
+use super::joints::{order_of, rotation};
 use crate::frame::Motion;
+use crate::model::forest::params::ForestParams;
 use crate::model::forest::{self, ClassData, Forest, ForestConfig};
-use crate::recognizer::file::ForestParams;
 use crate::skeleton::Skeleton;
 use crate::skeleton::euler::from_matrix_near;
 

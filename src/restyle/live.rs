@@ -263,7 +263,7 @@ impl LiveRestyler {
             weight: 0.0,
             target: 0.0,
             ramp: 1.0 / (ramp_s * fps).max(1.0),
-            horizontal: super::cycle::horizontal_channels(skeleton, map),
+            horizontal: super::joints::horizontal_channels(skeleton, map),
             skeleton: skeleton.clone(),
             previous_in: vec![0.0; channels],
             root_out: vec![0.0; channels],

@@ -6,4 +6,5 @@ pub mod align;
 pub mod cycle;
 pub mod dtw;
 pub mod forest;
+mod joints;
 pub mod live;

@@ -23,7 +23,24 @@
 use crate::frame::{Motion, nominal_fps};
 use crate::skeleton::Skeleton;
 use crate::skeleton::euler::nearest_turn;
-use crate::transforms::resample::ResampleError;
+use crate::transforms::filter::FilterError;
+
+/// A rate that cannot be resampled to (by this resampler or [`crate::transforms::resample`]'s).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ResampleError {
+    /// The target rate is not a positive finite number.
+    #[error("target rate must be a positive number of frames per second, got {0}")]
+    Rate(f64),
+    /// A band-limited resampler's cutoff is not in (0, 2] × the lower Nyquist frequency.
+    #[error("resampling cutoff must be in (0, 2] times the lower Nyquist frequency, got {0}")]
+    Cutoff(f64),
+    /// Interpolation overflowed (inputs near the limits of `f64`).
+    #[error("resampling overflowed: the input has values too large to interpolate")]
+    Overflow,
+    /// The anti-alias filter could not be designed (should not happen for valid rates).
+    #[error(transparent)]
+    Filter(#[from] FilterError),
+}
 
 /// Kaiser window shape parameter: stop band near −80 dB.
 pub const BETA: f64 = 8.0;

@@ -26,24 +26,8 @@ use crate::frame::{Motion, nominal_fps};
 use crate::skeleton::euler::{from_matrix, nearest_turn, quaternion, slerp, to_matrix};
 use crate::skeleton::{Axis, ChannelKind, Skeleton};
 use crate::transforms::band_limited;
-use crate::transforms::filter::{ChannelFilter, FilterConfig, FilterError};
-
-/// A rate that cannot be resampled to.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ResampleError {
-    /// The target rate is not a positive finite number.
-    #[error("target rate must be a positive number of frames per second, got {0}")]
-    Rate(f64),
-    /// A band-limited resampler's cutoff is not in (0, 2] × the lower Nyquist frequency.
-    #[error("resampling cutoff must be in (0, 2] times the lower Nyquist frequency, got {0}")]
-    Cutoff(f64),
-    /// Interpolation overflowed (inputs near the limits of `f64`).
-    #[error("resampling overflowed: the input has values too large to interpolate")]
-    Overflow,
-    /// The anti-alias filter could not be designed (should not happen for valid rates).
-    #[error(transparent)]
-    Filter(#[from] FilterError),
-}
+pub use crate::transforms::band_limited::ResampleError;
+use crate::transforms::filter::{ChannelFilter, FilterConfig};
 
 /// One joint's rotation channels: axes in listed order and their frame indices.
 #[derive(Debug, Clone)]

@@ -11,6 +11,7 @@
 //! (rayon).
 
 pub mod mlp;
+pub mod params;
 pub mod rprop;
 
 use std::collections::BTreeMap;

@@ -5,23 +5,12 @@
 //! Γ is the mean difference there, and the source style's mean pose on that timeline is kept
 //! so that a new take can be matched to it when Γ is applied.
 
-use serde::{Deserialize, Serialize};
-
+use super::delta::{DtwReference, StyleDelta};
+use super::piecewise::BuildSettings;
 use super::piecewise::average;
-use super::{BuildSettings, StyleDelta};
 use crate::frame::Motion;
 use crate::restyle::dtw::{centred, matched, path, pose_rows};
 use crate::skeleton::Skeleton;
-
-/// What applying a DTW-aligned Γ matches a take to.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DtwReference {
-    /// The Sakoe-Chiba band, as a fraction of the longer sequence.
-    pub band: f64,
-    /// The source style's mean pose per template frame: changed joints × 3 (rotation vectors).
-    pub pose: Vec<f32>,
-}
 
 /// `motion`'s frames laid on a timeline of `len` frames: frame `j` is the take's frame matched
 /// to `j` (`to_take[j]`).
@@ -74,25 +63,4 @@ pub fn build_dtw(
         pose: pose.iter().map(|v| *v as f32).collect(),
     });
     Some(delta)
-}
-
-impl DtwReference {
-    /// For each frame of `motion`, the template frame matched to it (the changed joints are
-    /// `joints` of `skeleton`).
-    pub fn template_frames(
-        &self,
-        skeleton: &Skeleton,
-        joints: &[usize],
-        motion: &Motion,
-    ) -> Vec<usize> {
-        let dim = 3 * joints.len();
-        let reference: Vec<f64> = self.pose.iter().map(|v| *v as f64).collect();
-        let p = path(
-            &centred(&pose_rows(skeleton, joints, motion), dim),
-            &centred(&reference, dim),
-            dim,
-            self.band,
-        );
-        matched(&p, motion.len())
-    }
 }

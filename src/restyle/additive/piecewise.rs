@@ -3,9 +3,10 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 
-use super::{DeltaJoint, StyleDelta, low_pass, rotation};
+use super::delta::{DeltaJoint, StyleDelta};
 use crate::frame::Motion;
 use crate::restyle::align::{self, Critical};
+use crate::restyle::joints::{low_pass, rotation};
 use crate::skeleton::Skeleton;
 
 /// How Γ is built.

@@ -1,6 +1,12 @@
 //! The additive model recovers known offsets and applies them exactly.
 use super::*;
+use nalgebra::{UnitQuaternion, Vector3};
+
 use crate::clip::Clip;
+use crate::frame::Motion;
+use crate::restyle::align::{self, Critical};
+use crate::restyle::joints::rotation;
+use crate::skeleton::euler::from_matrix_near;
 
 fn clip(name: &str) -> Clip {
     Clip::read(

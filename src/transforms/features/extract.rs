@@ -2,7 +2,9 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use super::{Column, FeatureConfig, FeatureError, FeatureKind, HeadingFrame, JointSelection, Unit};
+use super::config::{
+    Column, FeatureConfig, FeatureError, FeatureKind, HeadingFrame, JointSelection, Unit,
+};
 use crate::skeleton::canonical::{CanonicalJoint, CanonicalMap};
 use crate::skeleton::euler::{about_up, from_matrix, heading, to_matrix, wrap_degrees};
 use crate::skeleton::kinematics::{ForwardKinematics, Pose};

@@ -1,0 +1,283 @@
+//! `motif eval classify`, `motif eval segment` and `motif eval restyle`.
+
+use std::path::PathBuf;
+
+use clap::{Args, Subcommand};
+
+use super::model_input::{load, model_clips};
+use super::report::{document, write_report};
+use super::{ConfigArgs, Reported, SegmenterArgs};
+use motif::recognizer::Method;
+use motif::{eval, train};
+
+/// `motif eval …`.
+#[derive(Subcommand)]
+pub enum EvalCommand {
+    /// Classify every labelled clip in a folder and print the thesis's Table 7.5 layout.
+    Classify(EvalArgs),
+    /// Segment padded streams of the model's held-out clips and print the Table 7.3 layout.
+    Segment(EvalSegmentArgs),
+    /// Restyle the model's held-out takes with its style differences; Tables 7.7–7.8.
+    Restyle(super::restyle::EvalRestyleArgs),
+}
+
+/// Arguments of `motif eval segment`.
+#[derive(Args)]
+pub struct EvalSegmentArgs {
+    /// The model file (with a background model and held-out clips).
+    #[arg(long, value_name = "FILE")]
+    model: PathBuf,
+    /// A folder holding the model's held-out action and distractor clips (scanned recursively).
+    #[arg(long, value_name = "DIR")]
+    data: PathBuf,
+    /// Seed of the padding draw.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The full report as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Also write a report into DIR: index.html and report.md with the table and a few test
+    /// streams drawn (likelihoods over time, segments found against the true pieces).
+    #[arg(long, value_name = "DIR")]
+    report: Option<PathBuf>,
+    /// Use the clips the model was trained on instead of its held-out ones: for choosing
+    /// settings without looking at the validation clips.
+    #[arg(long)]
+    training: bool,
+    /// `online` (the HMM segmenter) or the thesis's nearest-neighbour search over the whole
+    /// stream (`knn-abs`, `knn-euclid`, or `dtw`: subsequence DTW), offline.
+    #[arg(long, value_enum, default_value = "online")]
+    method: SegmentMethod,
+    #[command(flatten)]
+    segmenter: SegmenterArgs,
+    #[command(flatten)]
+    extra: ConfigArgs,
+}
+
+/// How `motif eval segment` and `motif segment` find segments.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SegmentMethod {
+    /// The online HMM segmenter.
+    Online,
+    /// The thesis's exhaustive window search with the HMMs (`motif segment` only).
+    Exhaustive,
+    /// Nearest neighbour, absolute difference.
+    KnnAbs,
+    /// Nearest neighbour, pseudo-Euclidean.
+    KnnEuclid,
+    /// Nearest neighbour by subsequence DTW.
+    Dtw,
+}
+
+impl SegmentMethod {
+    /// The nearest-neighbour metric, for those methods.
+    pub fn metric(self) -> Option<motif::model::knn::Metric> {
+        use motif::model::knn::Metric;
+        match self {
+            SegmentMethod::KnnAbs => Some(Metric::Abs),
+            SegmentMethod::KnnEuclid => Some(Metric::Euclid),
+            SegmentMethod::Dtw => Some(Metric::Dtw),
+            _ => None,
+        }
+    }
+}
+
+fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
+    let recognizer = load(&args.model)?;
+    let maps = args.extra.maps()?;
+    let schemes = args.extra.schemes()?;
+    let name = |c: &train::Selected| {
+        c.path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    let mut actions = model_clips(&recognizer, &args.data, &schemes)?;
+    let info = &recognizer.info;
+    if args.training {
+        actions.retain(|c| info.training_files.contains(&name(c)));
+    } else {
+        actions.retain(|c| info.validation_files.contains(&name(c)));
+    }
+    let distractor_map = recognizer
+        .info
+        .distractors
+        .iter()
+        .map(|d| (d.clone(), "background".to_string()))
+        .collect();
+    let mut distractors = train::select(
+        std::slice::from_ref(&args.data),
+        &distractor_map,
+        None,
+        &schemes,
+    )?;
+    // Distractor clips the background saw are the ones not held out.
+    distractors.retain(|c| info.validation_distractors.contains(&name(c)) != args.training);
+    if actions.is_empty() {
+        return Err(Reported(format!(
+            "{}: none of the model's {} clips are here",
+            args.data.display(),
+            if args.training {
+                "training"
+            } else {
+                "held-out"
+            }
+        ))
+        .into());
+    }
+    let config = args.segmenter.config()?;
+    if args.method == SegmentMethod::Exhaustive {
+        return Err(Reported(
+            "eval segment: --method exhaustive is too slow for the whole evaluation; run it per file with motif segment".into(),
+        )
+        .into());
+    }
+    if args.method.metric().is_some() && recognizer.knn.is_none() {
+        return Err(Reported(format!(
+            "{}: the model has no nearest-neighbour references",
+            args.model.display()
+        ))
+        .into());
+    }
+    let report = eval::segmentation::evaluate(
+        &recognizer,
+        &actions,
+        &distractors,
+        &maps,
+        config,
+        args.seed,
+        args.method.metric(),
+    );
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", report.to_text());
+    }
+    if let Some(dir) = &args.report {
+        let mut doc = document("motif: segmentation");
+        motif::report::segment::add(&mut doc, &report)?;
+        write_report(&doc, dir)?;
+    }
+    Ok(())
+}
+
+/// Arguments of `motif eval classify`.
+#[derive(Args)]
+pub struct EvalArgs {
+    /// The model file.
+    #[arg(long, value_name = "FILE")]
+    model: PathBuf,
+    /// A folder of labelled clips (scanned recursively).
+    #[arg(long, value_name = "DIR")]
+    data: PathBuf,
+    /// Only the clips the model held out for validation.
+    #[arg(long)]
+    validation: bool,
+    /// Leave out the clips the model was trained on.
+    #[arg(long)]
+    exclude_training: bool,
+    /// The full report as JSON.
+    #[arg(long)]
+    json: bool,
+    /// The classifiers to evaluate, comma-separated (default: hmm); each gets its table, then
+    /// a comparison.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "hmm")]
+    method: Vec<Method>,
+    /// For the nearest-neighbour methods: the thesis's greedy extension (the nearest
+    /// test-reference pair of all decided first, both set aside, and again).
+    #[arg(long)]
+    greedy: bool,
+    /// Also write a report into DIR: index.html and report.md with the tables, SVG confusion
+    /// matrices, accuracy bars and likelihood curves.
+    #[arg(long, value_name = "DIR")]
+    report: Option<PathBuf>,
+    #[command(flatten)]
+    extra: ConfigArgs,
+}
+
+/// Evaluates a model on a folder.
+pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
+    let args = match command {
+        EvalCommand::Classify(args) => args,
+        EvalCommand::Segment(args) => return eval_segment(args),
+        EvalCommand::Restyle(args) => return super::restyle::eval_restyle(args),
+    };
+    let recognizer = load(&args.model)?;
+    let maps = args.extra.maps()?;
+    let schemes = args.extra.schemes()?;
+    let mut clips = model_clips(&recognizer, &args.data, &schemes)?;
+    let name = |c: &train::Selected| {
+        c.path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    if args.validation {
+        clips.retain(|c| recognizer.info.validation_files.contains(&name(c)));
+    }
+    if args.exclude_training {
+        clips.retain(|c| !recognizer.info.training_files.contains(&name(c)));
+    }
+    if clips.is_empty() {
+        return Err(Reported(format!(
+            "{}: no labelled clips of the model's classes to evaluate",
+            args.data.display()
+        ))
+        .into());
+    }
+    let mut reports = Vec::new();
+    for &method in &args.method {
+        if !recognizer.methods().contains(&method) {
+            return Err(Reported(format!(
+                "{}: the model has no {} classifier (it has: {})",
+                args.model.display(),
+                method.name(),
+                recognizer
+                    .methods()
+                    .iter()
+                    .map(|m| m.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+            .into());
+        }
+        let report = match method.metric() {
+            Some(metric) if args.greedy => {
+                eval::evaluate_greedy(&recognizer, &clips, &maps, metric, method)
+            }
+            _ => eval::evaluate(&recognizer, &clips, &maps, method),
+        };
+        if !args.json {
+            if args.method.len() > 1 {
+                println!("== {}", method.name());
+            }
+            print!("{}", report.to_text());
+        }
+        reports.push(report);
+    }
+    if let Some(dir) = &args.report {
+        super::plot::classify_report(dir, &recognizer, &maps, &clips, &reports)?;
+    }
+    if args.json {
+        if reports.len() == 1 {
+            println!("{}", serde_json::to_string_pretty(&reports[0])?);
+        } else {
+            println!("{}", serde_json::to_string_pretty(&reports)?);
+        }
+    } else if reports.len() > 1 {
+        println!(
+            "\n{:<11} {:>8} {:>8} {:>12}",
+            "method", "action", "style", "ms per clip"
+        );
+        for r in &reports {
+            println!(
+                "{:<11} {:>7.2}% {:>7.2}% {:>12.2}",
+                r.method.name(),
+                100.0 * r.action_accuracy,
+                100.0 * r.style_accuracy,
+                1e3 * r.seconds_per_clip
+            );
+        }
+    }
+    Ok(())
+}
