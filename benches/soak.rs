@@ -15,7 +15,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use motif::clip::Clip;
-use motif::engine::osc::encode_frame;
+use motif::codec::osc::encode_frame;
 use motif::transforms::resample;
 
 fn env(name: &str, default: u64) -> u64 {

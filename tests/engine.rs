@@ -101,7 +101,7 @@ fn malformed_datagrams_are_counted_and_never_disturb_valid_frames() {
         socket.send_to(bytes, &to).unwrap();
     };
     let frame = |p: &str, n: u64| {
-        motif::engine::osc::encode_frame(p, n, clip.motion.frame(n as usize), None)
+        motif::codec::osc::encode_frame(p, n, clip.motion.frame(n as usize), None)
     };
     let mut x = 0x9E37_79B9_u32;
     let mut random = |len: usize| -> Vec<u8> {
@@ -156,7 +156,7 @@ fn malformed_datagrams_are_counted_and_never_disturb_valid_frames() {
             send(&frame("b", t.saturating_sub(3))); // late
             // The wrong number of channels for the skeleton.
             let short = &clip.motion.frame(t as usize)[..5];
-            send(&motif::engine::osc::encode_frame(
+            send(&motif::codec::osc::encode_frame(
                 "a",
                 100_000 + t,
                 short,
@@ -319,7 +319,7 @@ fn a_recorded_session_replays_to_the_same_events() {
 /// positions, packets built in Tracker's layout) comes out as the same walk segment.
 #[test]
 fn a_walk_from_vicon_tracker_packets_is_segmented() {
-    use motif::engine::vicon::{ViconObject, ViconPacket, encode};
+    use motif::codec::vicon::{ViconObject, encode};
     use motif::skeleton::Axis;
     let engine = start(
         "[vicon]\nbind = \"127.0.0.1:0\"\nperformer = \"tracker\"\n\n\
@@ -339,7 +339,7 @@ fn a_walk_from_vicon_tracker_packets_is_segmented() {
             .enumerate()
             .map(|(i, j)| ViconObject {
                 id: i as u8,
-                name: j.name.clone(),
+                name: j.name.as_bytes(),
                 translation_mm: (pose.positions[i] * 10.0).into(),
                 rotation_rad: motif::skeleton::euler::from_matrix(
                     &[Axis::X, Axis::Y, Axis::Z],
@@ -347,13 +347,9 @@ fn a_walk_from_vicon_tracker_packets_is_segmented() {
                 )
                 .map(f64::to_radians),
             })
-            .collect();
-        let packet = ViconPacket {
-            frame_number: 5_000 + t as u32,
-            objects,
-        };
+            .collect::<Vec<_>>();
         socket
-            .send_to(&encode(&packet), ("127.0.0.1", port))
+            .send_to(&encode(5_000 + t as u32, &objects), ("127.0.0.1", port))
             .unwrap();
         if t % 3 == 0 {
             socket.send_to(b"\x01\x00", ("127.0.0.1", port)).unwrap(); // truncated
@@ -406,17 +402,17 @@ fn a_walk_as_marker_positions_is_segmented() {
         let n = t as u64;
         socket
             .send_to(
-                &motif::engine::osc::encode_markers("mk", n, &positions, None),
+                &motif::codec::osc::encode_markers("mk", n, &positions, None),
                 to,
             )
             .unwrap();
         if t % 10 == 0 {
             socket
-                .send_to(&motif::engine::osc::encode_frame("mk", n, frame, None), to)
+                .send_to(&motif::codec::osc::encode_frame("mk", n, frame, None), to)
                 .unwrap();
             socket
                 .send_to(
-                    &motif::engine::osc::encode_markers("joints", n, &positions, None),
+                    &motif::codec::osc::encode_markers("joints", n, &positions, None),
                     to,
                 )
                 .unwrap();

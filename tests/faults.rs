@@ -13,7 +13,7 @@ use common::engine::{WALK, of, start};
 
 const SESSION: &str = "replay/sessions/walk-run-dash-walk.bvh.gz";
 use motif::clip::Clip;
-use motif::engine::osc::encode_frame;
+use motif::codec::osc::encode_frame;
 use serde_json::Value;
 
 /// A seeded xorshift in [0, 1).

@@ -246,7 +246,7 @@ impl Target {
             .socket
             .recv(&mut buf)
             .expect("no restyled frame within 5 s");
-        let mut d = motif::engine::osc::decode(&buf[..n], 65_536);
+        let mut d = motif::codec::osc::decode(&buf[..n], 65_536);
         assert_eq!(d.frames.len(), 1, "{:?}", d.rejected);
         let f = d.frames.remove(0);
         (f.performer, f.number, f.values)
@@ -263,7 +263,7 @@ fn lock_step(
     number: u64,
     values: &[f64],
 ) -> Vec<f64> {
-    let bytes = motif::engine::osc::encode_frame(performer, number, values, None);
+    let bytes = motif::codec::osc::encode_frame(performer, number, values, None);
     engine.send_to(&bytes, ("127.0.0.1", port)).unwrap();
     let (who, got, out) = target.next();
     assert_eq!((who.as_str(), got), (performer, number));
@@ -444,13 +444,13 @@ fn style_requests_over_osc_and_the_websocket_are_applied_or_refused_with_a_reaso
     next_event(&mut ws, "hello");
     let socket = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
     let osc_style = |from: &str, to: &str, weight: f64| {
-        let command = motif::engine::restyle::StyleCommand {
+        let command = motif::codec::osc::StyleCommand {
             performer: "p1".into(),
             from: from.into(),
             to: to.into(),
             weight,
         };
-        let bytes = motif::engine::osc::encode_style(&command);
+        let bytes = motif::codec::osc::encode_style(&command);
         socket.send_to(&bytes, ("127.0.0.1", engine.port)).unwrap();
     };
     let frames: Vec<Vec<f64>> = clip.motion.frames().map(|f| f.to_vec()).collect();

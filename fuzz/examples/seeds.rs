@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 
 use motif::clip::Clip;
 use motif::codec::bvh;
-use motif::engine::osc;
-use motif::engine::restyle::StyleCommand;
-use motif::engine::vicon::{self, ViconObject, ViconPacket};
+use motif::codec::osc;
+use motif::codec::osc::StyleCommand;
+use motif::codec::vicon::{self, ViconObject};
 use motif::frame::Motion;
 
 fn write(target: &str, name: &str, bytes: &[u8]) {
@@ -84,9 +84,9 @@ fn main() {
     };
     write("osc", "style", &osc::encode_style(&style));
     // Vicon: one and three objects.
-    let object = |id: u8, name: &str| ViconObject {
+    let object = |id: u8, name: &'static str| ViconObject {
         id,
-        name: name.into(),
+        name: name.as_bytes(),
         translation_mm: [10.0, -20.5, 1000.0],
         rotation_rad: [0.1, -0.2, 0.3],
     };
@@ -97,11 +97,7 @@ fn main() {
             vec![object(0, "Hips"), object(1, "LeftFoot"), object(2, "Wand")],
         ),
     ] {
-        let packet = ViconPacket {
-            frame_number: 42,
-            objects,
-        };
-        write("vicon", name, &vicon::encode(&packet));
+        write("vicon", name, &vicon::encode(42, &objects));
     }
     // Configs: every shipped engine and training config.
     for p in files(&root.join("config"), ".toml")

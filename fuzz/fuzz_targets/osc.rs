@@ -4,7 +4,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use motif::engine::osc;
+use motif::codec::osc;
 
 fuzz_target!(|data: &[u8]| {
     let d = osc::decode(data, 65_507);

@@ -3,11 +3,13 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use motif::engine::vicon;
+use motif::codec::vicon;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(packet) = vicon::decode(data) {
-        for o in &packet.objects {
+        let objects: Vec<vicon::ViconObject> = packet.objects().collect();
+        assert_eq!(objects.len(), packet.len());
+        for o in &objects {
             assert!(
                 o.translation_mm
                     .iter()
@@ -15,8 +17,9 @@ fuzz_target!(|data: &[u8]| {
                     .all(|v| v.is_finite())
             );
         }
-        let again = vicon::decode(&vicon::encode(&packet)).expect("what motif encodes, it decodes");
+        let bytes = vicon::encode(packet.frame_number, &objects);
+        let again = vicon::decode(&bytes).expect("what motif encodes, it decodes");
         assert_eq!(again.frame_number, packet.frame_number);
-        assert_eq!(again.objects.len(), packet.objects.len());
+        assert!(again.objects().eq(objects.iter().copied()));
     }
 });

@@ -11,8 +11,8 @@ use super::Reported;
 use super::engine::{
     DEFAULT_CONFIG, DEMO_SESSION, engine, frames, load_config, play, shutdown_signal, summary,
 };
+use motif::codec::osc::FrameMessage;
 use motif::engine::config::WebSocketConfig;
-use motif::engine::osc::FrameMessage;
 
 /// Arguments of `motif demo`.
 #[derive(Args)]

@@ -9,10 +9,10 @@ use clap::Args;
 
 use super::Reported;
 use motif::clip::Clip;
+use motif::codec::osc::{self, FrameMessage};
 use motif::config::ConfigError;
 use motif::engine::config::EngineConfig;
 use motif::engine::listen::{Sockets, receive};
-use motif::engine::osc::{self, FrameMessage};
 use motif::engine::record::Stamp;
 use motif::engine::{Engine, Report};
 use motif::frame::{Motion, nominal_fps};

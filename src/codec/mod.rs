@@ -1,3 +1,6 @@
-//! Codecs: bytes ⇄ values, no I/O. Files and sockets are opened by the caller.
+//! Codecs: bytes ⇄ values, no I/O. Files and sockets are opened by the caller; nothing here
+//! imports from above the ground layer (`skeleton`, `frame`).
 
 pub mod bvh;
+pub mod osc;
+pub mod vicon;

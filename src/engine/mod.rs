@@ -24,7 +24,6 @@ pub mod listen;
 pub mod markers;
 pub mod monitor;
 pub mod mqtt;
-pub mod osc;
 pub mod osc_out;
 pub mod performer;
 pub mod pose;
@@ -46,11 +45,11 @@ use crossbeam_channel::{Sender, TrySendError, bounded};
 use serde_json::Value;
 
 use crate::clip::Clip;
+use crate::codec::osc::{self, FrameMessage, Rejection};
 use crate::recognizer::Recognizer;
 use crate::segment::SegmenterConfig;
 use crate::skeleton::Skeleton;
 use config::{EngineConfig, Rate};
-use osc::{FrameMessage, Rejection};
 use performer::{Input, Pipeline};
 
 /// Why the engine cannot start.
@@ -483,16 +482,8 @@ impl Engine {
         let Some((mapper, mut frame, is_markers)) = self.vicon.take() else {
             return;
         };
-        match vicon::decode(bytes) {
-            Err(e) => {
-                let reason = match e {
-                    vicon::ViconError::Truncated => "vicon_truncated",
-                    vicon::ViconError::ItemSize(_) => "vicon_item_size",
-                    vicon::ViconError::Trailing(_) => "vicon_trailing_bytes",
-                    vicon::ViconError::NonFinite => "vicon_non_finite",
-                };
-                self.count_rejection(reason);
-            }
+        match crate::codec::vicon::decode(bytes) {
+            Err(e) => self.count_rejection(e.name()),
             Ok(packet) => {
                 if mapper.frame(&packet, &mut frame) == 0 {
                     self.count_rejection("vicon_no_mapped_object");

@@ -7,7 +7,6 @@
 
 use std::sync::Arc;
 
-use serde::Serialize;
 use serde_json::Value;
 
 use std::path::PathBuf;
@@ -15,12 +14,14 @@ use std::path::PathBuf;
 use super::config::{Rate, SNAP_RATES};
 use super::events::{FrameMap, event_json};
 use super::pose::PoseStream;
-use super::restyle::{self, LiveRestyleConfig, Stage, StyleCommand};
+use super::restyle::{self, LiveRestyleConfig, Stage};
 use super::ws::Metrics;
+use crate::codec::osc::StyleCommand;
 use crate::recognizer::Recognizer;
 use crate::segment::{SegmentError, Segmenter, SegmenterConfig};
+use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMaps;
-use crate::skeleton::{ChannelKind, Skeleton};
+use crate::transforms::gap::GapBridge;
 use crate::transforms::resample::{ResampleError, StreamResampler};
 
 /// A frame for a performer.
@@ -36,26 +37,9 @@ pub struct Input {
     pub arrival: f64,
 }
 
-/// What happened to a performer's frames.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
-pub struct PerformerCounts {
-    /// Frames that reached the pipeline.
-    pub received: u64,
-    /// Frames dropped before the pipeline because its queue was full.
-    pub dropped: u64,
-    /// Frames with the wrong number of channels for the skeleton.
-    pub wrong_channels: u64,
-    /// Frames numbered below the last one taken.
-    pub out_of_order: u64,
-    /// Frames numbered the same as the last one taken.
-    pub duplicated: u64,
-    /// Gaps too long to bridge (each restarted the stage).
-    pub gaps: u64,
-    /// Frames interpolated into short gaps.
-    pub bridged: u64,
-    /// Frames with non-finite values.
-    pub non_finite: u64,
-}
+/// What happened to a performer's frames: the segmenter's counters type, with the pipeline's
+/// own (received, dropped, duplicated) beside them.
+pub type PerformerCounts = crate::segment::InputCounts;
 
 /// Why a performer's pipeline cannot be built.
 #[derive(Debug, thiserror::Error)]
@@ -77,7 +61,8 @@ struct Running {
     segmenter: Segmenter,
     last: Option<u64>,
     previous: Vec<f64>,
-    scratch: Vec<f64>,
+    /// Fills short gaps in the frame numbers at the input rate.
+    bridge: GapBridge,
     /// Model frame number of the resampler's next output.
     out_next: u64,
     /// The resampler's content delay in input frames: a model frame's content is this much
@@ -95,7 +80,6 @@ pub struct Pipeline {
     maps: CanonicalMaps,
     rate: Rate,
     config: SegmenterConfig,
-    rotation: Vec<bool>,
     pending: Vec<Input>,
     running: Option<Running>,
     counts: PerformerCounts,
@@ -151,15 +135,6 @@ impl Pipeline {
     ) -> Result<Pipeline, PipelineError> {
         // Fail now, not at the first frame, if the model cannot run on this skeleton.
         Segmenter::new(&recognizer, &skeleton, &maps, config)?;
-        let rotation = skeleton
-            .joints()
-            .iter()
-            .flat_map(|j| {
-                j.channels
-                    .iter()
-                    .map(|c| matches!(c, ChannelKind::Rotation(_)))
-            })
-            .collect();
         Ok(Pipeline {
             name: name.to_string(),
             recognizer,
@@ -167,7 +142,6 @@ impl Pipeline {
             maps,
             rate,
             config,
-            rotation,
             pending: Vec::new(),
             running: None,
             counts: PerformerCounts::default(),
@@ -227,10 +201,9 @@ impl Pipeline {
     pub fn counts(&self) -> PerformerCounts {
         let mut c = self.counts;
         if let Some(r) = &self.running {
-            let s = r.segmenter.input_counts();
-            c.bridged += s.bridged;
-            c.gaps += s.gaps;
-            c.non_finite = s.non_finite;
+            // The pipeline counts what it drops before the segmenter (and, when it resamples,
+            // bridges and non-finite frames); the segmenter what it drops and bridges itself.
+            c += r.segmenter.input_counts();
         }
         c
     }
@@ -312,7 +285,7 @@ impl Pipeline {
             segmenter,
             last: None,
             previous: vec![0.0; channels],
-            scratch: vec![0.0; channels],
+            bridge: GapBridge::new(&self.skeleton),
             out_next: 0,
             delay_in,
             poses: self.poses.as_ref().map(|(fps, metrics)| {
@@ -326,7 +299,7 @@ impl Pipeline {
     pub fn push(&mut self, input: Input, emit: &mut dyn FnMut(Value)) {
         self.counts.received += 1;
         if input.values.len() != self.skeleton.channel_count() {
-            self.counts.wrong_channels += 1;
+            self.counts.wrong_length += 1;
             return;
         }
         if self.running.is_none() {
@@ -416,7 +389,7 @@ impl Pipeline {
             segmenter,
             last,
             previous,
-            scratch,
+            bridge,
             out_next,
             ..
         } = run;
@@ -442,23 +415,15 @@ impl Pipeline {
                     resampler.reset();
                     *out_next = (input.number as f64 * ratio).round() as u64;
                 } else {
-                    for i in 1..=gap {
-                        let t = i as f64 / (gap + 1) as f64;
-                        for (c, v) in scratch.iter_mut().enumerate() {
-                            let (a, b) = (previous[c], input.values[c]);
-                            let step = if self.rotation[c] {
-                                crate::skeleton::euler::wrap_degrees(b - a)
-                            } else {
-                                b - a
-                            };
-                            *v = a + step * t;
-                        }
-                        self.counts.bridged += 1;
-                        resampler.process(scratch, |frame| {
+                    bridge.start(previous);
+                    let bridged = &mut self.counts.bridged;
+                    bridge.fill(&input.values, gap, |_, missing| {
+                        *bridged += 1;
+                        resampler.process(missing, |frame| {
                             segmenter.process_numbered(*out_next, frame, &mut out);
                             *out_next += 1;
                         });
-                    }
+                    });
                 }
             }
         }
@@ -537,5 +502,49 @@ mod tests {
             })
             .collect();
         assert_eq!(estimate(&frames), Some(60.0));
+    }
+
+    /// Non-finite frames are counted at any input rate: at the model's (the segmenter drops
+    /// them) and at another (the pipeline drops them before resampling; its count used to be
+    /// overwritten by the segmenter's, which never saw them).
+    #[test]
+    fn non_finite_frames_are_counted_at_every_input_rate() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let model = Arc::new(Recognizer::load(&root.join("models/default.motif")).unwrap());
+        let clip =
+            crate::clip::Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"))
+                .unwrap();
+        for fps in [30.0, 120.0] {
+            let mut pipeline = Pipeline::new(
+                "p",
+                model.clone(),
+                clip.skeleton.clone(),
+                Rate::Fixed(fps),
+                SegmenterConfig::default(),
+                CanonicalMaps::builtin(),
+            )
+            .unwrap();
+            let mut sent_nan = 0;
+            for (i, frame) in clip.motion.frames().take(200).enumerate() {
+                let mut values = frame.to_vec();
+                if i % 20 == 7 {
+                    values[5] = f64::NAN;
+                    sent_nan += 1;
+                }
+                let input = Input {
+                    number: i as u64,
+                    values,
+                    capture_time: None,
+                    arrival: i as f64 / fps,
+                };
+                pipeline.push(input, &mut |_| {});
+            }
+            let c = pipeline.counts();
+            assert_eq!(
+                (c.received, c.non_finite),
+                (200, sent_nan),
+                "{fps} fps: {c:?}"
+            );
+        }
     }
 }

@@ -24,6 +24,7 @@ use serde_json::{Value, json};
 
 use super::performer::Input;
 use super::record::{Recorder, file_stem};
+use crate::codec::osc::StyleCommand;
 use crate::recognizer::Recognizer;
 use crate::restyle::additive::{Space, StyleDelta};
 use crate::restyle::live::LiveRestyler;
@@ -88,44 +89,6 @@ impl LiveRestyleConfig {
             problems.push("restyle.from and restyle.to go together".into());
         }
         problems
-    }
-}
-
-/// A style request for one performer.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct StyleCommand {
-    /// Whose frames.
-    pub performer: String,
-    /// The source style (r1).
-    pub from: String,
-    /// The target style (r2).
-    pub to: String,
-    /// How far: 0 is the input, 1 the target style.
-    pub weight: f64,
-}
-
-impl StyleCommand {
-    /// Reads a WebSocket request: `{"command": "style", "performer": ..., "from": ...,
-    /// "to": ..., "weight": ...}`.
-    pub fn from_json(text: &str) -> Result<StyleCommand, String> {
-        #[derive(Deserialize)]
-        #[serde(deny_unknown_fields)]
-        struct Request {
-            command: String,
-            #[serde(flatten)]
-            style: StyleCommand,
-        }
-        let r: Request = serde_json::from_str(text).map_err(|e| format!("bad request: {e}"))?;
-        if r.command != "style" {
-            return Err(format!(
-                "unknown command {:?} (the one command is \"style\")",
-                r.command
-            ));
-        }
-        if !r.style.weight.is_finite() {
-            return Err("the weight is not a number".into());
-        }
-        Ok(r.style)
     }
 }
 
@@ -279,7 +242,7 @@ impl Stage {
         self.restyler.observe_action(action);
         self.restyler.process(&input.values, &mut self.out);
         if let Some((socket, target)) = &self.socket {
-            let bytes = super::osc::encode_frame(
+            let bytes = crate::codec::osc::encode_frame(
                 &self.performer,
                 input.number,
                 &self.out,

@@ -9,8 +9,8 @@ use serde_json::Value;
 
 use super::performer::{Input, Pipeline};
 use super::record::Recorder;
-use super::restyle::StyleCommand;
 use super::ws::Metrics;
+use crate::codec::osc::StyleCommand;
 
 /// Everything a performer's thread owns.
 pub(super) struct Worker {

@@ -138,7 +138,7 @@ impl Metrics {
                 for (what, n) in [
                     ("received", c.received),
                     ("dropped", c.dropped),
-                    ("wrong_channels", c.wrong_channels),
+                    ("wrong_channels", c.wrong_length),
                     ("out_of_order", c.out_of_order),
                     ("duplicated", c.duplicated),
                     ("bridged", c.bridged),
@@ -255,7 +255,7 @@ impl Hub {
         let Some(controls) = &self.controls else {
             return refused("this engine takes no requests".into());
         };
-        match super::restyle::StyleCommand::from_json(text) {
+        match crate::codec::osc::StyleCommand::from_json(text) {
             Ok(command) => controls
                 .send(command)
                 .err()

@@ -77,19 +77,45 @@ impl Default for SegmenterConfig {
     }
 }
 
-/// What the stage did with odd input frames.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+/// What happened to a stream's frames: the one set of counters of the segmenter and of a
+/// performer's pipeline (whose `counters` events and `/metrics` samples are these, under the
+/// serialised names; `repeated` is the segmenter's alone and is not sent).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct InputCounts {
+    /// Frames that reached the pipeline.
+    pub received: u64,
+    /// Frames dropped before the pipeline because its queue was full.
+    pub dropped: u64,
+    /// Frames of the wrong length (channels) for the skeleton: dropped.
+    #[serde(rename = "wrong_channels")]
+    pub wrong_length: u64,
+    /// Frames whose number is before the last one seen (late; with the segmenter alone, also
+    /// duplicated): dropped.
+    pub out_of_order: u64,
+    /// Frames numbered the same as the last one taken (counted by the pipeline): dropped.
+    pub duplicated: u64,
+    /// Gaps too long to bridge: each ended the open segment and restarted the stage.
+    pub gaps: u64,
+    /// Frames put in by interpolation where frame numbers (or dropped frames) left a short gap.
+    pub bridged: u64,
     /// Frames with a NaN or infinite value: dropped (a gap, bridged like a missing frame).
     pub non_finite: u64,
     /// Frames identical to the one before (a frozen source): kept (their velocity is 0).
+    #[serde(skip)]
     pub repeated: u64,
-    /// Frames of the wrong length: dropped.
-    pub wrong_length: u64,
-    /// Frames whose number is not after the last one seen (late or duplicated): dropped.
-    pub out_of_order: u64,
-    /// Frames put in by interpolation where frame numbers (or dropped frames) left a short gap.
-    pub bridged: u64,
-    /// Gaps too long to bridge: each ended the open segment and restarted the stage.
-    pub gaps: u64,
+}
+
+impl std::ops::AddAssign for InputCounts {
+    /// Adds every counter (a pipeline's own and its segmenter's).
+    fn add_assign(&mut self, other: InputCounts) {
+        self.received += other.received;
+        self.dropped += other.dropped;
+        self.wrong_length += other.wrong_length;
+        self.out_of_order += other.out_of_order;
+        self.duplicated += other.duplicated;
+        self.gaps += other.gaps;
+        self.bridged += other.bridged;
+        self.non_finite += other.non_finite;
+        self.repeated += other.repeated;
+    }
 }

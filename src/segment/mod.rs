@@ -47,6 +47,7 @@ use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::transforms::features::FeatureExtractor;
 use crate::transforms::filter::ChannelFilter;
+use crate::transforms::gap::GapBridge;
 use decoder::{Decoder, Span};
 use event::Pending;
 
@@ -116,9 +117,8 @@ pub struct Segmenter {
     next_number: u64,
     /// Longest gap bridged, in frames.
     max_gap: u64,
-    /// Which channels are rotations (interpolated the short way round when bridging).
-    rotation: Vec<bool>,
-    scratch: Vec<f64>,
+    /// Fills short gaps in the frame numbers.
+    bridge: GapBridge,
 }
 
 impl Segmenter {
@@ -263,16 +263,7 @@ impl Segmenter {
             last_number: None,
             next_number: 0,
             max_gap: (config.bridge_gap_s.max(0.0) * pre.fps).round() as u64,
-            rotation: skeleton
-                .joints()
-                .iter()
-                .flat_map(|j| {
-                    j.channels
-                        .iter()
-                        .map(|c| matches!(c, crate::skeleton::ChannelKind::Rotation(_)))
-                })
-                .collect(),
-            scratch: vec![0.0; skeleton.channel_count()],
+            bridge: GapBridge::new(skeleton),
         })
     }
 
@@ -454,22 +445,16 @@ impl Segmenter {
                 self.flush(&mut emit);
                 self.reset();
             } else if gap > 0 {
-                let mut scratch = std::mem::take(&mut self.scratch);
-                for i in 1..=gap {
-                    let t = i as f64 / (gap + 1) as f64;
-                    for (c, out) in scratch.iter_mut().enumerate() {
-                        let (a, b) = (self.previous[c], frame[c]);
-                        let step = if self.rotation[c] {
-                            crate::skeleton::euler::wrap_degrees(b - a)
-                        } else {
-                            b - a
-                        };
-                        *out = a + step * t;
-                    }
+                // Every bridged frame on the straight line from the last frame taken to this
+                // one (each used to start from the bridged frame before it, which bunched them
+                // towards this frame for gaps of two frames or more).
+                let mut bridge = std::mem::take(&mut self.bridge);
+                bridge.start(&self.previous);
+                bridge.fill(frame, gap, |i, f| {
                     self.counts.bridged += 1;
-                    self.take(last + i, &scratch, &mut emit);
-                }
-                self.scratch = scratch;
+                    self.take(last + i, f, &mut emit);
+                });
+                self.bridge = bridge;
             }
         }
         self.take(number, frame, &mut emit);

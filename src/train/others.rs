@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use super::Selected;
 use crate::model::forest::{self, ClassData, Forest, ForestConfig};
 use crate::model::knn::{self, Knn, Reference};
+use crate::skeleton::canonical::CanonicalJoint;
 
 /// `[restyle]` in a training config: which style differences Γ to build (METHOD.md §4).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -294,16 +295,6 @@ impl KnnConfig {
     }
 }
 
-const LOWER: [&str; 7] = [
-    "hips",
-    "left_upper_leg",
-    "left_lower_leg",
-    "left_foot",
-    "right_upper_leg",
-    "right_lower_leg",
-    "right_foot",
-];
-
 /// The references from the training clips' feature rows (`columns` wide, named `names`).
 pub fn build_knn(
     config: &KnnConfig,
@@ -316,7 +307,7 @@ pub fn build_knn(
             KnnJoints::All => true,
             KnnJoints::Lower => {
                 let joint = names[i].split('.').next().unwrap_or("");
-                LOWER.contains(&joint)
+                CanonicalJoint::LOWER7.iter().any(|j| j.name() == joint)
             }
         })
         .collect();

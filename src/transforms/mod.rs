@@ -8,5 +8,6 @@
 pub mod band_limited;
 pub mod features;
 pub mod filter;
+pub mod gap;
 pub mod quantize;
 pub mod resample;

@@ -10,9 +10,11 @@ use std::collections::HashSet;
 
 use nalgebra::Vector3;
 
-use super::cursor::{Cursor, Word};
+use super::cursor::Cursor;
+use super::document::{Bvh, FrameCountPolicy, ParseOptions};
 use super::error::{BvhError, BvhErrorKind, BvhWarning, quote};
-use super::{Bvh, FrameCountPolicy, ParseOptions};
+use super::motion::{motion_header, motion_values};
+use super::words::{eq_keyword, expected, number, word_error};
 use crate::frame::Motion;
 use crate::skeleton::{ChannelKind, Joint, Skeleton};
 
@@ -21,59 +23,6 @@ struct Open {
     index: usize,
     has_offset: bool,
     has_channels: bool,
-}
-
-fn eq_keyword(word: &Word, keyword: &str) -> bool {
-    word.text.eq_ignore_ascii_case(keyword.as_bytes())
-}
-
-fn expected(word: Option<Word>, cursor: &Cursor, what: &'static str) -> BvhError {
-    match word {
-        Some(w) => BvhError {
-            line: w.line,
-            column: w.column,
-            joint: None,
-            kind: BvhErrorKind::Expected {
-                expected: what,
-                found: quote(w.text),
-            },
-        },
-        None => cursor.error(BvhErrorKind::Expected {
-            expected: what,
-            found: quote(b""),
-        }),
-    }
-}
-
-fn word_error(word: &Word, kind: BvhErrorKind) -> BvhError {
-    BvhError {
-        line: word.line,
-        column: word.column,
-        joint: None,
-        kind,
-    }
-}
-
-/// Parses a whole word as a finite `f64`.
-fn number(word: Option<Word>, cursor: &Cursor, what: &'static str) -> Result<f64, BvhError> {
-    let word = word.ok_or_else(|| expected(None, cursor, what))?;
-    let value: f64 = fast_float2::parse(word.text).map_err(|_| {
-        word_error(
-            &word,
-            BvhErrorKind::InvalidNumber {
-                text: quote(word.text),
-            },
-        )
-    })?;
-    if !value.is_finite() {
-        return Err(word_error(
-            &word,
-            BvhErrorKind::NonFinite {
-                text: quote(word.text),
-            },
-        ));
-    }
-    Ok(value)
 }
 
 struct HierarchyReader<'c, 'a> {
@@ -340,145 +289,6 @@ fn hierarchy(
     // The reader lays channels out joint after joint and rejects repeats, so this holds.
     let skeleton = Skeleton::new(joints).expect("the reader builds a consistent skeleton");
     Ok((skeleton, warnings))
-}
-
-/// Strips a case-insensitive prefix from a line's text.
-fn strip_label<'t>(text: &'t [u8], label: &str) -> Option<&'t [u8]> {
-    let n = label.len();
-    (text.len() >= n && text[..n].eq_ignore_ascii_case(label.as_bytes())).then(|| &text[n..])
-}
-
-/// Reads the next non-empty line as `label words`, then an optional `:`, then a value, with any
-/// spacing (`Frames:\t250`, `Frame   Time: .0083333`, `Frames:250`). Returns the value's text
-/// and its position as a [`Word`], so errors about the value point at it.
-fn header_value<'a>(
-    cursor: &mut Cursor<'a>,
-    words: &[&str],
-    expected: &'static str,
-) -> Result<Word<'a>, BvhError> {
-    cursor.skip_whitespace();
-    let line = cursor.rest_of_line();
-    let mut rest = Some(line.text);
-    for word in words {
-        rest = rest.and_then(|r| strip_label(r.trim_ascii_start(), word));
-    }
-    let value = rest
-        .map(|r| r.trim_ascii_start())
-        .map(|r| r.strip_prefix(b":").unwrap_or(r).trim_ascii())
-        .ok_or_else(|| {
-            word_error(
-                &line,
-                BvhErrorKind::Expected {
-                    expected,
-                    found: quote(line.text),
-                },
-            )
-        })?;
-    // The header is ASCII in practice; a byte offset is the character offset there.
-    let offset = value.as_ptr() as usize - line.text.as_ptr() as usize;
-    Ok(Word {
-        text: value,
-        line: line.line,
-        column: line.column + offset,
-    })
-}
-
-/// Reads `Frames: N` and `Frame Time: T`.
-fn motion_header(cursor: &mut Cursor) -> Result<(u64, usize, f64), BvhError> {
-    let value = header_value(cursor, &["Frames"], "Frames:")?;
-    let frames: u64 = std::str::from_utf8(value.text)
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .ok_or_else(|| {
-            word_error(
-                &value,
-                BvhErrorKind::FrameCountSyntax {
-                    text: quote(value.text),
-                },
-            )
-        })?;
-    let frames_line = value.line;
-
-    let value = header_value(cursor, &["Frame", "Time"], "Frame Time:")?;
-    let frame_time = fast_float2::parse::<f64, _>(value.text)
-        .ok()
-        .filter(|t| *t > 0.0 && t.is_finite())
-        .ok_or_else(|| {
-            word_error(
-                &value,
-                BvhErrorKind::FrameTime {
-                    text: quote(value.text),
-                },
-            )
-        })?;
-    Ok((frames, frames_line, frame_time))
-}
-
-/// Reads the motion rows: a stream of numbers, `channels` to a row.
-fn motion_values(
-    cursor: &mut Cursor,
-    channels: usize,
-    declared: u64,
-) -> Result<Vec<f64>, BvhError> {
-    // Never trust the declared count for allocation: every value takes at least two bytes.
-    let bound = cursor.remaining() / 2 + 1;
-    let wanted = usize::try_from(declared)
-        .unwrap_or(usize::MAX)
-        .saturating_mul(channels);
-    let mut values = Vec::with_capacity(wanted.min(bound));
-    let bytes = cursor.bytes();
-    let mut in_row = 0;
-    let mut row_line = 0;
-    loop {
-        cursor.skip_whitespace();
-        let start = cursor.pos();
-        if start >= bytes.len() {
-            break;
-        }
-        if channels == 0 {
-            return Err(cursor.error(BvhErrorKind::ValuesWithoutChannels));
-        }
-        let token_end = bytes[start..]
-            .iter()
-            .position(|b| b.is_ascii_whitespace())
-            .map_or(bytes.len(), |n| start + n);
-        let token = &bytes[start..token_end];
-        let value: f64 = fast_float2::parse(token).map_err(|_| {
-            cursor.error_at(start, BvhErrorKind::InvalidNumber { text: quote(token) })
-        })?;
-        if !value.is_finite() {
-            return Err(cursor.error_at(start, BvhErrorKind::NonFinite { text: quote(token) }));
-        }
-        if in_row == 0 {
-            row_line = cursor.line();
-        }
-        values.push(value);
-        cursor.advance(token.len());
-        in_row += 1;
-        if in_row == channels {
-            in_row = 0;
-            if !cursor.skip_to_line_end() {
-                return Err(cursor.error(BvhErrorKind::RowOverrun {
-                    row: values.len() / channels,
-                    started_line: row_line,
-                    channels,
-                }));
-            }
-        }
-    }
-    if in_row != 0 {
-        return Err(BvhError {
-            line: row_line,
-            column: 1,
-            joint: None,
-            kind: BvhErrorKind::TruncatedRow {
-                row: values.len() / channels + 1,
-                values: in_row,
-                channels,
-            },
-        });
-    }
-    Ok(values)
 }
 
 /// Parses BVH bytes (see [`super::parse_with`]).

@@ -2,6 +2,7 @@
 //! `tests/bvh_corpus.rs`; malformed files in `tests/bvh_malformed.rs`.
 
 use super::*;
+use crate::frame::Motion;
 use crate::skeleton::{Axis, ChannelKind};
 
 const SMALL: &str = "HIERARCHY

@@ -1,4 +1,4 @@
-//! The OSC wire format of motif's input (`docs/PROTOCOL.md`), decoded with `rosc`.
+//! Decoding motif's OSC input (`docs/PROTOCOL.md`) with `rosc`.
 //!
 //! `/motif/frame ,si f…`: performer, frame number, then one float per channel in the
 //! performer's skeleton channel order; `/motif/markers ,si f…`: performer, frame number, then
@@ -8,7 +8,7 @@
 
 use rosc::{OscBundle, OscMessage, OscPacket, OscTime, OscType};
 
-use super::restyle::StyleCommand;
+use super::style::StyleCommand;
 
 /// The address of joint frames.
 pub const FRAME_ADDRESS: &str = "/motif/frame";
@@ -160,20 +160,6 @@ fn style(m: &OscMessage) -> Option<StyleCommand> {
     })
 }
 
-/// Encodes a style request (what a controller sends).
-pub fn encode_style(command: &StyleCommand) -> Vec<u8> {
-    let packet = OscPacket::Message(OscMessage {
-        addr: STYLE_ADDRESS.into(),
-        args: vec![
-            OscType::String(command.performer.clone()),
-            OscType::String(command.from.clone()),
-            OscType::String(command.to.clone()),
-            OscType::Float(command.weight as f32),
-        ],
-    });
-    rosc::encoder::encode(&packet).unwrap_or_default()
-}
-
 fn message(m: &OscMessage, capture_time: Option<f64>) -> Result<FrameMessage, Rejection> {
     let markers = match m.addr.as_str() {
         FRAME_ADDRESS => false,
@@ -208,59 +194,10 @@ fn message(m: &OscMessage, capture_time: Option<f64>) -> Result<FrameMessage, Re
     })
 }
 
-/// Encodes one frame as a bundle with the capture time as its timetag (what `motif replay`
-/// sends).
-pub fn encode_frame(
-    performer: &str,
-    number: u64,
-    values: &[f64],
-    capture_time: Option<f64>,
-) -> Vec<u8> {
-    encode(FRAME_ADDRESS, performer, number, values, capture_time)
-}
-
-/// Encodes one marker frame (x, y, z per marker) like [`encode_frame`].
-pub fn encode_markers(
-    performer: &str,
-    number: u64,
-    positions: &[f64],
-    capture_time: Option<f64>,
-) -> Vec<u8> {
-    encode(MARKERS_ADDRESS, performer, number, positions, capture_time)
-}
-
-fn encode(
-    address: &str,
-    performer: &str,
-    number: u64,
-    values: &[f64],
-    capture_time: Option<f64>,
-) -> Vec<u8> {
-    let mut args = Vec::with_capacity(values.len() + 2);
-    args.push(OscType::String(performer.to_string()));
-    args.push(OscType::Int(number as i32));
-    args.extend(values.iter().map(|v| OscType::Float(*v as f32)));
-    let message = OscPacket::Message(OscMessage {
-        addr: address.to_string(),
-        args,
-    });
-    let packet = OscPacket::Bundle(OscBundle {
-        timetag: capture_time.map_or(
-            OscTime {
-                seconds: 0,
-                fractional: 1,
-            },
-            seconds_timetag,
-        ),
-        content: vec![message],
-    });
-    // Encoding a well-formed packet does not fail.
-    rosc::encoder::encode(&packet).unwrap_or_default()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::codec::osc::{encode_frame, encode_style};
 
     #[test]
     fn frames_round_trip_and_bad_parts_are_rejected_with_reasons() {
