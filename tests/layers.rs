@@ -16,10 +16,10 @@ mod common;
 
 /// Import circles that were there when this test was written, each as its sorted files.
 const KNOWN_CIRCLES: &[&[&str]] = &[
+    &["src/engine/mod.rs", "src/engine/sink.rs"],
     &[
         "src/engine/config.rs",
         "src/engine/mqtt.rs",
-        "src/engine/osc.rs",
         "src/engine/performer.rs",
         "src/engine/pose.rs",
         "src/engine/record.rs",
@@ -225,7 +225,23 @@ fn imports(src: &Path, file: &Path) -> BTreeSet<PathBuf> {
         }
         rest = &after[end.min(after.len())..];
     }
-    // Inline paths in code (`crate::a::b(…)`, `super::x::Y`).
+    // Inline paths in code (`crate::a::b(…)`, `super::x::Y`, `child::f(…)` for a child module).
+    let word = regex::Regex::new(r"[A-Za-z_][A-Za-z0-9_]*::").unwrap();
+    for m in word.find_iter(&text) {
+        let name = m.as_str().trim_end_matches("::");
+        let before = text[..m.start()].chars().last();
+        if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == ':') {
+            continue;
+        }
+        if !["crate", "super", "self", "std"].contains(&name)
+            && file_of(src, &[this.clone(), vec![name.to_string()]].concat()).is_some()
+        {
+            let end = text[m.start()..]
+                .find(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':'))
+                .map_or(text.len(), |e| m.start() + e);
+            paths.push(text[m.start()..end].to_string());
+        }
+    }
     for start in ["crate::", "super::"] {
         let mut from = 0;
         while let Some(i) = text[from..].find(start) {
@@ -477,4 +493,21 @@ fn no_module_imports_one_of_a_higher_layer() {
         gone.is_empty(),
         "no longer upward, take them off KNOWN_UPWARD: {gone:#?}"
     );
+}
+
+/// The command line's crate stays in the command line: the library derives nothing from clap
+/// (its choices are mapped onto the library's enums in `src/cli/choices.rs`).
+#[test]
+fn clap_is_used_only_by_the_command_line() {
+    let src = common::repo().join("src");
+    let users: Vec<String> = sources(&src)
+        .into_iter()
+        .filter(|f| !f.starts_with(src.join("cli")) && !f.ends_with("main.rs"))
+        .filter(|f| {
+            let text = code(&std::fs::read_to_string(f).unwrap());
+            text.contains("clap::") || text.contains("use clap")
+        })
+        .map(|f| relative(&src, &f))
+        .collect();
+    assert!(users.is_empty(), "the library uses clap in {users:?}");
 }

@@ -55,10 +55,17 @@ fn browser(kind: Browser) -> Option<PathBuf> {
 
 /// Runs `check.mjs` with `args` in `kind`; its JSON report.
 fn check(script: &Path, kind: Browser, args: &[&str]) -> Value {
+    check_until(script, kind, args, "")
+}
+
+/// [`check`], the monitor watched until every action of `until` (comma-separated) has a
+/// decided segment on the timeline.
+fn check_until(script: &Path, kind: Browser, args: &[&str], until: &str) -> Value {
     let out = Command::new("node")
         .arg(script)
         .args(args)
         .env("BROWSER", kind.name())
+        .env("MONITOR_UNTIL", until)
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
@@ -153,7 +160,9 @@ fn monitor_in(kind: Browser) {
     let (_demo, port) = demo(&config, &dir.path().join("port"), &[]);
     let shot = shots().join(format!("monitor-{}.png", kind.name()));
     let request = r#"{"from":"masculine","to":"feminine","weight":1}"#;
-    let seen = check(
+    // The demo loops walk, run, walk; the browser connects somewhere in the loop, so it is
+    // watched until it has shown a decided walk and a decided run (whatever came first).
+    let seen = check_until(
         &script,
         kind,
         &[
@@ -162,6 +171,7 @@ fn monitor_in(kind: Browser) {
             shot.to_str().unwrap(),
             request,
         ],
+        "walk,run",
     );
     println!("{seen}");
     assert_eq!(seen["errors"], serde_json::json!([]), "{seen}");
@@ -171,7 +181,12 @@ fn monitor_in(kind: Browser) {
         .iter()
         .filter_map(|s| s["action"].as_str())
         .collect();
-    assert_eq!(actions, ["walk", "run"], "{seen}");
+    // Consecutive decided segments of the looped session: both actions, never two runs in a row.
+    assert!(
+        actions.contains(&"walk") && actions.contains(&"run"),
+        "{seen}"
+    );
+    assert!(!actions.windows(2).any(|w| w == ["run", "run"]), "{seen}");
     for s in segments {
         assert!(s["style"].is_string(), "{s}");
         assert!(s["width"].as_f64().unwrap() > 10.0, "{s} in {segments:?}");
@@ -179,14 +194,14 @@ fn monitor_in(kind: Browser) {
         assert!(s["style_familiarity"].as_f64().unwrap() >= 0.01, "{s}");
         assert_eq!(s["unfamiliar"], false, "{s}");
     }
-    // The bars as sampled: walk leads at first, run later.
+    // The bars as sampled: walk leads, and run leads (in whichever order the loop gave them).
     let samples = seen["samples"].as_array().unwrap();
     let leads = |s: &Value, class: &str| s[class].as_f64().is_some_and(|p| p > 0.5);
     let walk = samples.iter().position(|s| leads(s, "walk"));
     let run = samples.iter().position(|s| leads(s, "run"));
     assert!(
-        walk.is_some() && run.is_some() && walk < run,
-        "the bars did not go from walk to run: {samples:?}"
+        walk.is_some() && run.is_some(),
+        "the bars did not show both walk and run: {samples:?}"
     );
     assert!(!leads(&samples[run.unwrap()], "walk"));
     assert!(seen["poses"].as_u64().unwrap() > 10, "{seen}");

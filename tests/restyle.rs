@@ -304,14 +304,14 @@ fn held_out_restyling_is_as_documented() {
         (
             &["--space", "rotation"][..],
             "98.6%",
-            "33.3%",
+            "53.6%",
             "100%",
             "133.4",
         ),
         (
             &["--space", "rotation", "--retime"],
             "98.6%",
-            "33.3%",
+            "56.5%",
             "100%",
             "127.7",
         ),

@@ -4,10 +4,10 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 
+use super::choices::MethodArg;
 use super::model_input::{load, model_clips};
 use super::report::{document, write_report};
 use super::{ConfigArgs, Reported, SegmenterArgs};
-use motif::recognizer::Method;
 use motif::{eval, train};
 
 /// `motif eval …`.
@@ -182,7 +182,7 @@ pub struct EvalArgs {
     /// The classifiers to evaluate, comma-separated (default: hmm); each gets its table, then
     /// a comparison.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "hmm")]
-    method: Vec<Method>,
+    method: Vec<MethodArg>,
     /// For the nearest-neighbour methods: the thesis's greedy extension (the nearest
     /// test-reference pair of all decided first, both set aside, and again).
     #[arg(long)]
@@ -226,7 +226,11 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
         .into());
     }
     let mut reports = Vec::new();
-    for &method in &args.method {
+    for method in args
+        .method
+        .iter()
+        .map(|&m| motif::recognizer::Method::from(m))
+    {
         if !recognizer.methods().contains(&method) {
             return Err(Reported(format!(
                 "{}: the model has no {} classifier (it has: {})",

@@ -1,5 +1,6 @@
 //! The command-line verbs. Each module holds one verb's arguments and its `run`.
 
+mod choices;
 pub mod demo;
 pub mod engine;
 pub mod eval;

@@ -6,11 +6,12 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use super::choices::MethodArg;
 use super::model_input::load;
 use super::{ConfigArgs, Reported};
 use motif::clip::Clip;
+use motif::recognizer::Recognizer;
 use motif::recognizer::file::read_document;
-use motif::recognizer::{Method, Recognizer};
 use motif::train::{self, TrainConfig};
 
 /// Arguments of `motif train`.
@@ -91,7 +92,7 @@ pub struct ClassifyArgs {
     json: bool,
     /// The classifier (the model must carry it: `motif model show` lists them).
     #[arg(long, value_enum, default_value = "hmm")]
-    method: Method,
+    method: MethodArg,
     #[command(flatten)]
     extra: ConfigArgs,
 }
@@ -107,7 +108,7 @@ pub fn classify(args: &ClassifyArgs) -> anyhow::Result<bool> {
             .map_err(|e| e.to_string())
             .and_then(|clip| {
                 recognizer
-                    .classify_with(args.method, &clip, &maps)
+                    .classify_with(args.method.into(), &clip, &maps)
                     .map_err(|e| format!("{shown}: {e}"))
             });
         match result {

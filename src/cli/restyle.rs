@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 
+use super::choices::SpaceArg;
 use super::model_input::{load, model_clips};
 use super::report::{document, write_report};
 use super::{ConfigArgs, Reported};
@@ -14,7 +15,7 @@ use motif::clip::Clip;
 use motif::codec::bvh::WriteOptions;
 use motif::frame::Motion;
 use motif::recognizer::Recognizer;
-use motif::restyle::additive::{self, Space};
+use motif::restyle::additive;
 use motif::{eval, train};
 
 /// How the style is changed.
@@ -58,7 +59,7 @@ pub struct RestyleArgs {
     method: RestyleMethod,
     /// Where Γ is added (model method).
     #[arg(long, value_enum, default_value = "euler")]
-    space: Space,
+    space: SpaceArg,
     /// Also step at the target style's cadence (model method): each gait cycle is stretched
     /// by the styles' cycle-duration ratio, so the output is longer or shorter than the input.
     #[arg(long)]
@@ -172,9 +173,9 @@ pub fn run(args: &RestyleArgs) -> anyhow::Result<()> {
                     })?;
                 // The first pair sets the cadence.
                 motion = if args.retime && step == 0 {
-                    delta.apply_retimed(&clip.skeleton, &map, &motion, *weight, args.space)
+                    delta.apply_retimed(&clip.skeleton, &map, &motion, *weight, args.space.into())
                 } else {
-                    delta.apply(&clip.skeleton, &map, &motion, *weight, args.space)
+                    delta.apply(&clip.skeleton, &map, &motion, *weight, args.space.into())
                 }
                 .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?;
             }
@@ -257,6 +258,15 @@ pub fn run(args: &RestyleArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The transformation `motif eval restyle --method` names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Transform {
+    /// The additive model.
+    Model,
+    /// The ANN transfer networks.
+    Forest,
+}
+
 /// Arguments of `motif eval restyle`.
 #[derive(Args)]
 pub struct EvalRestyleArgs {
@@ -268,7 +278,7 @@ pub struct EvalRestyleArgs {
     data: PathBuf,
     /// Where Γ is added.
     #[arg(long, value_enum, default_value = "euler")]
-    space: motif::restyle::additive::Space,
+    space: SpaceArg,
     /// The weight of Γ.
     #[arg(long, default_value_t = 1.0)]
     weight: f64,
@@ -277,7 +287,7 @@ pub struct EvalRestyleArgs {
     retime: bool,
     /// How: the additive model, or the ANN transfer networks (`restyle --method forest`).
     #[arg(long, value_enum, default_value = "model")]
-    method: eval::restyle::Transform,
+    method: Transform,
     /// Training takes per style used as PCC references.
     #[arg(long, default_value_t = 10)]
     references: usize,
@@ -331,9 +341,9 @@ pub fn eval_restyle(args: &EvalRestyleArgs) -> anyhow::Result<()> {
         &training,
         &maps,
         match (args.method, args.retime) {
-            (eval::restyle::Transform::Model, true) => eval::restyle::How::Retimed(args.space),
-            (eval::restyle::Transform::Model, false) => eval::restyle::How::Additive(args.space),
-            (eval::restyle::Transform::Forest, _) => eval::restyle::How::Forest,
+            (Transform::Model, true) => eval::restyle::How::Retimed(args.space.into()),
+            (Transform::Model, false) => eval::restyle::How::Additive(args.space.into()),
+            (Transform::Forest, _) => eval::restyle::How::Forest,
         },
         args.weight,
         args.references,

@@ -183,15 +183,6 @@ pub enum How {
     Forest,
 }
 
-/// The method named on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Transform {
-    /// The additive model.
-    Model,
-    /// The ANN transfer networks.
-    Forest,
-}
-
 fn pearson(a: &[f64], b: &[f64]) -> Option<f64> {
     let n = a.len() as f64;
     let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);

@@ -3,8 +3,9 @@
 //
 //   node check.mjs monitor URL SCREENSHOT.png [STYLE_REQUEST_JSON]
 //     Opens the monitor, samples the likelihood bars every 200 ms until two decided segments
-//     are on the timeline (90 s at most), then counts the figure's poses, optionally submits the
-//     re-stylisation form, and saves a screenshot.
+//     are on the timeline, and every action named in MONITOR_UNTIL (comma-separated) among them
+//     (90 s at most), then counts the figure's poses, optionally submits the re-stylisation
+//     form, and saves a screenshot.
 //   node check.mjs report INDEX.html SCREENSHOT.png
 //     Opens a report from disk and says, for each image, whether it loaded and its size.
 //
@@ -13,6 +14,7 @@
 
 const [mode, target, screenshot, request] = process.argv.slice(2);
 const kind = process.env.BROWSER || "chromium";
+const until = (process.env.MONITOR_UNTIL || "").split(",").filter((a) => a);
 const viewport = { width: 1100, height: 640 };
 const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
 
@@ -80,7 +82,9 @@ async function monitor(page) {
   const deadline = Date.now() + 90000;
   while (Date.now() < deadline) {
     out.samples.push(await bars());
-    if (await page.evaluate((sel) => document.querySelectorAll(sel).length, decided) >= 2) break;
+    const actions = await page.evaluate((sel) => [...document.querySelectorAll(sel)]
+      .map((s) => s.dataset.action), decided);
+    if (actions.length >= 2 && until.every((a) => actions.includes(a))) break;
     await sleep(200);
   }
   out.segments = await page.evaluate((sel) => [...document.querySelectorAll(sel)].map((s) => ({

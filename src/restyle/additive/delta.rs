@@ -14,7 +14,7 @@ use crate::skeleton::canonical::CanonicalMap;
 use crate::skeleton::euler::from_matrix_near;
 
 /// How Γ is represented and applied.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Space {
     /// Euler angle differences (the thesis).
