@@ -17,11 +17,13 @@
 //!
 //! 0. `config`, `frame`, `skeleton`, `codec`, `model`: the ground. TOML loading and its
 //!    error type; frames of channel values; joints, channels, forward kinematics, Euler
-//!    conversion, canonical joints; BVH text ⇄ skeleton + motion, no I/O; log-space HMMs,
-//!    nearest-neighbour references and the neural forest.
+//!    conversion, canonical joints; the wire formats with no I/O (BVH text ⇄ skeleton + motion,
+//!    motif's OSC messages, Vicon Tracker packets); log-space HMMs, nearest-neighbour references
+//!    and the neural forest.
 //! 1. `clip`, `dataset`, `transforms`: a skeleton + motion read from a `.bvh(.gz)` file;
-//!    label schemes and folder loading; per-frame stages (low-pass filters, resampling,
-//!    features, quantisation), synchronous and allocation-free per frame.
+//!    label schemes, folder loading and the selection of a model's clips; per-frame stages
+//!    (low-pass filters, resampling, gap bridging, features, quantisation), synchronous and
+//!    allocation-free per frame.
 //! 2. `recognizer`, `restyle`: preprocessing + the action → style HMM hierarchy + background
 //!    model and the versioned model file; the additive style model (offline and live), time
 //!    alignment and the ANN transfer.

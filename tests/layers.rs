@@ -5,38 +5,19 @@
 //!   table in `src/lib.rs`'s documentation (the lines `//! N. module, module: …`);
 //! - no file may reach itself through imports (no import circle between files).
 //!
-//! What is still to be untangled is listed in `KNOWN_CIRCLES` and `KNOWN_UPWARD`; a new
-//! circle or upward import fails, and so does a listed one that no longer exists (so the lists
-//! only shrink).
+//! Both lists of exceptions, `KNOWN_CIRCLES` and `KNOWN_UPWARD`, are empty; a listed one that no
+//! longer exists fails too, so they can only shrink.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 mod common;
 
-/// Import circles that were there when this test was written, each as its sorted files.
-const KNOWN_CIRCLES: &[&[&str]] = &[
-    &["src/engine/mod.rs", "src/engine/sink.rs"],
-    &[
-        "src/engine/config.rs",
-        "src/engine/mqtt.rs",
-        "src/engine/performer.rs",
-        "src/engine/pose.rs",
-        "src/engine/record.rs",
-        "src/engine/restyle.rs",
-        "src/engine/ws.rs",
-    ],
-    &[
-        "src/train/action_columns.rs",
-        "src/train/config.rs",
-        "src/train/data.rs",
-        "src/train/initial.rs",
-        "src/train/mod.rs",
-        "src/train/others.rs",
-    ],
-];
+/// Import circles still to be untangled, each as its sorted files (none now; the list may only
+/// shrink).
+const KNOWN_CIRCLES: &[&[&str]] = &[];
 
-/// Upward imports (`from → to`, top-level modules) that were there when this test was written.
+/// Upward imports (`from → to`, top-level modules) still to be untangled (none now).
 const KNOWN_UPWARD: &[(&str, &str)] = &[];
 
 /// A module path (`["engine", "osc"]`) for a file under `src/`.
@@ -250,7 +231,10 @@ fn imports(src: &Path, file: &Path) -> BTreeSet<PathBuf> {
             let end = text[at..]
                 .find(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':'))
                 .map_or(text.len(), |e| at + e);
-            if before.is_none_or(|c| !(c.is_alphanumeric() || c == '_' || c == ':')) {
+            // `super::{a, b}` is a use tree's head (read above), not a path of its own.
+            if before.is_none_or(|c| !(c.is_alphanumeric() || c == '_' || c == ':'))
+                && !text[at..end].ends_with("::")
+            {
                 paths.push(text[at..end].to_string());
             }
             from = end.max(at + start.len());
@@ -418,7 +402,7 @@ fn the_import_reader_resolves_use_trees_and_relative_paths() {
     let src = common::repo().join("src");
     let got = imports(&src, &src.join("engine/performer.rs"));
     assert!(got.contains(&src.join("segment/mod.rs")), "{got:?}");
-    assert!(got.contains(&src.join("engine/config.rs")), "{got:?}");
+    assert!(got.contains(&src.join("engine/config/mod.rs")), "{got:?}");
     assert!(!got.contains(&src.join("engine/performer.rs")));
 }
 

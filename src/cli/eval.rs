@@ -8,7 +8,7 @@ use super::choices::MethodArg;
 use super::model_input::{load, model_clips};
 use super::report::{document, write_report};
 use super::{ConfigArgs, Reported, SegmenterArgs};
-use motif::{eval, train};
+use motif::eval;
 
 /// `motif eval …`.
 #[derive(Subcommand)]
@@ -86,7 +86,7 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
     let recognizer = load(&args.model)?;
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;
-    let name = |c: &train::Selected| {
+    let name = |c: &motif::dataset::selection::Selected| {
         c.path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -105,7 +105,7 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
         .iter()
         .map(|d| (d.clone(), "background".to_string()))
         .collect();
-    let mut distractors = train::select(
+    let mut distractors = motif::dataset::selection::select(
         std::slice::from_ref(&args.data),
         &distractor_map,
         None,
@@ -206,7 +206,7 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;
     let mut clips = model_clips(&recognizer, &args.data, &schemes)?;
-    let name = |c: &train::Selected| {
+    let name = |c: &motif::dataset::selection::Selected| {
         c.path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())

@@ -5,7 +5,6 @@ use std::collections::BTreeSet;
 
 use super::Reported;
 use motif::recognizer::Recognizer;
-use motif::train;
 
 /// The model file at `path`, or an error that names it.
 pub(super) fn load(path: &std::path::Path) -> anyhow::Result<Recognizer> {
@@ -17,7 +16,7 @@ pub(super) fn model_clips(
     recognizer: &Recognizer,
     data: &std::path::Path,
     schemes: &motif::dataset::labels::LabelSchemes,
-) -> anyhow::Result<Vec<train::Selected>> {
+) -> anyhow::Result<Vec<motif::dataset::selection::Selected>> {
     let styles: Vec<String> = recognizer
         .styles
         .values()
@@ -26,7 +25,7 @@ pub(super) fn model_clips(
         .collect::<BTreeSet<_>>()
         .into_iter()
         .collect();
-    Ok(train::select(
+    Ok(motif::dataset::selection::select(
         &[data.to_path_buf()],
         &recognizer.info.action_map,
         Some(&styles),

@@ -9,10 +9,10 @@ use super::model_input::load;
 use super::report::{document, write_report};
 use super::{ConfigArgs, Reported};
 use motif::clip::Clip;
+use motif::dataset::selection::Selected;
 use motif::recognizer::Recognizer;
 use motif::report::{classify, trace};
 use motif::skeleton::canonical::CanonicalMaps;
-use motif::train::Selected;
 
 /// Arguments of `motif plot`.
 #[derive(Args)]

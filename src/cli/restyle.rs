@@ -13,10 +13,10 @@ use super::report::{document, write_report};
 use super::{ConfigArgs, Reported};
 use motif::clip::Clip;
 use motif::codec::bvh::WriteOptions;
+use motif::eval;
 use motif::frame::Motion;
 use motif::recognizer::Recognizer;
 use motif::restyle::additive;
-use motif::{eval, train};
 
 /// How the style is changed.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -314,7 +314,7 @@ pub fn eval_restyle(args: &EvalRestyleArgs) -> anyhow::Result<()> {
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;
     let clips = model_clips(&recognizer, &args.data, &schemes)?;
-    let name = |c: &train::Selected| {
+    let name = |c: &motif::dataset::selection::Selected| {
         c.path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())

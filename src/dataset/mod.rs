@@ -5,6 +5,7 @@
 //! [`Entry::read`] loads one clip when it is needed.
 
 pub mod labels;
+pub mod selection;
 
 use std::path::{Path, PathBuf};
 

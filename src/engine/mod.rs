@@ -20,8 +20,10 @@
 
 pub mod config;
 pub mod events;
+pub mod input;
 pub mod listen;
 pub mod markers;
+pub mod metrics;
 pub mod monitor;
 pub mod mqtt;
 pub mod osc_out;
@@ -50,7 +52,8 @@ use crate::recognizer::Recognizer;
 use crate::segment::SegmenterConfig;
 use crate::skeleton::Skeleton;
 use config::{EngineConfig, Rate};
-use performer::{Input, Pipeline};
+use input::Input;
+use performer::Pipeline;
 
 /// Why the engine cannot start.
 #[derive(Debug, thiserror::Error)]

@@ -1,6 +1,7 @@
 //! One performer's pipeline: frames at the sender's rate in, JSON events out.
 //!
-//! Synchronous (the engine gives each performer its own thread): rate estimation (for `auto`),
+//! Synchronous (the engine gives each performer its own thread): rate estimation (for `auto`,
+//! [`super::input`]),
 //! gap handling at the input rate, the stream resampler to the model's rate, and the
 //! segmentation stage. Event frame numbers and times are the sender's: a model frame `f` is
 //! input frame `round(f · fps_in / fps_model)`.
@@ -11,11 +12,13 @@ use serde_json::Value;
 
 use std::path::PathBuf;
 
-use super::config::{Rate, SNAP_RATES};
+use super::config::Rate;
 use super::events::{FrameMap, event_json};
+pub use super::input::Input;
+use super::input::{AUTO_SECONDS, estimate};
+use super::metrics::Metrics;
 use super::pose::PoseStream;
 use super::restyle::{self, LiveRestyleConfig, Stage};
-use super::ws::Metrics;
 use crate::codec::osc::StyleCommand;
 use crate::recognizer::Recognizer;
 use crate::segment::{SegmentError, Segmenter, SegmenterConfig};
@@ -23,19 +26,6 @@ use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::transforms::gap::GapBridge;
 use crate::transforms::resample::{ResampleError, StreamResampler};
-
-/// A frame for a performer.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Input {
-    /// The sender's frame number.
-    pub number: u64,
-    /// Channel values in the skeleton's order.
-    pub values: Vec<f64>,
-    /// Capture time (seconds) if the sender gave one.
-    pub capture_time: Option<f64>,
-    /// Arrival time (seconds on the engine's clock).
-    pub arrival: f64,
-}
 
 /// What happened to a performer's frames: the segmenter's counters type, with the pipeline's
 /// own (received, dropped, duplicated) beside them.
@@ -96,32 +86,6 @@ pub struct Pipeline {
 
 /// Latency samples kept per performer (4 MB; about 2.3 hours at 120 fps).
 pub const LATENCY_SAMPLES: usize = 1 << 20;
-
-/// Seconds of frames `auto` looks at before deciding the rate.
-const AUTO_SECONDS: f64 = 1.0;
-
-/// The nearest of [`SNAP_RATES`] to `fps` (by ratio).
-pub fn snap_rate(fps: f64) -> f64 {
-    SNAP_RATES
-        .into_iter()
-        .min_by(|a, b| (fps / a).ln().abs().total_cmp(&(fps / b).ln().abs()))
-        .unwrap_or(120.0)
-}
-
-/// The rate of `frames` from their numbers and capture times (or arrival times), snapped.
-fn estimate(frames: &[Input]) -> Option<f64> {
-    let (first, last) = (frames.first()?, frames.last()?);
-    let time = |f: &Input| {
-        if frames.iter().all(|f| f.capture_time.is_some()) {
-            f.capture_time.unwrap_or(f.arrival)
-        } else {
-            f.arrival
-        }
-    };
-    let span = time(last) - time(first);
-    let count = last.number.checked_sub(first.number)? as f64;
-    (span > 0.0 && count > 0.0).then(|| snap_rate(count / span))
-}
 
 impl Pipeline {
     /// A pipeline for `name` with this model, skeleton (resolved by `maps`) and rate.
@@ -485,24 +449,6 @@ impl Pipeline {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn rates_snap_to_the_nearest_common_one() {
-        assert_eq!(snap_rate(119.2), 120.0);
-        assert_eq!(snap_rate(29.97), 30.0);
-        assert_eq!(snap_rate(93.0), 90.0);
-        assert_eq!(snap_rate(101.0), 100.0);
-        assert_eq!(snap_rate(500.0), 240.0);
-        let frames: Vec<Input> = (0..61)
-            .map(|i| Input {
-                number: 1000 + i,
-                values: vec![],
-                capture_time: Some(i as f64 / 59.94),
-                arrival: 0.0,
-            })
-            .collect();
-        assert_eq!(estimate(&frames), Some(60.0));
-    }
 
     /// Non-finite frames are counted at any input rate: at the model's (the segmenter drops
     /// them) and at another (the pipeline drops them before resampling; its count used to be

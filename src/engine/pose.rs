@@ -21,7 +21,7 @@ use std::sync::atomic::Ordering;
 
 use serde_json::Value;
 
-use super::ws::Metrics;
+use super::metrics::Metrics;
 use crate::skeleton::Skeleton;
 use crate::skeleton::kinematics::{ForwardKinematics, Pose};
 

@@ -10,7 +10,7 @@ use std::fs::File;
 use std::io::{self, BufRead, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use super::performer::Input;
+use super::input::Input;
 use crate::codec::bvh::{self, Precision, WriteOptions};
 use crate::frame::Motion;
 use crate::skeleton::Skeleton;

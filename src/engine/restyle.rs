@@ -22,7 +22,7 @@ use crossbeam_channel::{Sender, TrySendError};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
-use super::performer::Input;
+use super::input::Input;
 use super::record::{Recorder, file_stem};
 use crate::codec::osc::StyleCommand;
 use crate::recognizer::Recognizer;

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use crossbeam_channel::Receiver;
 use serde_json::Value;
 
-use super::{mqtt, osc_out, performer, ws};
+use super::{mqtt, osc_out, ws};
 
 /// Writes each event as one line, flushing after each so subscribers see it at once, sends it
 /// to the OSC targets (non-blocking: a dead target costs nothing), hands it to the MQTT client
@@ -43,7 +43,7 @@ pub(super) fn write_lines(
         if v["event"] == "counters"
             && let (Some(p), Ok(c)) = (
                 v["performer"].as_str(),
-                serde_json::from_value::<performer::PerformerCounts>(v.clone()),
+                serde_json::from_value::<crate::segment::InputCounts>(v.clone()),
             )
             && let Ok(mut map) = metrics.performers.lock()
         {

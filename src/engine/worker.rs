@@ -7,9 +7,10 @@ use std::time::{Duration, Instant};
 use crossbeam_channel::{Receiver, Sender};
 use serde_json::Value;
 
-use super::performer::{Input, Pipeline};
+use super::input::Input;
+use super::metrics::Metrics;
+use super::performer::Pipeline;
 use super::record::Recorder;
-use super::ws::Metrics;
 use crate::codec::osc::StyleCommand;
 
 /// Everything a performer's thread owns.

@@ -16,8 +16,8 @@
 //! subscriber that stops reading therefore never stalls the engine or another subscriber, and
 //! holds at most its queue's events in memory.
 
-use std::collections::{BTreeMap, BTreeSet, HashMap, VecDeque};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::collections::{BTreeSet, HashMap, VecDeque};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
@@ -26,134 +26,7 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use serde_json::Value;
 
-/// Counters the HTTP endpoints report, shared with the engine.
-#[derive(Debug, Default)]
-pub struct Metrics {
-    /// Datagrams received.
-    pub datagrams: AtomicU64,
-    /// Frames routed to performers.
-    pub frames: AtomicU64,
-    /// Events written.
-    pub events: AtomicU64,
-    /// Receive errors of the source sockets.
-    pub source_errors: AtomicU64,
-    /// Subscribers that asked for `pose` events.
-    pub pose_subscribers: std::sync::atomic::AtomicUsize,
-    /// Rejections by reason.
-    pub rejected: Mutex<BTreeMap<&'static str, u64>>,
-    /// The latest counters of each performer.
-    pub performers: Mutex<BTreeMap<String, super::performer::PerformerCounts>>,
-    /// Likelihoods events dropped for slow subscribers.
-    pub dropped_for_subscribers: AtomicU64,
-    /// Subscribers closed for not reading.
-    pub disconnected_slow: AtomicU64,
-    /// Subscribers closed because their socket took nothing for the send timeout.
-    pub stalled: AtomicU64,
-    /// The MQTT sink's counters, when it is configured.
-    pub mqtt: Option<Arc<super::mqtt::MqttStats>>,
-}
-
-impl Metrics {
-    /// The counters in Prometheus text exposition format.
-    pub fn prometheus(&self, subscribers: usize) -> String {
-        let mut out = String::new();
-        let mut counter = |name: &str, help: &str, value: u64| {
-            out += &format!("# HELP {name} {help}\n# TYPE {name} counter\n{name} {value}\n");
-        };
-        counter(
-            "motif_datagrams_total",
-            "Datagrams received.",
-            self.datagrams.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_frames_total",
-            "Frames routed to performers.",
-            self.frames.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_events_total",
-            "Events written.",
-            self.events.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_source_errors_total",
-            "Receive errors of the source sockets (each socket is read again after one).",
-            self.source_errors.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_subscriber_dropped_likelihoods_total",
-            "Likelihoods events dropped for slow subscribers.",
-            self.dropped_for_subscribers.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_subscriber_disconnected_total",
-            "Subscribers closed because they did not read.",
-            self.disconnected_slow.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_subscriber_stalled_total",
-            "Subscribers closed because their socket took nothing for the send timeout.",
-            self.stalled.load(Ordering::Relaxed),
-        );
-        if let Some(m) = &self.mqtt {
-            for (name, help, value) in [
-                (
-                    "published",
-                    "Events handed to the MQTT client.",
-                    &m.published,
-                ),
-                ("sent", "Publish packets written to the broker.", &m.sent),
-                ("acked", "Publishes the broker acknowledged.", &m.acked),
-                (
-                    "dropped",
-                    "Events dropped: the MQTT queue was full.",
-                    &m.dropped,
-                ),
-                (
-                    "connection_errors",
-                    "MQTT connections that failed or were lost.",
-                    &m.connection_errors,
-                ),
-            ] {
-                counter(
-                    &format!("motif_mqtt_{name}_total"),
-                    help,
-                    value.load(Ordering::Relaxed),
-                );
-            }
-        }
-        out += "# HELP motif_rejected_total Datagrams or messages rejected, by reason.\n";
-        out += "# TYPE motif_rejected_total counter\n";
-        if let Ok(r) = self.rejected.lock() {
-            for (reason, n) in r.iter() {
-                out += &format!("motif_rejected_total{{reason=\"{reason}\"}} {n}\n");
-            }
-        }
-        out +=
-            "# HELP motif_performer_frames_total Frames per performer, by what happened to them.\n";
-        out += "# TYPE motif_performer_frames_total counter\n";
-        if let Ok(p) = self.performers.lock() {
-            for (name, c) in p.iter() {
-                let name = name.replace('\\', "\\\\").replace('"', "\\\"");
-                for (what, n) in [
-                    ("received", c.received),
-                    ("dropped", c.dropped),
-                    ("wrong_channels", c.wrong_length),
-                    ("out_of_order", c.out_of_order),
-                    ("duplicated", c.duplicated),
-                    ("bridged", c.bridged),
-                ] {
-                    out += &format!(
-                        "motif_performer_frames_total{{performer=\"{name}\",what=\"{what}\"}} {n}\n"
-                    );
-                }
-            }
-        }
-        out += "# HELP motif_subscribers WebSocket subscribers connected.\n# TYPE motif_subscribers gauge\n";
-        out += &format!("motif_subscribers {subscribers}\n");
-        out
-    }
-}
+pub use super::metrics::Metrics;
 
 /// What a subscriber asked for.
 #[derive(Debug, Clone, Default)]

@@ -16,9 +16,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::clip::Clip;
+use crate::dataset::selection::Selected;
 use crate::recognizer::{Method, Recognizer, UNFAMILIAR};
 use crate::skeleton::canonical::CanonicalMaps;
-use crate::train::Selected;
 
 /// One clip's verdict.
 #[derive(Debug, Clone, PartialEq, Serialize)]

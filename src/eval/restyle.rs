@@ -20,13 +20,13 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::clip::Clip;
+use crate::dataset::selection::Selected;
 use crate::frame::Motion;
 use crate::recognizer::Recognizer;
 use crate::restyle::additive::{Space, StyleDelta};
 use crate::restyle::align;
 use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::{CanonicalJoint, CanonicalMaps};
-use crate::train::Selected;
 
 /// One transformed take.
 #[derive(Debug, Clone, PartialEq, Serialize)]

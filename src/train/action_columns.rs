@@ -2,8 +2,8 @@
 //! action model sees, and how a model trained on them is widened to every column so that it
 //! scores the same observations as the style and background models.
 
-use super::TrainError;
 use super::config::{self, EmissionConfig};
+use super::error::TrainError;
 use crate::model::hmm::{Emission, Hmm};
 use crate::skeleton::canonical::CanonicalJoint;
 use crate::transforms::features::JointSelection;

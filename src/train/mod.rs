@@ -12,13 +12,13 @@
 
 mod action_columns;
 pub mod config;
-mod data;
+mod error;
 mod initial;
 mod jitter;
 pub mod others;
 
 use action_columns::ActionColumns;
-pub use data::{Selected, select, split};
+pub use error::TrainError;
 use initial::initial_hmm;
 
 use std::collections::BTreeMap;
@@ -29,8 +29,8 @@ use config::EmissionConfig;
 pub use config::TrainConfig;
 
 use crate::clip::Clip;
-use crate::dataset;
 use crate::dataset::labels::LabelSchemes;
+use crate::dataset::selection::{Selected, select, split};
 use crate::model::hmm::Hmm;
 use crate::model::hmm::train::BaumWelch;
 use crate::recognizer::params::Encoder;
@@ -38,36 +38,6 @@ use crate::recognizer::{ClassModel, ModelInfo, Recognizer, per_frame_score};
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::transforms::features::{FeatureExtractor, Unit};
 use crate::transforms::quantize::{Codebook, FixedBins};
-
-/// Why training failed.
-#[derive(Debug, thiserror::Error)]
-pub enum TrainError {
-    /// A data folder could not be listed.
-    #[error(transparent)]
-    Scan(#[from] dataset::ScanError),
-    /// A clip could not be read or preprocessed.
-    #[error("{path}: {message}")]
-    Clip {
-        /// The clip.
-        path: String,
-        /// What went wrong.
-        message: String,
-    },
-    /// A class has no training clips.
-    #[error("no training clips for {0}")]
-    Empty(String),
-    /// `model.action_joints` selects none of the features' joints.
-    #[error("model.action_joints {0} selects none of the features' joints")]
-    NoActionColumns(String),
-    /// `model.action_joints` with an emission that covers every column at once (a codebook).
-    #[error(
-        "model.action_joints needs gaussian or bins emissions (a codebook symbol covers every column)"
-    )]
-    ActionColumnsEmission,
-    /// A trained model could not be extended (a bug if it happens).
-    #[error(transparent)]
-    Model(#[from] crate::model::hmm::HmmError),
-}
 
 /// A model's training outcome, for the summary table.
 #[derive(Debug, Clone, PartialEq)]

@@ -9,7 +9,7 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::Selected;
+use crate::dataset::selection::Selected;
 use crate::model::forest::{self, ClassData, Forest, ForestConfig};
 use crate::model::knn::{self, Knn, Reference};
 use crate::skeleton::canonical::CanonicalJoint;

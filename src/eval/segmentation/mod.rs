@@ -17,12 +17,12 @@ use serde::Serialize;
 
 use super::streams;
 use crate::clip::Clip;
+use crate::dataset::selection::Selected;
 use crate::frame::Motion;
 use crate::model::knn::Metric;
 use crate::recognizer::Recognizer;
 use crate::segment::{Event, Segment, Segmenter, SegmenterConfig, nearest};
 use crate::skeleton::canonical::CanonicalMaps;
-use crate::train::Selected;
 
 /// One padded clip's outcome.
 #[derive(Debug, Clone, PartialEq, Serialize)]

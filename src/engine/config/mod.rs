@@ -5,6 +5,8 @@
 //! address. [`EngineConfig::load`] reads, checks and resolves a file, listing every problem at
 //! once.
 
+mod sinks;
+
 use std::collections::BTreeSet;
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
@@ -13,8 +15,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{self, ConfigError};
 
-/// The rates `auto` snaps to.
-pub const SNAP_RATES: [f64; 6] = [30.0, 60.0, 90.0, 100.0, 120.0, 240.0];
+pub use super::input::SNAP_RATES;
+pub use sinks::{EVENT_TYPES, MqttConfig, OutputConfig, RecordConfig, WebSocketConfig, host_port};
 
 /// A performer's frame rate: estimated from the first second of frames, or given.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -89,137 +91,6 @@ fn per_mm() -> f64 {
     0.1
 }
 
-/// The WebSocket sink and HTTP endpoints (`/events`, `/health`, `/metrics`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WebSocketConfig {
-    /// Address to listen on (port 0 picks a free port).
-    pub bind: String,
-    /// Events queued per subscriber before its oldest `likelihoods` are dropped (and, with none
-    /// left to drop, it is disconnected).
-    #[serde(default = "ws_queue")]
-    pub queue: usize,
-    /// Most subscribers at once; more are refused (HTTP 503).
-    #[serde(default = "ws_max")]
-    pub max_subscribers: usize,
-    /// Seconds a subscriber's socket may take nothing before it is closed.
-    #[serde(default = "ws_send_timeout")]
-    pub send_timeout_s: f64,
-    /// Each connection's kernel send buffer, in bytes (Linux doubles it).
-    #[serde(default = "ws_send_buffer")]
-    pub send_buffer: usize,
-    /// `pose` events a second per performer for subscribers that ask for them (the monitor
-    /// page's figure); 0 sends none.
-    #[serde(default = "ws_pose_fps")]
-    pub pose_fps: f64,
-}
-
-impl WebSocketConfig {
-    /// The defaults, listening on `bind`.
-    pub fn at(bind: &str) -> WebSocketConfig {
-        WebSocketConfig {
-            bind: bind.to_string(),
-            queue: ws_queue(),
-            max_subscribers: ws_max(),
-            send_timeout_s: ws_send_timeout(),
-            send_buffer: ws_send_buffer(),
-            pose_fps: ws_pose_fps(),
-        }
-    }
-}
-
-fn ws_pose_fps() -> f64 {
-    30.0
-}
-
-fn ws_send_buffer() -> usize {
-    256 * 1024
-}
-
-fn ws_send_timeout() -> f64 {
-    5.0
-}
-
-fn ws_queue() -> usize {
-    1024
-}
-
-fn ws_max() -> usize {
-    128
-}
-
-/// The MQTT sink: events published to a broker under `{topic_prefix}/{performer}/{event}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MqttConfig {
-    /// The broker, `host:port` (a name or an address).
-    pub broker: String,
-    /// The client id the engine connects with.
-    #[serde(default = "mqtt_client_id")]
-    pub client_id: String,
-    /// The first topic level.
-    #[serde(default = "mqtt_prefix")]
-    pub topic_prefix: String,
-    /// Quality of service for `segment`, `onset` and `cancel` (0, 1 or 2); the other events go
-    /// at 0.
-    #[serde(default = "mqtt_qos")]
-    pub qos: u8,
-    /// Event types published (`segment`, `onset`, `cancel`, `likelihoods`, `counters`,
-    /// `source`).
-    #[serde(default = "mqtt_types")]
-    pub types: Vec<String>,
-    /// Events waiting for the broker before new ones are dropped (and counted).
-    #[serde(default = "mqtt_queue")]
-    pub queue: usize,
-    /// Seconds between keep-alive pings.
-    #[serde(default = "mqtt_keep_alive")]
-    pub keep_alive_s: u64,
-}
-
-fn mqtt_client_id() -> String {
-    "motif".into()
-}
-
-fn mqtt_prefix() -> String {
-    "motif".into()
-}
-
-fn mqtt_qos() -> u8 {
-    1
-}
-
-fn mqtt_types() -> Vec<String> {
-    ["segment", "onset", "cancel", "counters", "source"]
-        .map(String::from)
-        .to_vec()
-}
-
-fn mqtt_queue() -> usize {
-    4096
-}
-
-fn mqtt_keep_alive() -> u64 {
-    10
-}
-
-/// The event types the engine emits (and sinks may select).
-pub const EVENT_TYPES: [&str; 6] = [
-    "segment",
-    "onset",
-    "cancel",
-    "likelihoods",
-    "counters",
-    "source",
-];
-
-/// `host:port` split, if it is one.
-pub fn host_port(text: &str) -> Option<(&str, u16)> {
-    let (host, port) = text.rsplit_once(':')?;
-    let host = host.trim_start_matches('[').trim_end_matches(']');
-    let port = port.parse().ok()?;
-    (!host.is_empty() && !host.contains(char::is_whitespace)).then_some((host, port))
-}
-
 /// What every performer gets unless its own entry says otherwise.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -259,44 +130,6 @@ pub struct PerformerConfig {
     /// Its `likelihoods` event rate in model frames (default: `output.likelihoods_every`).
     #[serde(default)]
     pub likelihoods_every: Option<u64>,
-}
-
-/// Where events go.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OutputConfig {
-    /// JSON lines: `-` for standard output, or a file path.
-    #[serde(default = "stdout")]
-    pub jsonl: String,
-    /// Also emit a `likelihoods` event every this many model frames (0: never).
-    #[serde(default)]
-    pub likelihoods_every: u64,
-    /// OSC targets (`host:port`) that get `segment`, `onset`, `cancel` and `likelihoods` as OSC
-    /// messages.
-    #[serde(default)]
-    pub osc: Vec<String>,
-}
-
-fn stdout() -> String {
-    "-".into()
-}
-
-impl Default for OutputConfig {
-    fn default() -> Self {
-        OutputConfig {
-            jsonl: stdout(),
-            likelihoods_every: 0,
-            osc: Vec::new(),
-        }
-    }
-}
-
-/// Recording every frame received (`motif record` sets it too).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RecordConfig {
-    /// The folder: one `{performer}.bvh` and `{performer}.frames.csv` each.
-    pub dir: PathBuf,
 }
 
 /// Safety limits.

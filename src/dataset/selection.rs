@@ -1,4 +1,5 @@
-//! Choosing the labelled clips to train on and holding some out.
+//! Choosing the labelled clips of a model's classes (to train on, or to evaluate) and holding
+//! some out.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -7,9 +8,8 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
-use super::TrainError;
-use crate::dataset::labels::{Label, LabelSchemes};
-use crate::dataset::{self, Entry};
+use super::labels::{Label, LabelSchemes};
+use super::{Entry, ScanError, scan};
 
 /// A clip chosen for training or validation, with its class and style.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -29,10 +29,10 @@ pub fn select(
     action_map: &BTreeMap<String, String>,
     styles: Option<&[String]>,
     schemes: &LabelSchemes,
-) -> Result<Vec<Selected>, TrainError> {
+) -> Result<Vec<Selected>, ScanError> {
     let mut chosen = Vec::new();
     for folder in folders {
-        for Entry { path, label } in dataset::scan(folder, schemes)? {
+        for Entry { path, label } in scan(folder, schemes)? {
             let Some(Label {
                 action: Some(raw),
                 style: Some(style),

@@ -1,0 +1,33 @@
+//! Why training failed.
+
+use crate::dataset;
+
+/// Why training failed.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    /// A data folder could not be listed.
+    #[error(transparent)]
+    Scan(#[from] dataset::ScanError),
+    /// A clip could not be read or preprocessed.
+    #[error("{path}: {message}")]
+    Clip {
+        /// The clip.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// A class has no training clips.
+    #[error("no training clips for {0}")]
+    Empty(String),
+    /// `model.action_joints` selects none of the features' joints.
+    #[error("model.action_joints {0} selects none of the features' joints")]
+    NoActionColumns(String),
+    /// `model.action_joints` with an emission that covers every column at once (a codebook).
+    #[error(
+        "model.action_joints needs gaussian or bins emissions (a codebook symbol covers every column)"
+    )]
+    ActionColumnsEmission,
+    /// A trained model could not be extended (a bug if it happens).
+    #[error(transparent)]
+    Model(#[from] crate::model::hmm::HmmError),
+}
