@@ -154,23 +154,14 @@ fn nearest_neighbour_segmentation_is_as_documented_and_ranks_as_in_the_thesis() 
             method,
             "--json",
         ]);
-        let trials = r["trials"].as_array().unwrap();
-        let hits: Vec<&Value> = trials.iter().filter(|t| t["detected"] == true).collect();
-        let mean = |k: &str| {
-            hits.iter().map(|t| t[k].as_f64().unwrap()).sum::<f64>() / hits.len().max(1) as f64
-        };
-        let extra: u64 = trials
-            .iter()
-            .map(|t| t["extra_segments"].as_u64().unwrap())
-            .sum();
-        let false_segments = r["false_segments"].as_u64().unwrap();
+        let s = common::figures::segmentation(&r);
         (
-            hits.len(),
-            trials.len(),
-            mean("start_error"),
-            mean("end_error"),
-            extra,
-            false_segments,
+            s.detected,
+            s.trials,
+            s.start_error,
+            s.end_error,
+            s.extra,
+            s.false_segments,
         )
     };
     let mut boundary = Vec::new();
@@ -242,25 +233,9 @@ fn marker_model_figures_are_as_documented() {
         data.to_str().unwrap(),
         "--json",
     ]);
-    let trials = r["trials"].as_array().unwrap();
-    let hits: Vec<&Value> = trials.iter().filter(|t| t["detected"] == true).collect();
-    let mean =
-        |k: &str| hits.iter().map(|t| t[k].as_f64().unwrap()).sum::<f64>() / hits.len() as f64;
-    common::figures::share("marker model, detected", hits.len(), trials.len(), "82/82");
-    common::figures::value(
-        "marker model, start error",
-        mean("start_error"),
-        "1.89",
-        0.005,
-    );
-    common::figures::value("marker model, end error", mean("end_error"), "1.30", 0.005);
-    let extra: u64 = trials
-        .iter()
-        .map(|t| t["extra_segments"].as_u64().unwrap())
-        .sum();
-    assert_eq!(
-        (r["false_segments"].as_u64().unwrap(), extra),
-        (0, 1),
-        "false and extra"
-    );
+    let s = common::figures::segmentation(&r);
+    common::figures::share("marker model, detected", s.detected, s.trials, "82/82");
+    common::figures::value("marker model, start error", s.start_error, "1.89", 0.005);
+    common::figures::value("marker model, end error", s.end_error, "1.30", 0.005);
+    assert_eq!((s.false_segments, s.extra), (0, 1), "false and extra");
 }

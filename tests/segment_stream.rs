@@ -708,26 +708,20 @@ fn eval_segment_prints_the_table_and_its_figures_are_as_documented() {
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let trials = report["trials"].as_array().unwrap();
     let hits: Vec<&serde_json::Value> = trials.iter().filter(|t| t["detected"] == true).collect();
-    let figures = common::figures::share;
-    figures("eval segment, detected", hits.len(), trials.len(), "82/82");
+    common::figures::share("eval segment, detected", hits.len(), trials.len(), "82/82");
     let minutes = report["distractor_minutes"].as_f64().unwrap();
     common::figures::value("eval segment, distractor minutes", minutes, "23.4", 0.05);
     let count = |key: &str| report[key].as_u64().unwrap();
     assert_eq!(count("false_segments"), 0, "false segments");
-    let extra: u64 = trials
-        .iter()
-        .map(|t| t["extra_segments"].as_u64().unwrap())
-        .sum();
-    assert_eq!(extra, 0, "extra segments in the padded streams");
-    let mean =
-        |key: &str| hits.iter().map(|t| t[key].as_f64().unwrap()).sum::<f64>() / hits.len() as f64;
+    let figures = common::figures::segmentation(&report);
+    assert_eq!(figures.extra, 0, "extra segments in the padded streams");
     common::figures::value(
         "eval segment, start error",
-        mean("start_error"),
+        figures.start_error,
         "0.52",
         0.005,
     );
-    common::figures::value("eval segment, end error", mean("end_error"), "0.55", 0.005);
+    common::figures::value("eval segment, end error", figures.end_error, "0.55", 0.005);
     let mut latencies: Vec<f64> = hits
         .iter()
         .map(|t| t["latency_s"].as_f64().unwrap())

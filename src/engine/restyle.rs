@@ -171,6 +171,8 @@ pub struct Stage {
     restyler: LiveRestyler,
     out: Vec<f64>,
     socket: Option<(UdpSocket, SocketAddr)>,
+    /// The datagram of the frame being sent, reused from frame to frame.
+    datagram: Vec<u8>,
     recorder: Option<Recorder>,
     /// Frames sent, and sends that failed.
     sent: u64,
@@ -218,6 +220,7 @@ impl Stage {
             restyler,
             out: vec![0.0; skeleton.channel_count()],
             socket,
+            datagram: Vec::new(),
             recorder,
             sent: 0,
             failed: 0,
@@ -242,13 +245,14 @@ impl Stage {
         self.restyler.observe_action(action);
         self.restyler.process(&input.values, &mut self.out);
         if let Some((socket, target)) = &self.socket {
-            let bytes = crate::codec::osc::encode_frame(
+            crate::codec::osc::encode_frame_into(
+                &mut self.datagram,
                 &self.performer,
                 input.number,
                 &self.out,
                 input.capture_time,
             );
-            match socket.send_to(&bytes, target) {
+            match socket.send_to(&self.datagram, target) {
                 Ok(_) => self.sent += 1,
                 Err(e) => {
                     if self.failed == 0 {

@@ -66,3 +66,40 @@ pub fn value(what: &str, measured: f64, documented: &str, tolerance: f64) {
         "{what}: measured {measured}, docs/RESULTS.md states {documented} (tolerance {tolerance})"
     );
 }
+
+/// The segmentation figures of an `eval segment --json` report.
+#[derive(Debug, Clone, Copy)]
+pub struct Segmentation {
+    /// Clips found (right action, at least half the clip).
+    pub detected: usize,
+    /// Clips in the padded streams.
+    pub trials: usize,
+    /// Mean start and end errors of the detected clips, frames.
+    pub start_error: f64,
+    /// See `start_error`.
+    pub end_error: f64,
+    /// Segments beyond the clip's own in the padded streams.
+    pub extra: u64,
+    /// Segments in the distractor-only streams.
+    pub false_segments: u64,
+}
+
+/// Reads [`Segmentation`] from a report.
+pub fn segmentation(report: &serde_json::Value) -> Segmentation {
+    let trials = report["trials"].as_array().expect("a report has trials");
+    let hits: Vec<&serde_json::Value> = trials.iter().filter(|t| t["detected"] == true).collect();
+    let mean = |k: &str| {
+        hits.iter().map(|t| t[k].as_f64().unwrap()).sum::<f64>() / hits.len().max(1) as f64
+    };
+    Segmentation {
+        detected: hits.len(),
+        trials: trials.len(),
+        start_error: mean("start_error"),
+        end_error: mean("end_error"),
+        extra: trials
+            .iter()
+            .map(|t| t["extra_segments"].as_u64().unwrap())
+            .sum(),
+        false_segments: report["false_segments"].as_u64().unwrap(),
+    }
+}
