@@ -1,13 +1,16 @@
 //! Soak: N performers (default 16) streaming at 120 fps over loopback OSC into `motif run` for
-//! S seconds (default 600: ten minutes). Reports frames sent and received, dropped frames, the time from a
-//! frame's arrival to the end of its processing (p50 / p99 / max, from the engine's own
-//! counters), the engine's CPU use, and its resident memory before any frame, every 10 s and at
-//! the end. Baseline in the same
-//! run: the one-way loopback UDP latency of a datagram of the same size (ping-pong / 2).
+//! S seconds (default 600: ten minutes), sent by up to 8 sender threads (each sends its share
+//! of the performers' frames at every frame time). Reports frames sent and received, dropped
+//! frames, the time from a frame's arrival to the end of its processing (p50 / p99 / max, from
+//! the engine's own counters), the engine's CPU use, its threads, and its resident memory
+//! before any frame, every 10 s and at the end. Baseline in the same run: the one-way loopback
+//! UDP latency of a datagram of the same size (ping-pong / 2).
 //!
 //! `cargo bench --bench soak`; `MOTIF_SOAK_SECONDS` and `MOTIF_SOAK_PERFORMERS` change the
 //! defaults. Not part of the test suite (it takes ten minutes). Ends with a verdict: no frame
-//! dropped or lost, and resident memory flat after the first minute (exit status 1 if not).
+//! dropped or lost, the worst performer's p99 within `MOTIF_SOAK_P99_MS` (default 2 ms up to 16
+//! performers, 5 ms above), the thread count the same at the end as before any frame, and
+//! resident memory flat after the first minute (exit status 1 if not).
 
 use std::net::UdpSocket;
 use std::path::Path;
@@ -23,6 +26,11 @@ fn env(name: &str, default: u64) -> u64 {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(default)
+}
+
+/// Threads of a process, from /proc.
+fn threads(pid: u32) -> usize {
+    std::fs::read_dir(format!("/proc/{pid}/task")).map_or(0, |d| d.count())
 }
 
 /// (utime + stime in seconds, RSS in KiB) of a process, from /proc.
@@ -89,7 +97,7 @@ fn main() {
         &config,
         format!(
             "[osc]\nbind = \"127.0.0.1:0\"\n[defaults]\nmodel = {:?}\nskeleton = {:?}\nfps = 120\n\
-             [output]\njsonl = {:?}\n[limits]\nreport_every_s = 0\n",
+             [output]\njsonl = {:?}\n[limits]\nreport_every_s = 0\nmax_performers = {performers}\n",
             root.join("models/default.motif"),
             root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"),
             events
@@ -117,6 +125,7 @@ fn main() {
     let size = encode_frame("performer-00", 0, motion.frame(0), Some(0.0)).len();
     let (base50, base99) = loopback_baseline(size);
     let (cpu0, rss0) = usage(child.id());
+    let threads0 = threads(child.id());
     let start = Instant::now();
     let unix = SystemTime::now()
         .duration_since(UNIX_EPOCH)
@@ -124,15 +133,19 @@ fn main() {
         .as_secs_f64();
     let total = (seconds as f64 * fps) as u64;
     let mut rss_series: Vec<u64> = Vec::new();
+    let senders = performers.min(8);
     let sent: u64 = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..performers)
-            .map(|p| {
+        let handles: Vec<_> = (0..senders)
+            .map(|s| {
                 let motion = &motion;
                 scope.spawn(move || {
                     let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
-                    let name = format!("performer-{p:02}");
-                    // Spread the performers over one frame period.
-                    let offset = p as f64 / (performers as f64 * fps);
+                    let names: Vec<String> = (s..performers)
+                        .step_by(senders as usize)
+                        .map(|p| format!("performer-{p:02}"))
+                        .collect();
+                    // Spread the senders over one frame period.
+                    let offset = s as f64 / (senders as f64 * fps);
                     for n in 0..total {
                         let t = n as f64 / fps + offset;
                         let due = start + Duration::from_secs_f64(t);
@@ -141,10 +154,12 @@ fn main() {
                             std::thread::sleep(due - now);
                         }
                         let frame = motion.frame((n % motion.len() as u64) as usize);
-                        let bytes = encode_frame(&name, n, frame, Some(unix + t));
-                        socket.send_to(&bytes, ("127.0.0.1", port)).unwrap();
+                        for name in &names {
+                            let bytes = encode_frame(name, n, frame, Some(unix + t));
+                            socket.send_to(&bytes, ("127.0.0.1", port)).unwrap();
+                        }
                     }
-                    total
+                    total * names.len() as u64
                 })
             })
             .collect();
@@ -157,6 +172,7 @@ fn main() {
     });
     let wall = start.elapsed().as_secs_f64();
     let (cpu1, rss1) = usage(child.id());
+    let threads1 = threads(child.id());
     Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
         .status()
@@ -207,17 +223,20 @@ fn main() {
         "  engine CPU {:.1}% of one core over {wall:.1} s",
         100.0 * (cpu1 - cpu0) / wall
     );
+    println!("  engine threads: {threads0} before any frame, {threads1} at the end");
     println!("  RSS (KiB): {rss0} before any frame, every 10 s {rss_series:?}, {rss1} at the end");
-    // The verdict: nothing dropped or lost, and memory flat once the rings have filled (after
-    // 60 s): growth beyond then at most the latency samples (4 bytes a frame) plus 8 MiB.
+    // The verdict: nothing dropped or lost, the p99 within its bound, no thread more for the
+    // performers, and memory flat once the rings have filled (after 60 s): at most 8 MiB more.
     let settled = rss_series.get(5).copied().unwrap_or(rss1);
-    let samples_kib = (performers * fps as u64 * seconds.saturating_sub(60) * 4) / 1024;
-    let bound = settled + samples_kib + 8 * 1024;
+    let bound = settled + 8 * 1024;
     let lost = sent.saturating_sub(sum("received"));
-    let ok = lost == 0 && rss1 <= bound;
+    let p99_ms = env("MOTIF_SOAK_P99_MS", if performers <= 16 { 2 } else { 5 });
+    let p99 = worst("p99");
+    let ok = lost == 0 && rss1 <= bound && p99 <= p99_ms * 1000 && threads1 == threads0;
     println!(
-        "  verdict: {} (dropped or lost {lost}; RSS at the end {rss1} KiB, bound {bound} KiB = \
-         {settled} at 60 s + {samples_kib} latency samples + 8192)",
+        "  verdict: {} (dropped or lost {lost}; p99 {p99} µs, bound {p99_ms} ms; threads \
+         {threads0} → {threads1}; RSS at the end {rss1} KiB, bound {bound} KiB = {settled} at \
+         60 s + 8192)",
         if ok { "held" } else { "FAILED" }
     );
     if !ok {

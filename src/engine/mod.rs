@@ -2,25 +2,28 @@
 //!
 //! ```text
 //!  UDP socket ──(tokio task: recv, decode OSC)──► Engine::datagram ──► route by performer
-//!                                                         │ bounded crossbeam queue each
+//!                                                         │ a ring (ringbuf) each, and a wake
 //!                          ┌──────────────────────────────┴─────────────┐
-//!                   performer thread: Pipeline           performer thread: Pipeline
-//!                   (rate, gaps, resample, segment)      (one per performer)
+//!                   worker thread: its performers'        worker thread: ...
+//!                   Pipelines (rate, gaps, resample,      (a fixed pool: one per core
+//!                   restyle, segment), one at a time       unless limits.workers says)
 //!                          └────────────── events (JSON) ───────────────┘
 //!                                               ▼ bounded queue
 //!                                   sink thread: JSON lines (stdout / file)
 //! ```
 //!
-//! Async only at the edge (the socket); every stage in the middle is synchronous and owned by
-//! one thread, so a heavy performer never delays another. A full performer queue drops the new
-//! frame and counts it (the network keeps going); the event queue blocks instead, so no event
-//! is ever lost. [`Engine::finish`] closes the queues: every queued frame is still scored, open
+//! Async only at the edge (the socket); every stage in the middle is synchronous, and each
+//! performer is held by one worker of a fixed pool ([`pool`]), so the thread count does not
+//! grow with the performers. A full performer queue drops the new frame and counts it (the
+//! network keeps going); the event queue blocks instead, so no event is ever lost. [`Engine::finish`] closes the queues: every queued frame is still scored, open
 //! segments are emitted, each performer ends with a `counters` event, a `source` event gives the
 //! datagram and rejection counts, and the sink is flushed.
 
 pub mod config;
+pub mod controls;
 pub mod events;
 pub mod input;
+pub mod latency;
 pub mod listen;
 pub mod markers;
 pub mod metrics;
@@ -28,6 +31,7 @@ pub mod monitor;
 pub mod mqtt;
 pub mod osc_out;
 pub mod performer;
+pub mod pool;
 pub mod pose;
 pub mod record;
 pub mod restyle;
@@ -43,7 +47,8 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crossbeam_channel::{Sender, TrySendError, bounded};
+use crossbeam_channel::{Sender, bounded};
+use ringbuf::traits::{Producer, Split};
 use serde_json::Value;
 
 use crate::clip::Clip;
@@ -95,13 +100,12 @@ pub enum EngineError {
     },
 }
 
-/// A performer's thread and queue.
+/// A performer's queue and how to wake its worker.
 struct Handle {
-    tx: Sender<Input>,
+    frames: ringbuf::HeapProd<Input>,
     /// Whether it takes `/motif/markers` (else `/motif/frame`).
     markers: bool,
-    dropped: Arc<std::sync::atomic::AtomicU64>,
-    thread: JoinHandle<()>,
+    waker: pool::Waker,
 }
 
 /// What the engine saw, reported at the end.
@@ -126,6 +130,8 @@ pub struct Engine {
     models: HashMap<PathBuf, Arc<Recognizer>>,
     skeletons: HashMap<PathBuf, Skeleton>,
     performers: HashMap<String, Handle>,
+    /// The threads that run the performers.
+    pool: Option<pool::Pool>,
     events: Option<Sender<Value>>,
     sink: Option<JoinHandle<std::io::Result<u64>>>,
     clock: Instant,
@@ -137,7 +143,7 @@ pub struct Engine {
     /// The Vicon source's mapper, scratch frame and whether its performer takes markers.
     vicon: Option<(vicon::ViconMapper, Vec<f64>, bool)>,
     /// Where style requests go.
-    controls: Arc<restyle::Controls>,
+    controls: Arc<controls::Controls>,
 }
 
 fn load_model(path: &Path) -> Result<Arc<Recognizer>, EngineError> {
@@ -209,7 +215,7 @@ impl Engine {
             mqtt: mqtt_stats,
             ..ws::Metrics::default()
         });
-        let controls = Arc::new(restyle::Controls::default());
+        let controls = Arc::new(controls::Controls::default());
         let hub = config.websocket.as_ref().map(|w| {
             let model = &models[&config.defaults.model];
             let classes: serde_json::Map<String, Value> = model
@@ -246,12 +252,15 @@ impl Engine {
             likelihood_every: config.output.likelihoods_every,
             ..SegmenterConfig::default()
         };
+        let pool = pool::Pool::new(config.limits.workers)
+            .map_err(|e| EngineError::Sink(format!("cannot start the worker threads: {e}")))?;
         let mut engine = Engine {
             config,
             segmenter,
             models,
             skeletons,
             performers: HashMap::new(),
+            pool: Some(pool),
             events: Some(tx),
             sink: Some(sink),
             clock: Instant::now(),
@@ -351,14 +360,13 @@ impl Engine {
         if let Some(w) = &self.config.websocket {
             pipeline = pipeline.with_poses(w.pose_fps, self.metrics.clone());
         }
-        let (tx, rx) = bounded::<Input>(self.config.limits.queue);
-        let (control_tx, control_rx) = bounded(restyle::CONTROL_QUEUE);
-        self.controls.register(name, control_tx);
+        let (producer, consumer) = ringbuf::HeapRb::<Input>::new(self.config.limits.queue).split();
+        let (control_tx, control_rx) = bounded(controls::CONTROL_QUEUE);
         let events = self
             .events
             .clone()
             .ok_or_else(|| failed("the engine is stopping".into()))?;
-        let dropped = Arc::new(std::sync::atomic::AtomicU64::new(0));
+        let shared = Arc::new(pool::Shared::default());
         let recorder = match &self.config.record {
             Some(r) => Some(record::Recorder::new(&r.dir, name, &skeleton).map_err(|e| {
                 EngineError::Record {
@@ -368,30 +376,34 @@ impl Engine {
             })?),
             None => None,
         };
-        let worker = worker::Worker {
+        let task = worker::Task {
             performer: name.to_string(),
             pipeline,
-            frames: rx,
+            frames: consumer,
             controls: control_rx,
             events,
             recorder,
-            dropped: dropped.clone(),
+            shared: shared.clone(),
             metrics: self.metrics.clone(),
             clock: self.clock,
             report_every_s: self.config.limits.report_every_s,
             model_fps: self.models[&model_path].preprocess.fps,
+            last_report: Instant::now(),
+            taken: 0,
+            stale: false,
         };
-        let thread = std::thread::Builder::new()
-            .name(format!("motif-{name}"))
-            .spawn(move || worker.run())
-            .map_err(|e| failed(format!("cannot start its thread: {e}")))?;
+        let pool = self
+            .pool
+            .as_mut()
+            .ok_or_else(|| failed("the engine is stopping".into()))?;
+        let waker = pool.add(task, shared);
+        self.controls.register(name, control_tx, waker.clone());
         self.performers.insert(
             name.to_string(),
             Handle {
-                tx,
+                frames: producer,
                 markers: marker_list.is_some(),
-                dropped,
-                thread,
+                waker,
             },
         );
         Ok(())
@@ -432,20 +444,25 @@ impl Engine {
             capture_time: frame.capture_time,
             arrival: self.now(),
         };
-        let handle = &self.performers[&frame.performer];
+        let Some(handle) = self.performers.get_mut(&frame.performer) else {
+            return;
+        };
         if handle.markers != frame.markers {
             self.reject(Rejection::WrongKind);
             return;
         }
-        match handle.tx.try_send(input) {
+        match handle.frames.try_push(input) {
             Ok(()) => {
+                handle.waker.wake();
                 self.report.frames += 1;
                 self.metrics
                     .frames
                     .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             }
-            Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => {
+            Err(_) => {
                 handle
+                    .waker
+                    .shared()
                     .dropped
                     .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             }
@@ -469,8 +486,8 @@ impl Engine {
             if let Err(e) = self.controls.send(s) {
                 tracing::warn!("style request: {e}");
                 self.count_rejection(match e {
-                    restyle::ControlError::UnknownPerformer(_) => "style_unknown_performer",
-                    restyle::ControlError::Busy(_) => "style_queue_full",
+                    controls::ControlError::UnknownPerformer(_) => "style_unknown_performer",
+                    controls::ControlError::Busy(_) => "style_queue_full",
                 });
             }
         }
@@ -539,9 +556,11 @@ impl Engine {
         names.sort();
         for name in names {
             if let Some(h) = self.performers.remove(&name) {
-                drop(h.tx);
-                let _ = h.thread.join();
+                h.waker.close();
             }
+        }
+        if let Some(pool) = self.pool.take() {
+            pool.stop();
         }
         if let Some(events) = self.events.take() {
             let r = &self.report;

@@ -16,6 +16,7 @@ use super::config::Rate;
 use super::events::{FrameMap, event_json};
 pub use super::input::Input;
 use super::input::{AUTO_SECONDS, estimate};
+use super::latency::Latencies;
 use super::metrics::Metrics;
 use super::pose::PoseStream;
 use super::restyle::{self, LiveRestyleConfig, Stage};
@@ -73,9 +74,8 @@ pub struct Pipeline {
     pending: Vec<Input>,
     running: Option<Running>,
     counts: PerformerCounts,
-    /// Microseconds from each frame's arrival to the end of its processing (the first
-    /// [`LATENCY_SAMPLES`]).
-    latencies: Vec<u32>,
+    /// From each frame's arrival to the end of its processing.
+    latencies: Latencies,
     /// `[restyle]` and the recording folder, when re-stylisation is on.
     restyle: Option<(LiveRestyleConfig, Option<PathBuf>)>,
     /// The latest style request taken before the rate was known.
@@ -83,9 +83,6 @@ pub struct Pipeline {
     /// Poses a second for the monitor, and the counters that say whether anyone wants them.
     poses: Option<(f64, Arc<Metrics>)>,
 }
-
-/// Latency samples kept per performer (4 MB; about 2.3 hours at 120 fps).
-pub const LATENCY_SAMPLES: usize = 1 << 20;
 
 impl Pipeline {
     /// A pipeline for `name` with this model, skeleton (resolved by `maps`) and rate.
@@ -109,7 +106,7 @@ impl Pipeline {
             pending: Vec::new(),
             running: None,
             counts: PerformerCounts::default(),
-            latencies: Vec::new(),
+            latencies: Latencies::default(),
             restyle: None,
             style: None,
             poses: None,
@@ -174,21 +171,12 @@ impl Pipeline {
 
     /// Notes how long a frame took from arrival to the end of its processing.
     pub fn note_latency(&mut self, seconds: f64) {
-        if self.latencies.len() < LATENCY_SAMPLES {
-            self.latencies
-                .push((seconds * 1e6).clamp(0.0, u32::MAX as f64) as u32);
-        }
+        self.latencies.note(seconds);
     }
 
     /// p50, p99 and max of the latencies noted, in microseconds.
-    pub fn latency_us(&self) -> Option<[u32; 3]> {
-        let mut v = self.latencies.clone();
-        if v.is_empty() {
-            return None;
-        }
-        v.sort_unstable();
-        let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
-        Some([at(0.5), at(0.99), v[v.len() - 1]])
+    pub fn latency_us(&self) -> Option<[u64; 3]> {
+        self.latencies.p50_p99_max()
     }
 
     /// The input rate, once known.

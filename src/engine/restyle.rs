@@ -11,14 +11,11 @@
 //!
 //! Style requests (`/motif/style s performer s from s to f weight` on the OSC socket, or
 //! `{"command": "style", ...}` on the WebSocket) reach the performer's thread through
-//! [`Controls`]; each is answered by a `style` event (applied) or a `style_refused` event (with
+//! [`super::controls::Controls`]; each is answered by a `style` event (applied) or a `style_refused` event (with
 //! the reason) from that performer.
 
-use std::collections::HashMap;
 use std::net::{SocketAddr, UdpSocket};
-use std::sync::Mutex;
 
-use crossbeam_channel::{Sender, TrySendError};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
@@ -89,51 +86,6 @@ impl LiveRestyleConfig {
             problems.push("restyle.from and restyle.to go together".into());
         }
         problems
-    }
-}
-
-/// Why a style request was not passed on.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum ControlError {
-    /// No such performer (yet).
-    #[error("no performer named {0:?}")]
-    UnknownPerformer(String),
-    /// The performer's request queue is full.
-    #[error("performer {0:?} has too many requests waiting")]
-    Busy(String),
-}
-
-/// Style requests waiting per performer.
-pub const CONTROL_QUEUE: usize = 64;
-
-/// Routes style requests to performer threads (shared by the OSC socket and the WebSocket).
-#[derive(Debug, Default)]
-pub struct Controls {
-    senders: Mutex<HashMap<String, Sender<StyleCommand>>>,
-}
-
-impl Controls {
-    /// Routes requests for `performer` to `tx`.
-    pub fn register(&self, performer: &str, tx: Sender<StyleCommand>) {
-        if let Ok(mut map) = self.senders.lock() {
-            map.insert(performer.to_string(), tx);
-        }
-    }
-
-    /// Passes `command` to its performer.
-    pub fn send(&self, command: StyleCommand) -> Result<(), ControlError> {
-        let map = self
-            .senders
-            .lock()
-            .map_err(|_| ControlError::UnknownPerformer(command.performer.clone()))?;
-        let Some(tx) = map.get(&command.performer) else {
-            return Err(ControlError::UnknownPerformer(command.performer));
-        };
-        let name = command.performer.clone();
-        tx.try_send(command).map_err(|e| match e {
-            TrySendError::Full(_) => ControlError::Busy(name),
-            TrySendError::Disconnected(_) => ControlError::UnknownPerformer(name),
-        })
     }
 }
 

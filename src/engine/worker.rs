@@ -1,10 +1,13 @@
-//! A performer's thread: frames and style requests in, events out (see [`super`]).
+//! A performer on a worker: its frames and style requests in, its events out (see
+//! [`super::pool`] for how workers take performers' work).
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::{Duration, Instant};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::Instant;
 
 use crossbeam_channel::{Receiver, Sender};
+use ringbuf::HeapCons;
+use ringbuf::traits::{Consumer, Observer};
 use serde_json::Value;
 
 use super::input::Input;
@@ -13,113 +16,123 @@ use super::performer::Pipeline;
 use super::record::Recorder;
 use crate::codec::osc::StyleCommand;
 
-/// Everything a performer's thread owns.
-pub(super) struct Worker {
+/// What the source and the worker share for one performer.
+#[derive(Debug, Default)]
+pub struct Shared {
+    /// A wake is on its way to the worker (or the worker is taking the performer's work).
+    pub(super) scheduled: AtomicBool,
+    /// Frames dropped at the full ring.
+    pub dropped: AtomicU64,
+}
+
+/// Everything that runs one performer.
+pub(super) struct Task {
     pub performer: String,
     pub pipeline: Pipeline,
-    pub frames: Receiver<Input>,
+    pub frames: HeapCons<Input>,
     pub controls: Receiver<StyleCommand>,
     pub events: Sender<Value>,
     pub recorder: Option<Recorder>,
-    /// Frames dropped at the full queue (counted by the router).
-    pub dropped: Arc<AtomicU64>,
+    /// The wake flag and the frames dropped at the full ring (counted by the router).
+    pub shared: Arc<Shared>,
     pub metrics: Arc<Metrics>,
     pub clock: Instant,
     pub report_every_s: f64,
     pub model_fps: f64,
+    pub last_report: Instant,
+    /// Frames taken so far.
+    pub taken: u64,
+    /// Frames taken since `/metrics` was last brought up to date.
+    pub stale: bool,
 }
 
-impl Worker {
-    /// Runs until the frame queue closes; then ends the pipeline and the recording.
-    pub fn run(self) {
-        let Worker {
-            performer,
-            mut pipeline,
-            frames: rx,
-            controls: mut control_rx,
-            events,
-            mut recorder,
-            dropped: counter,
-            metrics,
-            clock,
-            report_every_s: every,
-            model_fps,
-        } = self;
+/// Sends one event to the sink: a pose (for the monitor's figure) never makes the performer
+/// wait, and is dropped with the sink behind; every other event waits, so none is lost.
+fn emit(events: &Sender<Value>, v: Value) {
+    if v["event"] == "pose" {
+        let _ = events.try_send(v);
+    } else {
+        let _ = events.send(v);
+    }
+}
 
-        let mut emit = |v: Value| {
-            if v["event"] == "pose" {
-                // A pose (for the monitor's figure) never makes the performer wait: with the
-                // sink behind, it is dropped.
-                let _ = events.try_send(v);
-            } else {
-                // Blocks when the sink is behind: events are never dropped.
-                let _ = events.send(v);
-            }
-        };
-        let mut last_report = Instant::now();
-        let mut taken = 0u64;
-        let mut stale = false;
-        let refresh = |pipeline: &Pipeline| {
-            if let Ok(mut map) = metrics.performers.lock() {
-                let mut c = pipeline.counts();
-                c.dropped = counter.load(Ordering::Relaxed);
-                map.insert(performer.clone(), c);
-            }
-        };
-        loop {
-            let input = crossbeam_channel::select! {
-                recv(rx) -> input => match input {
-                    Ok(input) => input,
-                    Err(_) => break,
-                },
-                recv(control_rx) -> command => {
-                    match command {
-                        Ok(command) => pipeline.command(command, &mut emit),
-                        // No one can send requests any more.
-                        Err(_) => control_rx = crossbeam_channel::never(),
-                    }
-                    continue;
-                }
-                default(Duration::from_millis(250)) => {
-                    // Idle: bring /metrics up to date with the last frames.
-                    if stale {
-                        refresh(&pipeline);
-                        stale = false;
-                    }
-                    continue;
-                }
-            };
-            taken += 1;
-            if let Some(r) = &mut recorder
-                && let Err(e) = r.push(&input)
-            {
-                tracing::error!(performer = %performer, "recording stopped: {e}");
-                recorder = None;
-            }
-            let arrival = input.arrival;
-            pipeline.push(input, &mut emit);
-            pipeline.note_latency(clock.elapsed().as_secs_f64() - arrival);
-            // The live counters for /metrics, about once a second at 120 fps, and
-            // when the stream goes quiet.
-            stale = true;
-            if taken % 128 == 1 {
-                refresh(&pipeline);
-                stale = false;
-            }
-            if every > 0.0 && last_report.elapsed().as_secs_f64() >= every {
-                last_report = Instant::now();
-                let c = pipeline.counts();
-                tracing::info!(performer = %performer, ?c, "counters");
-            }
+impl Task {
+    pub(super) fn shared(&self) -> &Shared {
+        &self.shared
+    }
+
+    /// Takes the style requests waiting, then up to `most` frames; says whether frames are
+    /// still waiting.
+    pub(super) fn run(&mut self, most: usize) -> bool {
+        let events = &self.events;
+        while let Ok(command) = self.controls.try_recv() {
+            self.pipeline.command(command, &mut |v| emit(events, v));
         }
-        let dropped = counter.load(Ordering::Relaxed);
-        pipeline.finish(dropped, &mut emit);
-        if let Some(r) = recorder {
-            match r.finish(pipeline.fps_in().unwrap_or(model_fps)) {
+        for _ in 0..most {
+            let Some(input) = self.frames.try_pop() else {
+                return false;
+            };
+            self.frame(input);
+        }
+        !self.frames.is_empty()
+    }
+
+    fn frame(&mut self, input: Input) {
+        self.taken += 1;
+        if let Some(r) = &mut self.recorder
+            && let Err(e) = r.push(&input)
+        {
+            tracing::error!(performer = %self.performer, "recording stopped: {e}");
+            self.recorder = None;
+        }
+        let arrival = input.arrival;
+        let events = &self.events;
+        self.pipeline.push(input, &mut |v| emit(events, v));
+        self.pipeline
+            .note_latency(self.clock.elapsed().as_secs_f64() - arrival);
+        // The live counters for /metrics, about once a second at 120 fps, and when the
+        // stream goes quiet (`idle`).
+        self.stale = true;
+        if self.taken % 128 == 1 {
+            self.refresh();
+        }
+        if self.report_every_s > 0.0
+            && self.last_report.elapsed().as_secs_f64() >= self.report_every_s
+        {
+            self.last_report = Instant::now();
+            let c = self.pipeline.counts();
+            tracing::info!(performer = %self.performer, ?c, "counters");
+        }
+    }
+
+    fn refresh(&mut self) {
+        self.stale = false;
+        if let Ok(mut map) = self.metrics.performers.lock() {
+            let mut c = self.pipeline.counts();
+            c.dropped = self.shared.dropped.load(Ordering::Relaxed);
+            map.insert(self.performer.clone(), c);
+        }
+    }
+
+    /// Brings `/metrics` up to date with the last frames, if any came since it last was.
+    pub(super) fn idle(&mut self) {
+        if self.stale {
+            self.refresh();
+        }
+    }
+
+    /// Ends the pipeline (open segment, `counters`) and the recording.
+    pub(super) fn finish(mut self: Box<Self>) {
+        let dropped = self.shared.dropped.load(Ordering::Relaxed);
+        let events = &self.events;
+        self.pipeline.finish(dropped, &mut |v| emit(events, v));
+        if let Some(r) = self.recorder.take() {
+            let fps = self.pipeline.fps_in().unwrap_or(self.model_fps);
+            match r.finish(fps) {
                 Ok(path) => {
-                    tracing::info!(performer = %performer, "recorded {}", path.display())
+                    tracing::info!(performer = %self.performer, "recorded {}", path.display())
                 }
-                Err(e) => tracing::error!(performer = %performer, "recording: {e}"),
+                Err(e) => tracing::error!(performer = %self.performer, "recording: {e}"),
             }
         }
     }

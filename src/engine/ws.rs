@@ -92,7 +92,7 @@ pub struct Hub {
     /// The shared counters.
     pub metrics: Arc<Metrics>,
     /// Where style requests from subscribers go.
-    controls: Option<Arc<super::restyle::Controls>>,
+    controls: Option<Arc<super::controls::Controls>>,
     /// Whether live re-stylisation is on (said in `hello`).
     restyle: bool,
 }
@@ -114,7 +114,7 @@ impl Hub {
     }
 
     /// Takes style requests from subscribers and passes them to `controls`.
-    pub fn with_controls(mut self, controls: Arc<super::restyle::Controls>) -> Hub {
+    pub fn with_controls(mut self, controls: Arc<super::controls::Controls>) -> Hub {
         self.controls = Some(controls);
         self
     }

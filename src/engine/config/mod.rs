@@ -148,6 +148,9 @@ pub struct Limits {
     /// Seconds between counter reports in the log (0: only at shutdown).
     #[serde(default = "report_every")]
     pub report_every_s: f64,
+    /// Worker threads that run the performers' pipelines (0: one per core).
+    #[serde(default)]
+    pub workers: usize,
 }
 
 fn max_datagram() -> usize {
@@ -170,6 +173,7 @@ impl Default for Limits {
             max_performers: max_performers(),
             queue: queue(),
             report_every_s: report_every(),
+            workers: 0,
         }
     }
 }
@@ -381,6 +385,10 @@ impl EngineConfig {
         check(
             l.report_every_s >= 0.0 && l.report_every_s.is_finite(),
             "limits.report_every_s must be 0 or more".into(),
+        );
+        check(
+            l.workers <= 256,
+            "limits.workers must be in [0, 256] (0: one per core)".into(),
         );
         check(
             self.performers.len() <= l.max_performers,
