@@ -21,6 +21,7 @@
 
 pub mod config;
 pub mod controls;
+mod error;
 pub mod events;
 pub mod input;
 pub mod latency;
@@ -42,7 +43,7 @@ pub mod ws;
 
 use std::collections::{BTreeMap, HashMap};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -51,54 +52,16 @@ use crossbeam_channel::{Sender, bounded};
 use ringbuf::traits::{Producer, Split};
 use serde_json::Value;
 
-use crate::clip::Clip;
 use crate::codec::osc::{self, FrameMessage, Rejection};
 use crate::recognizer::Recognizer;
 use crate::segment::SegmenterConfig;
 use crate::skeleton::Skeleton;
+use crate::skeleton::canonical::CanonicalMaps;
 use config::{EngineConfig, Rate};
+pub use error::EngineError;
+use error::load_files;
 use input::Input;
 use performer::Pipeline;
-
-/// Why the engine cannot start.
-#[derive(Debug, thiserror::Error)]
-pub enum EngineError {
-    /// A model file could not be loaded.
-    #[error("{path}: {message}")]
-    Model {
-        /// The file.
-        path: PathBuf,
-        /// What went wrong.
-        message: String,
-    },
-    /// A skeleton file could not be read.
-    #[error("{path}: {message}")]
-    Skeleton {
-        /// The file.
-        path: PathBuf,
-        /// What went wrong.
-        message: String,
-    },
-    /// A sink cannot be started.
-    #[error("{0}")]
-    Sink(String),
-    /// A performer's recording cannot be started.
-    #[error("recording performer {performer}: {message}")]
-    Record {
-        /// The performer.
-        performer: String,
-        /// What went wrong.
-        message: String,
-    },
-    /// A performer's pipeline cannot run its model on its skeleton.
-    #[error("performer {performer}: {message}")]
-    Pipeline {
-        /// The performer.
-        performer: String,
-        /// What went wrong.
-        message: String,
-    },
-}
 
 /// A performer's queue and how to wake its worker.
 struct Handle {
@@ -146,46 +109,12 @@ pub struct Engine {
     controls: Arc<controls::Controls>,
 }
 
-fn load_model(path: &Path) -> Result<Arc<Recognizer>, EngineError> {
-    Recognizer::load(path)
-        .map(Arc::new)
-        .map_err(|e| EngineError::Model {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })
-}
-
-fn load_skeleton(path: &Path) -> Result<Skeleton, EngineError> {
-    Clip::read(path)
-        .map(|c| c.skeleton)
-        .map_err(|e| EngineError::Skeleton {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })
-}
-
 impl Engine {
     /// An engine for `config` writing JSON lines to `out`. Loads every model and skeleton the
     /// config names and builds the declared performers' pipelines now, so a bad file fails at
     /// start-up, not at the first frame.
     pub fn new(config: EngineConfig, out: Box<dyn Write + Send>) -> Result<Engine, EngineError> {
-        let mut models = HashMap::new();
-        let mut skeletons = HashMap::new();
-        let d = &config.defaults;
-        for path in std::iter::once(&d.model)
-            .chain(config.performers.iter().filter_map(|p| p.model.as_ref()))
-        {
-            if !models.contains_key(path) {
-                models.insert(path.clone(), load_model(path)?);
-            }
-        }
-        for path in std::iter::once(&d.skeleton)
-            .chain(config.performers.iter().filter_map(|p| p.skeleton.as_ref()))
-        {
-            if !skeletons.contains_key(path) {
-                skeletons.insert(path.clone(), load_skeleton(path)?);
-            }
-        }
+        let (models, skeletons) = load_files(&config)?;
         let (tx, rx) = bounded::<Value>(4096);
         let targets: Vec<std::net::SocketAddr> = config
             .output
@@ -217,24 +146,11 @@ impl Engine {
         });
         let controls = Arc::new(controls::Controls::default());
         let hub = config.websocket.as_ref().map(|w| {
-            let model = &models[&config.defaults.model];
-            let classes: serde_json::Map<String, Value> = model
-                .actions
-                .iter()
-                .map(|a| {
-                    let styles: Vec<&str> = model
-                        .styles
-                        .get(&a.name)
-                        .map(|l| l.iter().map(|m| m.name.as_str()).collect())
-                        .unwrap_or_default();
-                    (a.name.clone(), styles.into())
-                })
-                .collect();
             Arc::new(
                 ws::Hub::new(
                     w.queue,
                     w.max_subscribers,
-                    serde_json::json!({ "actions": classes }),
+                    ws::classes(&models[&config.defaults.model]),
                     metrics.clone(),
                 )
                 .with_send_timeout(Duration::from_secs_f64(w.send_timeout_s))
@@ -271,30 +187,12 @@ impl Engine {
             controls,
         };
         if let Some(v) = engine.config.vicon.clone() {
-            let entry = engine.config.performer(&v.performer).cloned();
-            let failed = |message: String| EngineError::Pipeline {
-                performer: v.performer.clone(),
-                message,
-            };
-            let (skeleton, maps, is_markers) = match entry.as_ref().and_then(|p| p.markers.clone())
-            {
-                Some(m) => {
-                    let up = entry.as_ref().map(|p| p.up).unwrap_or_default();
-                    let maps = markers::maps(&m, up).map_err(|e| failed(e.to_string()))?;
-                    let skeleton = markers::skeleton(&m).map_err(failed)?;
-                    (skeleton, maps, true)
-                }
-                None => {
-                    let path = entry
-                        .as_ref()
-                        .and_then(|p| p.skeleton.clone())
-                        .unwrap_or(engine.config.defaults.skeleton.clone());
-                    let maps = crate::skeleton::canonical::CanonicalMaps::builtin();
-                    (engine.skeletons[&path].clone(), maps, false)
-                }
-            };
+            let (skeleton, maps, is_markers) = engine.body(&v.performer)?;
             let mapper = vicon::ViconMapper::new(&skeleton, &v.objects, v.units_per_mm, &maps)
-                .map_err(failed)?;
+                .map_err(|message| EngineError::Pipeline {
+                    performer: v.performer.clone(),
+                    message,
+                })?;
             engine.vicon = Some((mapper, Vec::new(), is_markers));
         }
         let declared: Vec<String> = engine
@@ -314,6 +212,34 @@ impl Engine {
         self.clock.elapsed().as_secs_f64()
     }
 
+    /// A performer's skeleton, how its joints are found, and whether it sends marker positions
+    /// (a `markers` list in its entry) rather than joint channels.
+    fn body(&self, name: &str) -> Result<(Skeleton, CanonicalMaps, bool), EngineError> {
+        let entry = self.config.performer(name);
+        let failed = |message: String| EngineError::Pipeline {
+            performer: name.to_string(),
+            message,
+        };
+        match entry.and_then(|p| p.markers.as_ref()) {
+            Some(m) => {
+                let up = entry.map(|p| p.up).unwrap_or_default();
+                let maps = markers::maps(m, up).map_err(|e| failed(e.to_string()))?;
+                let skeleton = markers::skeleton(m).map_err(failed)?;
+                Ok((skeleton, maps, true))
+            }
+            None => {
+                let path = entry
+                    .and_then(|p| p.skeleton.as_ref())
+                    .unwrap_or(&self.config.defaults.skeleton);
+                Ok((
+                    self.skeletons[path].clone(),
+                    CanonicalMaps::builtin(),
+                    false,
+                ))
+            }
+        }
+    }
+
     fn add_performer(&mut self, name: &str) -> Result<(), EngineError> {
         let entry = self.config.performer(name).cloned();
         let d = &self.config.defaults;
@@ -321,29 +247,13 @@ impl Engine {
             .as_ref()
             .and_then(|p| p.model.clone())
             .unwrap_or(d.model.clone());
-        let skeleton_path = entry
-            .as_ref()
-            .and_then(|p| p.skeleton.clone())
-            .unwrap_or(d.skeleton.clone());
         let rate: Rate = entry.as_ref().and_then(|p| p.fps).unwrap_or(d.fps);
         let model = self.models[&model_path].clone();
-        let marker_list = entry.as_ref().and_then(|p| p.markers.clone());
         let failed = |message: String| EngineError::Pipeline {
             performer: name.to_string(),
             message,
         };
-        let (skeleton, maps) = match &marker_list {
-            Some(m) => {
-                let up = entry.as_ref().map(|p| p.up).unwrap_or_default();
-                let maps = markers::maps(m, up).map_err(|e| failed(e.to_string()))?;
-                let skeleton = markers::skeleton(m).map_err(failed)?;
-                (skeleton, maps)
-            }
-            None => (
-                self.skeletons[&skeleton_path].clone(),
-                crate::skeleton::canonical::CanonicalMaps::builtin(),
-            ),
-        };
+        let (skeleton, maps, is_markers) = self.body(name)?;
         let segmenter = SegmenterConfig {
             likelihood_every: entry
                 .as_ref()
@@ -402,7 +312,7 @@ impl Engine {
             name.to_string(),
             Handle {
                 frames: producer,
-                markers: marker_list.is_some(),
+                markers: is_markers,
                 waker,
             },
         );

@@ -28,6 +28,24 @@ use serde_json::Value;
 
 pub use super::metrics::Metrics;
 
+/// The model's actions and each one's styles, as the `hello` message gives them:
+/// `{"actions": {"walk": ["feminine", ...], ...}}`.
+pub fn classes(model: &crate::recognizer::Recognizer) -> Value {
+    let classes: serde_json::Map<String, Value> = model
+        .actions
+        .iter()
+        .map(|a| {
+            let styles: Vec<&str> = model
+                .styles
+                .get(&a.name)
+                .map(|l| l.iter().map(|m| m.name.as_str()).collect())
+                .unwrap_or_default();
+            (a.name.clone(), styles.into())
+        })
+        .collect();
+    serde_json::json!({ "actions": classes })
+}
+
 /// What a subscriber asked for.
 #[derive(Debug, Clone, Default)]
 pub struct Filter {

@@ -1,7 +1,7 @@
 //! Online segmentation (METHOD.md §2, thesis §4.3.1): frames in, `onset` and `segment`
 //! events out, with bounded work per frame.
 //!
-//! [`Segmenter`] is a synchronous stage built once from a [`Recognizer`] that has a background
+//! [`Segmenter`] is a synchronous stage built once from a [`Recognizer`](crate::recognizer::Recognizer) that has a background
 //! model. Per frame: causal low-pass filter (if the model has one; the default model has none,
 //! see `config/train/default.toml`) → features → encoder → one step of the composite decoder
 //! ([`decoder`]: Viterbi over background + action HMMs, by token passing; beside each action
@@ -29,6 +29,7 @@
 //! long ones restart the stage (see `process_numbered`); late, duplicated, non-finite and
 //! wrong-length frames are dropped; all of it is counted ([`InputCounts`]).
 
+mod build;
 mod config;
 pub mod decoder;
 mod event;
@@ -41,10 +42,8 @@ pub use event::{Event, Segment};
 
 use crate::model::hmm::{Hmm, OnlineForward};
 use crate::model::logmath::log_sum_exp;
+use crate::recognizer;
 use crate::recognizer::params::Encoder;
-use crate::recognizer::{self, Recognizer};
-use crate::skeleton::Skeleton;
-use crate::skeleton::canonical::CanonicalMaps;
 use crate::transforms::features::FeatureExtractor;
 use crate::transforms::filter::ChannelFilter;
 use crate::transforms::gap::GapBridge;
@@ -122,151 +121,6 @@ pub struct Segmenter {
 }
 
 impl Segmenter {
-    /// A segmenter for streams of `skeleton` at the model's rate.
-    pub fn new(
-        recognizer: &Recognizer,
-        skeleton: &Skeleton,
-        maps: &CanonicalMaps,
-        config: SegmenterConfig,
-    ) -> Result<Segmenter, SegmentError> {
-        let background = recognizer
-            .background
-            .as_ref()
-            .ok_or(SegmentError::NoBackground)?;
-        let pre = &recognizer.preprocess;
-        let map = maps
-            .resolve(skeleton)
-            .map_err(crate::recognizer::PreprocessError::from)?;
-        let features = FeatureExtractor::new(&pre.features, skeleton, &map, pre.fps)
-            .map_err(crate::recognizer::PreprocessError::from)?;
-        let names: Vec<&str> = features.columns().iter().map(|c| c.name.as_str()).collect();
-        crate::recognizer::check_columns(&recognizer.columns, &names)?;
-        let filter = pre
-            .filter
-            .build(skeleton, pre.fps)
-            .map_err(crate::recognizer::PreprocessError::from)?;
-        let mut models = vec![background.hmm.clone()];
-        let mut names = vec!["background".to_string()];
-        let mut min_frames = vec![0];
-        let mut styles = vec![Vec::new()];
-        let (mut familiar, mut style_familiar) = (vec![Vec::new()], vec![Vec::new()]);
-        for action in &recognizer.actions {
-            familiar.push(action.familiar.clone());
-            style_familiar.push(
-                recognizer
-                    .styles
-                    .get(&action.name)
-                    .map_or_else(Vec::new, |list| {
-                        list.iter().map(|m| m.familiar.clone()).collect()
-                    }),
-            );
-            models.push(action.hmm.clone());
-            names.push(action.name.clone());
-            let shortest = recognizer
-                .info
-                .sample_frames
-                .get(&action.name)
-                .map_or(10, |s| s[0]);
-            min_frames.push(((shortest as f64 * config.min_fraction).round() as u64).max(1));
-            styles.push(
-                recognizer
-                    .styles
-                    .get(&action.name)
-                    .map_or_else(Vec::new, |list| {
-                        list.iter()
-                            .map(|m| (m.name.clone(), m.hmm.clone()))
-                            .collect()
-                    }),
-            );
-        }
-        let mut paths = vec![models[0].clone()];
-        let (mut group, mut path_min, mut enterable) = (vec![0], vec![0], vec![true]);
-        for a in 1..models.len() {
-            paths.push(models[a].clone());
-            group.push(a);
-            path_min.push(min_frames[a]);
-            enterable.push(true);
-            if config.style_paths {
-                for (_, hmm) in &styles[a] {
-                    paths.push(hmm.clone());
-                    group.push(a);
-                    path_min.push(min_frames[a]);
-                    enterable.push(false);
-                }
-            }
-        }
-        let decoder = Decoder::grouped(
-            &paths,
-            &group,
-            &enterable,
-            &path_min,
-            config.enter_log_prob,
-            config.exit_log_prob,
-            (
-                config.switch_log_prob,
-                (config.switch_after_s * pre.fps).round() as u64,
-            ),
-        );
-        let columns = features.columns().len();
-        let dim = recognizer.encoder.dim(columns);
-        let capacity = (config.max_segment_s * pre.fps).ceil().max(2.0) as u64;
-        let most_styles = styles.iter().map(Vec::len).max().unwrap_or(0);
-        Ok(Segmenter {
-            forwards: models.iter().map(OnlineForward::new).collect(),
-            style_forwards: styles
-                .iter()
-                .map(|list| list.iter().map(|(_, h)| OnlineForward::new(h)).collect())
-                .collect(),
-            scores: vec![0.0; models.len()],
-            style_scores: vec![0.0; most_styles],
-            models,
-            paths,
-            names,
-            styles,
-            familiar,
-            style_familiar,
-            filter,
-            features,
-            encoder: recognizer.encoder.clone(),
-            decoder,
-            config,
-            fps: pre.fps,
-            filtered: vec![0.0; skeleton.channel_count()],
-            row: vec![0.0; columns],
-            obs: Vec::with_capacity(dim),
-            dim,
-            ring: vec![0.0; capacity as usize * dim],
-            capacity,
-            emitted: None,
-            committed: None,
-            onset: None,
-            pending: None,
-            frames: 0,
-            lag: pre
-                .filter
-                .group_delay_frames(pre.fps)
-                .map_or(0, |d| d.round() as u64),
-            likelihoods: vec![0.0; recognizer.actions.len() + 1],
-            mean_frames: std::iter::once(0.0)
-                .chain(recognizer.actions.iter().map(|a| {
-                    recognizer
-                        .info
-                        .sample_frames
-                        .get(&a.name)
-                        .map_or(0.0, |s| s[1] as f64)
-                }))
-                .collect(),
-            counts: InputCounts::default(),
-            previous: vec![f64::NAN; skeleton.channel_count()],
-            obs_first: vec![0; capacity as usize],
-            obs_last: vec![0; capacity as usize],
-            last_number: None,
-            next_number: 0,
-            max_gap: (config.bridge_gap_s.max(0.0) * pre.fps).round() as u64,
-            bridge: GapBridge::new(skeleton),
-        })
-    }
-
     /// The action name of an event's index.
     pub fn action_name(&self, action: usize) -> &str {
         &self.names[action]
@@ -503,6 +357,19 @@ impl Segmenter {
         {
             self.cancel(emit);
         }
+        self.onset_if_due(model, start, now, emit);
+        self.likelihoods_if_due(model, start, now, emit);
+    }
+
+    /// An `onset` once the best path has been inside action `model` (since observation
+    /// `start`) for `onset_s`.
+    fn onset_if_due(
+        &mut self,
+        model: usize,
+        start: u64,
+        now: u64,
+        emit: &mut impl FnMut(&Self, Event),
+    ) {
         if model > 0
             && now.saturating_sub(start) >= (self.config.onset_s * self.fps) as u64
             && self.onset != Some((model, start))
@@ -540,6 +407,17 @@ impl Segmenter {
                 );
             }
         }
+    }
+
+    /// A `likelihoods` event every `likelihood_every` frames: each model's normalised
+    /// likelihood, the leader and how far through its mean length the leader is.
+    fn likelihoods_if_due(
+        &mut self,
+        model: usize,
+        start: u64,
+        now: u64,
+        emit: &mut impl FnMut(&Self, Event),
+    ) {
         let every = self.config.likelihood_every;
         if every > 0 && self.frames % every == 0 {
             self.decoder.model_scores(&mut self.likelihoods);

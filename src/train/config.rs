@@ -166,13 +166,13 @@ pub struct TrainConfig {
     pub model: ModelConfig,
     /// Nearest-neighbour references (omit: none).
     #[serde(default)]
-    pub knn: Option<super::others::KnnConfig>,
+    pub knn: Option<super::knn::KnnConfig>,
     /// The neural forest (omit: none).
     #[serde(default)]
     pub forest: Option<crate::model::forest::ForestConfig>,
     /// Style differences for re-stylisation (omit: none).
     #[serde(default)]
-    pub restyle: Option<super::others::RestyleConfig>,
+    pub restyle: Option<super::restyle::RestyleConfig>,
 }
 
 impl TrainConfig {

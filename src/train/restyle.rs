@@ -1,18 +1,10 @@
-//! Training the thesis's other classifiers beside the HMMs: the nearest-neighbour references
-//! ([`Knn`]) and the neural forest ([`Forest`]), from the same selected, preprocessed training
-//! clips (`[knn]` and `[forest]` in a training config).
+//! The style differences Γ and the ANN transfer networks (`[restyle]` in a training config;
+//! METHOD.md §4), from the training clips of each action in each style pair.
 
-use std::collections::BTreeMap;
-
-use rand::SeedableRng;
-use rand::seq::SliceRandom;
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::dataset::selection::Selected;
-use crate::model::forest::{self, ClassData, Forest, ForestConfig};
-use crate::model::knn::{self, Knn, Reference};
-use crate::skeleton::canonical::CanonicalJoint;
+use crate::model::forest::ForestConfig;
 
 /// `[restyle]` in a training config: which style differences Γ to build (METHOD.md §4).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -127,7 +119,7 @@ impl RestyleConfig {
 
 /// Builds Γ for every action and configured pair from the training clips (`(action, style,
 /// path)`); pairs without takes on both sides are skipped.
-pub fn build_restyle(
+pub fn fit(
     config: &RestyleConfig,
     forest: &ForestConfig,
     clips: &[&Selected],
@@ -239,172 +231,6 @@ pub struct Restyle {
     pub forest: Option<crate::restyle::forest::PoseForest>,
 }
 
-/// Which joints the nearest-neighbour references keep.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum KnnJoints {
-    /// Every feature column.
-    #[default]
-    All,
-    /// The thesis's lower body: hips, both upper legs, lower legs and feet.
-    Lower,
-}
-
-/// `[knn]` in a training config.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct KnnConfig {
-    /// The columns kept.
-    #[serde(default)]
-    pub joints: KnnJoints,
-    /// Divide each column by its training standard deviation (the thesis used raw velocities).
-    #[serde(default = "yes")]
-    pub standardize: bool,
-    /// References kept per (action, style) cell, drawn seeded from its training clips (0: all).
-    #[serde(default = "per_cell")]
-    pub per_cell: usize,
-    /// DTW's Sakoe-Chiba band, as a fraction of the longer sequence.
-    #[serde(default = "band")]
-    pub band: f64,
-    /// Seed of the draw.
-    #[serde(default)]
-    pub seed: u64,
-}
-
 fn yes() -> bool {
     true
-}
-fn per_cell() -> usize {
-    3
-}
-fn band() -> f64 {
-    0.1
-}
-
-impl KnnConfig {
-    /// What is wrong with the settings.
-    pub fn problems(&self) -> Vec<String> {
-        let mut p = Vec::new();
-        if !(self.band > 0.0 && self.band <= 1.0) {
-            p.push(format!("knn.band {} must be in (0, 1]", self.band));
-        }
-        if self.per_cell > 10_000 {
-            p.push("knn.per_cell must be at most 10000".into());
-        }
-        p
-    }
-}
-
-/// The references from the training clips' feature rows (`columns` wide, named `names`).
-pub fn build_knn(
-    config: &KnnConfig,
-    clips: &[(Selected, Vec<f64>, Vec<String>)],
-    names: &[String],
-    std: &[f64],
-) -> Knn {
-    let used: Vec<usize> = (0..names.len())
-        .filter(|&i| match config.joints {
-            KnnJoints::All => true,
-            KnnJoints::Lower => {
-                let joint = names[i].split('.').next().unwrap_or("");
-                CanonicalJoint::LOWER7.iter().any(|j| j.name() == joint)
-            }
-        })
-        .collect();
-    let scale: Vec<f64> = used
-        .iter()
-        .map(|&c| {
-            if config.standardize {
-                1.0 / std[c]
-            } else {
-                1.0
-            }
-        })
-        .collect();
-    let used_names: Vec<&str> = used.iter().map(|&c| names[c].as_str()).collect();
-    let mut knn = Knn {
-        joints: knn::joint_groups(&used_names),
-        columns: used,
-        scale,
-        band: config.band,
-        thresholds: Vec::new(),
-        references: Vec::new(),
-    };
-    type Clip<'a> = &'a (Selected, Vec<f64>, Vec<String>);
-    let mut cells: BTreeMap<(&str, &str), Vec<Clip>> = BTreeMap::new();
-    for c in clips {
-        cells
-            .entry((c.0.action.as_str(), c.0.style.as_str()))
-            .or_default()
-            .push(c);
-    }
-    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-    for ((action, style), mut list) in cells {
-        list.shuffle(&mut rng);
-        if config.per_cell > 0 {
-            list.truncate(config.per_cell);
-        }
-        for (s, rows, columns) in list {
-            knn.references.push(Reference {
-                action: action.to_string(),
-                style: style.to_string(),
-                file: s
-                    .path
-                    .file_name()
-                    .map(|n| n.to_string_lossy().into_owned())
-                    .unwrap_or_default(),
-                // Three decimals (of a standard deviation, when standardised) are plenty,
-                // and keep the model file small.
-                rows: knn
-                    .prepare(rows, columns.len())
-                    .into_iter()
-                    .map(|v| (v * 1000.0).round() / 1000.0)
-                    .collect(),
-            });
-        }
-    }
-    knn.calibrate();
-    knn
-}
-
-/// The forest from the training clips' standardised rows (`dim` wide): one network per action
-/// and per (action, style) that has clips.
-pub fn build_forest(
-    config: &ForestConfig,
-    clips: &[(String, String, Vec<f64>)],
-    dim: usize,
-    standardisation: (Vec<f64>, Vec<f64>),
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Forest {
-    let mut classes: Vec<ClassData> = Vec::new();
-    let actions: Vec<&String> = {
-        let mut a: Vec<&String> = clips.iter().map(|c| &c.0).collect();
-        a.sort();
-        a.dedup();
-        a
-    };
-    for action in actions {
-        let of_action: Vec<&(String, String, Vec<f64>)> =
-            clips.iter().filter(|c| &c.0 == action).collect();
-        classes.push(ClassData {
-            action: None,
-            name: action.clone(),
-            sequences: of_action.iter().map(|c| c.2.as_slice()).collect(),
-        });
-        let mut styles: Vec<&String> = of_action.iter().map(|c| &c.1).collect();
-        styles.sort();
-        styles.dedup();
-        for style in styles {
-            classes.push(ClassData {
-                action: Some(action.clone()),
-                name: style.clone(),
-                sequences: of_action
-                    .iter()
-                    .filter(|c| &c.1 == style)
-                    .map(|c| c.2.as_slice())
-                    .collect(),
-            });
-        }
-    }
-    forest::train(&classes, dim, config, standardisation, progress)
 }

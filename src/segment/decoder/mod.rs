@@ -28,6 +28,8 @@
 //! enough, or a token of its own within a beam of the best), so between segments the cost is
 //! that of the action paths alone. No allocation.
 
+mod step;
+
 use crate::model::hmm::Hmm;
 
 /// A completed action segment, in observation frames.
@@ -196,147 +198,6 @@ impl Decoder {
             .find(|&m| self.states(m).contains(&state))
             .unwrap_or(0);
         (state, model)
-    }
-
-    /// Takes one observation.
-    pub fn step(&mut self, models: &[Hmm], obs: &[f64]) {
-        let t = self.frame;
-        if t == 0 {
-            for (m, hmm) in models.iter().enumerate() {
-                let entry = match m {
-                    0 => 0.0,
-                    _ if self.enterable[m] => self.enter,
-                    _ => f64::NEG_INFINITY,
-                };
-                for (k, j) in self.states(m).enumerate() {
-                    let score = if entry > f64::NEG_INFINITY {
-                        entry + hmm.log_start()[k] + hmm.emission.log_prob(k, obs)
-                    } else {
-                        f64::NEG_INFINITY
-                    };
-                    self.tokens[j] = Token {
-                        score,
-                        start: 0,
-                        last: None,
-                    };
-                }
-            }
-            self.frame = 1;
-            return;
-        }
-        // The best background token (to enter an action) and each action's best exit.
-        let background = self.states(0);
-        let from_background = self.tokens[background.clone()]
-            .iter()
-            .copied()
-            .fold(NONE, |b, tok| if tok.score > b.score { tok } else { b });
-        for a in 1..models.len() {
-            let (mut best, mut any) = (NONE, NONE);
-            for i in self.states(a) {
-                let tok = self.tokens[i];
-                if t - tok.start >= self.min_frames[a] && tok.score > best.score {
-                    best = tok;
-                }
-                if tok.score > any.score {
-                    any = tok;
-                }
-            }
-            self.exits[a] = best;
-            self.model_best[a] = any;
-        }
-        for (m, hmm) in models.iter().enumerate() {
-            let n = hmm.states();
-            let base = self.offsets[m];
-            if !self.reachable(m, t) {
-                self.next[base..base + n].fill(NONE);
-                continue;
-            }
-            for (k, j) in self.states(m).enumerate() {
-                self.emission[j] = hmm.emission.log_prob(k, obs);
-            }
-            let tokens = &self.tokens[base..base + n];
-            for j in 0..n {
-                // The best predecessor by score alone; its token is copied once.
-                let (mut from, mut score) = (0, f64::NEG_INFINITY);
-                for (i, tok) in tokens.iter().enumerate() {
-                    let s = tok.score + hmm.log_trans()[i * n + j];
-                    if s > score {
-                        (from, score) = (i, s);
-                    }
-                }
-                let mut best = if score > f64::NEG_INFINITY {
-                    Token {
-                        score,
-                        ..tokens[from]
-                    }
-                } else {
-                    NONE
-                };
-                if m == 0 {
-                    for a in 1..models.len() {
-                        let tok = self.exits[a];
-                        let score = tok.score + self.exit + hmm.log_start()[j];
-                        if score > best.score {
-                            let span = Span {
-                                action: self.group[a],
-                                start: tok.start,
-                                end: t - 1,
-                            };
-                            best = Token {
-                                score,
-                                start: 0,
-                                last: Some(span),
-                            };
-                        }
-                    }
-                } else {
-                    let score = from_background.score + self.enter + hmm.log_start()[j];
-                    if self.enterable[m] && score > best.score {
-                        best = Token {
-                            score,
-                            start: t,
-                            last: from_background.last,
-                        };
-                    }
-                    if self.switch > f64::NEG_INFINITY {
-                        for other in 1..models.len() {
-                            if other == m || self.group[other] != self.group[m] {
-                                continue;
-                            }
-                            let tok = self.model_best[other];
-                            let score = tok.score + self.switch + hmm.log_start()[j];
-                            if score > best.score && t - tok.start >= self.switch_after {
-                                best = Token { score, ..tok };
-                            }
-                        }
-                    }
-                }
-                best.score += self.emission[base + j];
-                self.next[base + j] = best;
-            }
-        }
-        // Keep scores near 0 so a long stream never underflows.
-        let top = self
-            .next
-            .iter()
-            .map(|t| t.score)
-            .fold(f64::NEG_INFINITY, f64::max);
-        if top.is_finite() {
-            self.next.iter_mut().for_each(|t| t.score -= top);
-        }
-        // Paths reached only by switching are dropped once far behind the best, so they cost
-        // nothing between segments.
-        for m in 1..models.len() {
-            if !self.enterable[m] {
-                for tok in &mut self.next[self.offsets[m]..self.offsets[m + 1]] {
-                    if tok.score < -SWITCH_BEAM {
-                        *tok = NONE;
-                    }
-                }
-            }
-        }
-        std::mem::swap(&mut self.tokens, &mut self.next);
-        self.frame += 1;
     }
 
     /// Holds the decoder to a segment that was decided (emitted): every path that contradicts

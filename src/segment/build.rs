@@ -1,0 +1,171 @@
+//! Building a [`Segmenter`] from a model: its action and style models with their training
+//! scores, the composite decoder over them, and the fixed buffers the per-frame path reuses.
+
+use super::decoder::Decoder;
+use super::{InputCounts, SegmentError, Segmenter, SegmenterConfig};
+use crate::model::hmm::{Hmm, OnlineForward};
+use crate::recognizer::{PreprocessError, Recognizer};
+use crate::skeleton::Skeleton;
+use crate::skeleton::canonical::CanonicalMaps;
+use crate::transforms::features::FeatureExtractor;
+use crate::transforms::gap::GapBridge;
+
+/// The background and each action's model, with what the segmenter keeps beside them.
+struct Models {
+    models: Vec<Hmm>,
+    names: Vec<String>,
+    /// Shortest segment per model, in observation frames (0: background).
+    min_frames: Vec<u64>,
+    styles: Vec<Vec<(String, Hmm)>>,
+    familiar: Vec<Vec<f64>>,
+    style_familiar: Vec<Vec<Vec<f64>>>,
+    /// Mean training length of each model's samples, in observation frames (0: background).
+    mean_frames: Vec<f64>,
+}
+
+impl Models {
+    fn of(recognizer: &Recognizer, background: &Hmm, config: &SegmenterConfig) -> Models {
+        let mut m = Models {
+            models: vec![background.clone()],
+            names: vec!["background".to_string()],
+            min_frames: vec![0],
+            styles: vec![Vec::new()],
+            familiar: vec![Vec::new()],
+            style_familiar: vec![Vec::new()],
+            mean_frames: vec![0.0],
+        };
+        for action in &recognizer.actions {
+            let styles = recognizer.styles.get(&action.name);
+            m.familiar.push(action.familiar.clone());
+            m.style_familiar.push(styles.map_or_else(Vec::new, |list| {
+                list.iter().map(|s| s.familiar.clone()).collect()
+            }));
+            m.models.push(action.hmm.clone());
+            m.names.push(action.name.clone());
+            let lengths = recognizer.info.sample_frames.get(&action.name);
+            let shortest = lengths.map_or(10, |s| s[0]);
+            m.min_frames
+                .push(((shortest as f64 * config.min_fraction).round() as u64).max(1));
+            m.mean_frames.push(lengths.map_or(0.0, |s| s[1] as f64));
+            m.styles.push(styles.map_or_else(Vec::new, |list| {
+                list.iter()
+                    .map(|s| (s.name.clone(), s.hmm.clone()))
+                    .collect()
+            }));
+        }
+        m
+    }
+
+    /// The decoder's paths (the background, then each action's own model and, with
+    /// `style_paths`, its style models, entered only from the action's) and the decoder.
+    fn decoder(&self, config: &SegmenterConfig, fps: f64) -> (Vec<Hmm>, Decoder) {
+        let mut paths = vec![self.models[0].clone()];
+        let (mut group, mut path_min, mut enterable) = (vec![0], vec![0], vec![true]);
+        for a in 1..self.models.len() {
+            paths.push(self.models[a].clone());
+            group.push(a);
+            path_min.push(self.min_frames[a]);
+            enterable.push(true);
+            if config.style_paths {
+                for (_, hmm) in &self.styles[a] {
+                    paths.push(hmm.clone());
+                    group.push(a);
+                    path_min.push(self.min_frames[a]);
+                    enterable.push(false);
+                }
+            }
+        }
+        let decoder = Decoder::grouped(
+            &paths,
+            &group,
+            &enterable,
+            &path_min,
+            config.enter_log_prob,
+            config.exit_log_prob,
+            (
+                config.switch_log_prob,
+                (config.switch_after_s * fps).round() as u64,
+            ),
+        );
+        (paths, decoder)
+    }
+}
+
+impl Segmenter {
+    /// A segmenter for streams of `skeleton` at the model's rate.
+    pub fn new(
+        recognizer: &Recognizer,
+        skeleton: &Skeleton,
+        maps: &CanonicalMaps,
+        config: SegmenterConfig,
+    ) -> Result<Segmenter, SegmentError> {
+        let background = recognizer
+            .background
+            .as_ref()
+            .ok_or(SegmentError::NoBackground)?;
+        let pre = &recognizer.preprocess;
+        let map = maps.resolve(skeleton).map_err(PreprocessError::from)?;
+        let features = FeatureExtractor::new(&pre.features, skeleton, &map, pre.fps)
+            .map_err(PreprocessError::from)?;
+        let names: Vec<&str> = features.columns().iter().map(|c| c.name.as_str()).collect();
+        crate::recognizer::check_columns(&recognizer.columns, &names)?;
+        let filter = pre
+            .filter
+            .build(skeleton, pre.fps)
+            .map_err(PreprocessError::from)?;
+        let m = Models::of(recognizer, &background.hmm, &config);
+        let (paths, decoder) = m.decoder(&config, pre.fps);
+        let columns = features.columns().len();
+        let dim = recognizer.encoder.dim(columns);
+        let capacity = (config.max_segment_s * pre.fps).ceil().max(2.0) as u64;
+        let most_styles = m.styles.iter().map(Vec::len).max().unwrap_or(0);
+        let channels = skeleton.channel_count();
+        Ok(Segmenter {
+            forwards: m.models.iter().map(OnlineForward::new).collect(),
+            style_forwards: m
+                .styles
+                .iter()
+                .map(|list| list.iter().map(|(_, h)| OnlineForward::new(h)).collect())
+                .collect(),
+            scores: vec![0.0; m.models.len()],
+            style_scores: vec![0.0; most_styles],
+            likelihoods: vec![0.0; m.models.len()],
+            models: m.models,
+            paths,
+            names: m.names,
+            styles: m.styles,
+            familiar: m.familiar,
+            style_familiar: m.style_familiar,
+            mean_frames: m.mean_frames,
+            filter,
+            features,
+            encoder: recognizer.encoder.clone(),
+            decoder,
+            config,
+            fps: pre.fps,
+            filtered: vec![0.0; channels],
+            row: vec![0.0; columns],
+            obs: Vec::with_capacity(dim),
+            dim,
+            ring: vec![0.0; capacity as usize * dim],
+            capacity,
+            emitted: None,
+            committed: None,
+            onset: None,
+            pending: None,
+            frames: 0,
+            lag: pre
+                .filter
+                .group_delay_frames(pre.fps)
+                .map_or(0, |d| d.round() as u64),
+            counts: InputCounts::default(),
+            previous: vec![f64::NAN; channels],
+            obs_first: vec![0; capacity as usize],
+            obs_last: vec![0; capacity as usize],
+            last_number: None,
+            next_number: 0,
+            max_gap: (config.bridge_gap_s.max(0.0) * pre.fps).round() as u64,
+            bridge: GapBridge::new(skeleton),
+        })
+    }
+}

@@ -1,0 +1,143 @@
+//! What training reads: the selected clips (split into training and held-out), the background's
+//! distractor clips, every training clip's feature rows, and the columns' names and units.
+
+use std::collections::BTreeMap;
+
+use rayon::prelude::*;
+
+use super::config::TrainConfig;
+use super::error::TrainError;
+use crate::clip::Clip;
+use crate::dataset::labels::LabelSchemes;
+use crate::dataset::selection::{Selected, select, split};
+use crate::recognizer::PreprocessConfig;
+use crate::skeleton::canonical::{CanonicalMap, CanonicalMaps};
+use crate::transforms::features::{FeatureExtractor, Unit};
+
+/// A clip with its feature rows (`columns` wide, row after row) and their column names.
+pub(super) type Rows = (Selected, Vec<f64>, Vec<String>);
+
+/// The clips training uses, read and preprocessed.
+pub(super) struct TrainingSet {
+    pub train: Vec<Selected>,
+    pub hold: Vec<Selected>,
+    pub distractor_hold: Vec<Selected>,
+    /// Each training clip's rows.
+    pub rows: Vec<Rows>,
+    /// Each distractor training clip's rows.
+    pub distractor_rows: Vec<Rows>,
+    /// Feature columns.
+    pub columns: usize,
+}
+
+/// Selects, splits and preprocesses the clips of `config`; every clip must give the first
+/// one's columns (skeletons whose rotation channels come in another order give other
+/// quantities under the same names, which must not be mixed).
+pub(super) fn load(
+    config: &TrainConfig,
+    maps: &CanonicalMaps,
+    schemes: &LabelSchemes,
+) -> Result<TrainingSet, TrainError> {
+    let action_map = config.action_map();
+    let clips = select(
+        &config.data.folders,
+        &action_map,
+        Some(&config.classes.styles),
+        schemes,
+    )?;
+    let (train, hold) = split(clips, config.data.holdout, config.data.seed);
+    let distractor_map: BTreeMap<String, String> = config
+        .classes
+        .distractors
+        .iter()
+        .map(|d| (d.clone(), "background".to_string()))
+        .collect();
+    let distractors = select(&config.data.folders, &distractor_map, None, schemes)?;
+    let (distractor_train, distractor_hold) =
+        split(distractors, config.data.holdout, config.data.seed);
+    let rows = feature_rows(&config.preprocess, &train, maps)?;
+    let distractor_rows = feature_rows(&config.preprocess, &distractor_train, maps)?;
+    let Some(first_columns) = rows.first().map(|r| r.2.clone()) else {
+        return Err(TrainError::Empty("any class".into()));
+    };
+    for (s, _, names) in rows.iter().chain(&distractor_rows) {
+        crate::recognizer::check_columns(&first_columns, names).map_err(|e| TrainError::Clip {
+            path: s.path.display().to_string(),
+            message: format!("{e} (the model's columns are the first training clip's)"),
+        })?;
+    }
+    Ok(TrainingSet {
+        train,
+        hold,
+        distractor_hold,
+        rows,
+        distractor_rows,
+        columns: first_columns.len(),
+    })
+}
+
+/// Each clip's feature rows, in parallel.
+fn feature_rows(
+    pre: &PreprocessConfig,
+    list: &[Selected],
+    maps: &CanonicalMaps,
+) -> Result<Vec<Rows>, TrainError> {
+    list.par_iter()
+        .map(|s| {
+            let fail = |message: String| TrainError::Clip {
+                path: s.path.display().to_string(),
+                message,
+            };
+            let clip = Clip::read(&s.path).map_err(|e| fail(e.to_string()))?;
+            let (rows, columns) = pre
+                .feature_rows(&clip, maps)
+                .map_err(|e| fail(e.to_string()))?;
+            Ok((s.clone(), rows, columns))
+        })
+        .collect()
+}
+
+/// The first training clip, its joint map and a feature extractor on its skeleton: where the
+/// columns' names and units come from, and the leg length that `model.jitter` scales by.
+pub(super) struct FirstClip {
+    pub clip: Clip,
+    pub map: CanonicalMap,
+    pub extractor: FeatureExtractor,
+}
+
+impl FirstClip {
+    pub(super) fn read(
+        set: &TrainingSet,
+        pre: &PreprocessConfig,
+        maps: &CanonicalMaps,
+    ) -> Result<FirstClip, TrainError> {
+        let path = &set.rows[0].0.path;
+        let fail = |message: String| TrainError::Clip {
+            path: path.display().to_string(),
+            message,
+        };
+        let clip = Clip::read(path).map_err(|e| fail(e.to_string()))?;
+        let map = maps
+            .resolve(&clip.skeleton)
+            .map_err(|e| fail(e.to_string()))?;
+        let extractor = FeatureExtractor::new(&pre.features, &clip.skeleton, &map, pre.fps)
+            .map_err(|e| fail(e.to_string()))?;
+        Ok(FirstClip {
+            clip,
+            map,
+            extractor,
+        })
+    }
+
+    /// The columns' names.
+    pub(super) fn names(&self) -> Vec<String> {
+        let columns = self.extractor.columns();
+        columns.iter().map(|c| c.name.clone()).collect()
+    }
+
+    /// Whether each column is an angular velocity.
+    pub(super) fn angular(&self) -> Vec<bool> {
+        let columns = self.extractor.columns();
+        columns.iter().map(|c| c.unit == Unit::DegPerSec).collect()
+    }
+}
