@@ -7,7 +7,8 @@
 //! UDP latency of a datagram of the same size (ping-pong / 2).
 //!
 //! `cargo bench --bench soak`; `MOTIF_SOAK_SECONDS` and `MOTIF_SOAK_PERFORMERS` change the
-//! defaults. Not part of the test suite (it takes ten minutes). Ends with a verdict: no frame
+//! defaults, and `MOTIF_SOAK_BIN` soaks another build's `motif` with the same senders. Not part
+//! of the test suite (it takes ten minutes). Ends with a verdict: no frame
 //! dropped or lost, the worst performer's p99 within `MOTIF_SOAK_P99_MS` (default 2 ms up to 16
 //! performers, 5 ms above), the thread count the same at the end as before any frame, and
 //! resident memory flat after the first minute (exit status 1 if not).
@@ -105,7 +106,9 @@ fn main() {
     )
     .unwrap();
     let port_file = dir.path().join("port");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_motif"))
+    // MOTIF_SOAK_BIN: another build's `motif` to soak with the same senders (an A/B run).
+    let bin = std::env::var("MOTIF_SOAK_BIN").unwrap_or(env!("CARGO_BIN_EXE_motif").into());
+    let mut child = Command::new(bin)
         .args(["run", "--config"])
         .arg(&config)
         .arg("--port-file")

@@ -1,17 +1,18 @@
 //! The worker pool: a fixed number of threads (by default one per core) that run every
 //! performer's pipeline, so the engine's thread count does not grow with its performers.
 //!
-//! Each performer belongs to one worker for its whole life (the one with fewest performers when
-//! it arrived), so its frames are processed in order by one thread at a time with no lock on
-//! the pipeline. The source pushes a performer's frames onto its own single-producer,
-//! single-consumer ring (`ringbuf`; full: the new frame is dropped and counted) and wakes the
-//! worker with the performer's slot number, at most one wake in flight per performer (the
-//! `scheduled` flag). A woken worker takes the performer's style requests, then up to
-//! [`BATCH`] frames, and wakes itself again if more are waiting, so one busy performer does
-//! not hold up the others on its worker.
+//! The source pushes a performer's frames onto its own single-producer, single-consumer ring
+//! (`ringbuf`; full: the new frame is dropped and counted) and wakes the performer: the first
+//! wake puts it on the pool's one ready queue, and any idle worker takes it from there, so a
+//! performer whose segment is being decided (the heaviest frame) holds up no one but itself.
+//! A performer's state (idle, scheduled, running, running with more work waiting) makes sure
+//! it is on the queue at most once and run by one worker at a time, so its frames are
+//! processed in order. A worker takes the performer's style requests, then up to [`BATCH`]
+//! frames, and puts it back on the queue if more are waiting, so one busy performer does not
+//! hold up the others.
 
-use std::sync::Arc;
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -26,68 +27,101 @@ pub const BATCH: usize = 64;
 /// How often a worker brings idle performers' counters up to date (`/metrics`).
 const SWEEP: Duration = Duration::from_millis(250);
 
+/// Nothing waiting.
+const IDLE: u8 = 0;
+/// On the ready queue.
+const SCHEDULED: u8 = 1;
+/// A worker is running it.
+const RUNNING: u8 = 2;
+/// A worker is running it, and more work came meanwhile.
+const NOTIFIED: u8 = 3;
+
+/// One performer as the pool holds it.
+struct Slot {
+    state: AtomicU8,
+    /// Taken by one worker at a time (the state makes sure of it; the lock is never waited
+    /// for but at [`Waker::close`]); `None` once finished.
+    task: Mutex<Option<Box<Task>>>,
+    shared: Arc<Shared>,
+}
+
 /// What a worker is asked to do.
 enum Job {
-    /// Take a new performer into this slot.
-    Add(usize, Box<Task>),
-    /// The performer in this slot has frames or requests waiting.
-    Ready(usize),
+    /// This performer has frames or requests waiting.
+    Ready(Arc<Slot>),
     /// The performer's stream has ended: take what is waiting, finish it, then say so.
-    Close(usize, Sender<()>),
+    Close(Arc<Slot>, Sender<()>),
     /// End the thread.
     Stop,
 }
 
-/// Wakes the worker that holds one performer.
+/// Wakes the pool for one performer.
 #[derive(Clone)]
 pub struct Waker {
-    shared: Arc<Shared>,
-    jobs: Sender<Job>,
-    slot: usize,
+    slot: Arc<Slot>,
+    ready: Sender<Job>,
 }
 
 impl std::fmt::Debug for Waker {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Waker").field("slot", &self.slot).finish()
+        f.debug_struct("Waker").finish_non_exhaustive()
     }
 }
 
 impl Waker {
-    /// Tells the worker that work is waiting (nothing if a wake is already on its way).
+    /// Tells the pool that work is waiting (nothing if the performer is already queued; a
+    /// note for the worker if it is running).
     pub fn wake(&self) {
-        // SeqCst on both sides: a producer that finds the flag set knows the worker has not
-        // yet cleared it, so the worker's next look at the ring sees the frame just pushed.
-        if !self.shared.scheduled.swap(true, Ordering::SeqCst) {
-            let _ = self.jobs.send(Job::Ready(self.slot));
-        }
+        schedule(&self.slot, &self.ready);
     }
 
     /// What the source and the worker share for this performer.
     pub fn shared(&self) -> &Shared {
-        &self.shared
+        &self.slot.shared
     }
 
     /// Ends the performer: every frame waiting is processed and its closing events are sent
     /// before this returns.
     pub fn close(&self) {
         let (tx, rx) = crossbeam_channel::bounded(1);
-        if self.jobs.send(Job::Close(self.slot, tx)).is_ok() {
-            // An error here means the worker is gone; nothing is left to wait for.
+        if self.ready.send(Job::Close(self.slot.clone(), tx)).is_ok() {
+            // An error here means the workers are gone; nothing is left to wait for.
             let _ = rx.recv();
         }
     }
 }
 
-/// The worker threads.
-pub struct Pool {
-    workers: Vec<Worker>,
+/// Puts `slot` on the ready queue unless it is there or running already (SeqCst: a wake that
+/// finds it running leaves a note the worker sees before it lets the performer go idle).
+fn schedule(slot: &Arc<Slot>, ready: &Sender<Job>) {
+    let mut state = slot.state.load(Ordering::SeqCst);
+    loop {
+        let next = match state {
+            IDLE => SCHEDULED,
+            RUNNING => NOTIFIED,
+            _ => return,
+        };
+        match slot
+            .state
+            .compare_exchange(state, next, Ordering::SeqCst, Ordering::SeqCst)
+        {
+            Ok(_) => {
+                if next == SCHEDULED {
+                    let _ = ready.send(Job::Ready(slot.clone()));
+                }
+                return;
+            }
+            Err(now) => state = now,
+        }
+    }
 }
 
-struct Worker {
-    jobs: Sender<Job>,
-    thread: Option<JoinHandle<()>>,
-    /// Performers given to it so far (its next slot number).
-    performers: usize,
+/// The worker threads and their one ready queue.
+pub struct Pool {
+    ready: Sender<Job>,
+    threads: Vec<JoinHandle<()>>,
+    /// Every performer, for the workers' sweeps of idle counters.
+    slots: Arc<Mutex<Vec<Arc<Slot>>>>,
 }
 
 impl Pool {
@@ -97,79 +131,66 @@ impl Pool {
             0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
             n => n,
         };
-        let mut workers = Vec::with_capacity(threads);
+        let (ready, jobs) = unbounded();
+        let slots = Arc::new(Mutex::new(Vec::new()));
+        let mut handles = Vec::with_capacity(threads);
         for i in 0..threads {
-            let (tx, rx) = unbounded();
-            let own = tx.clone();
-            let thread = std::thread::Builder::new()
-                .name(format!("motif-worker-{i}"))
-                .spawn(move || work(rx, own))?;
-            workers.push(Worker {
-                jobs: tx,
-                thread: Some(thread),
-                performers: 0,
-            });
+            let (jobs, ready, slots) = (jobs.clone(), ready.clone(), slots.clone());
+            handles.push(
+                std::thread::Builder::new()
+                    .name(format!("motif-worker-{i}"))
+                    .spawn(move || work(jobs, ready, slots))?,
+            );
         }
-        Ok(Pool { workers })
+        Ok(Pool {
+            ready,
+            threads: handles,
+            slots,
+        })
     }
 
     /// How many worker threads there are.
     pub fn threads(&self) -> usize {
-        self.workers.len()
+        self.threads.len()
     }
 
-    /// Gives `task` to the worker with fewest performers; the waker wakes that worker for it.
+    /// Takes `task` into the pool; the waker wakes the pool for it.
     pub(super) fn add(&mut self, task: Task, shared: Arc<Shared>) -> Waker {
-        let worker = self
-            .workers
-            .iter_mut()
-            .min_by_key(|w| w.performers)
-            .expect("a pool has at least one worker");
-        let slot = worker.performers;
-        worker.performers += 1;
-        let _ = worker.jobs.send(Job::Add(slot, Box::new(task)));
-        Waker {
+        let slot = Arc::new(Slot {
+            state: AtomicU8::new(IDLE),
+            task: Mutex::new(Some(Box::new(task))),
             shared,
-            jobs: worker.jobs.clone(),
+        });
+        if let Ok(mut slots) = self.slots.lock() {
+            slots.push(slot.clone());
+        }
+        Waker {
             slot,
+            ready: self.ready.clone(),
         }
     }
 
-    /// Ends every worker (after the jobs already sent) and waits for them.
-    pub fn stop(mut self) {
-        for w in &self.workers {
-            let _ = w.jobs.send(Job::Stop);
+    /// Ends every worker (after the jobs already queued) and waits for them.
+    pub fn stop(self) {
+        for _ in &self.threads {
+            let _ = self.ready.send(Job::Stop);
         }
-        for w in &mut self.workers {
-            if let Some(t) = w.thread.take() {
-                let _ = t.join();
-            }
+        for t in self.threads {
+            let _ = t.join();
         }
     }
 }
 
-/// A worker's loop: its performers in slots, woken by jobs.
-fn work(jobs: Receiver<Job>, own: Sender<Job>) {
-    let mut tasks: Vec<Option<Box<Task>>> = Vec::new();
+/// A worker's loop: takes whichever performer is ready.
+fn work(jobs: Receiver<Job>, ready: Sender<Job>, slots: Arc<Mutex<Vec<Arc<Slot>>>>) {
     let mut swept = Instant::now();
     loop {
         match jobs.recv_timeout(SWEEP) {
-            Ok(Job::Add(slot, task)) => {
-                if tasks.len() <= slot {
-                    tasks.resize_with(slot + 1, || None);
-                }
-                tasks[slot] = Some(task);
-            }
-            Ok(Job::Ready(slot)) => {
-                if let Some(Some(task)) = tasks.get_mut(slot) {
-                    task.shared().scheduled.swap(false, Ordering::SeqCst);
-                    if task.run(BATCH) && !task.shared().scheduled.swap(true, Ordering::SeqCst) {
-                        let _ = own.send(Job::Ready(slot));
-                    }
-                }
-            }
+            Ok(Job::Ready(slot)) => run(&slot, &ready),
             Ok(Job::Close(slot, done)) => {
-                if let Some(mut task) = tasks.get_mut(slot).and_then(Option::take) {
+                // Waits for a worker that may be running the performer to let it go.
+                let task = slot.task.lock().ok().and_then(|mut t| t.take());
+                if let Some(mut task) = task {
                     while task.run(usize::MAX) {}
                     task.finish();
                 }
@@ -180,9 +201,34 @@ fn work(jobs: Receiver<Job>, own: Sender<Job>) {
         }
         if swept.elapsed() >= SWEEP {
             swept = Instant::now();
-            for task in tasks.iter_mut().flatten() {
-                task.idle();
+            let all: Vec<Arc<Slot>> = slots.lock().map(|s| s.clone()).unwrap_or_default();
+            for slot in all {
+                // A performer being run is up to date, or soon will be.
+                if let Ok(mut task) = slot.task.try_lock()
+                    && let Some(task) = task.as_mut()
+                {
+                    task.idle();
+                }
             }
         }
+    }
+}
+
+/// Runs one scheduled performer for a batch, then lets it go idle or queues it again.
+fn run(slot: &Arc<Slot>, ready: &Sender<Job>) {
+    slot.state.store(RUNNING, Ordering::SeqCst);
+    let more = match slot.task.lock() {
+        Ok(mut task) => task.as_mut().is_some_and(|t| t.run(BATCH)),
+        Err(_) => false,
+    };
+    if more
+        || slot
+            .state
+            .compare_exchange(RUNNING, IDLE, Ordering::SeqCst, Ordering::SeqCst)
+            .is_err()
+    {
+        // More frames than a batch, or a wake while it ran (NOTIFIED): back on the queue.
+        slot.state.store(SCHEDULED, Ordering::SeqCst);
+        let _ = ready.send(Job::Ready(slot.clone()));
     }
 }

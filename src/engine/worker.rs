@@ -2,7 +2,7 @@
 //! [`super::pool`] for how workers take performers' work).
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use crossbeam_channel::{Receiver, Sender};
@@ -19,8 +19,6 @@ use crate::codec::osc::StyleCommand;
 /// What the source and the worker share for one performer.
 #[derive(Debug, Default)]
 pub struct Shared {
-    /// A wake is on its way to the worker (or the worker is taking the performer's work).
-    pub(super) scheduled: AtomicBool,
     /// Frames dropped at the full ring.
     pub dropped: AtomicU64,
 }
@@ -33,7 +31,7 @@ pub(super) struct Task {
     pub controls: Receiver<StyleCommand>,
     pub events: Sender<Value>,
     pub recorder: Option<Recorder>,
-    /// The wake flag and the frames dropped at the full ring (counted by the router).
+    /// The frames dropped at the full ring (counted by the router).
     pub shared: Arc<Shared>,
     pub metrics: Arc<Metrics>,
     pub clock: Instant,
@@ -57,10 +55,6 @@ fn emit(events: &Sender<Value>, v: Value) {
 }
 
 impl Task {
-    pub(super) fn shared(&self) -> &Shared {
-        &self.shared
-    }
-
     /// Takes the style requests waiting, then up to `most` frames; says whether frames are
     /// still waiting.
     pub(super) fn run(&mut self, most: usize) -> bool {
