@@ -44,23 +44,7 @@ pub struct DemoArgs {
 
 /// `motif demo`.
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
-    for path in [args.config.as_path(), args.session.as_path()] {
-        if !path.is_file() {
-            let shipped = path == Path::new(DEFAULT_CONFIG) || path == Path::new(DEMO_SESSION);
-            return Err(Reported(if shipped {
-                format!(
-                    "{} is not here: run motif demo from the repository's root",
-                    path.display()
-                )
-            } else {
-                format!("{}: no such file", path.display())
-            })
-            .into());
-        }
-    }
-    if !(args.speed > 0.0 && args.speed.is_finite()) {
-        return Err(Reported(format!("--speed {} must be positive", args.speed)).into());
-    }
+    check_args(args)?;
     let mut config = load_config(&args.config)?;
     if let Some(bind) = &args.monitor {
         let mut web = config
@@ -75,31 +59,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let mut engine = engine(&config)?;
     let stop = Arc::new(AtomicBool::new(false));
     let server = match (&args.monitor, &config.websocket, engine.hub()) {
-        (Some(_), Some(web), Some(hub)) => {
-            let listener = motif::engine::ws::listen(&web.bind, web.send_buffer)
-                .map_err(|e| Reported(format!("--monitor {}: {e}", web.bind)))?;
-            let address = listener.local_addr()?;
-            eprintln!("motif: the monitor is at http://{address}/");
-            if let Some(path) = &args.port_file {
-                std::fs::write(path, format!("{}\n", address.port()))?;
-            }
-            let stop = stop.clone();
-            Some(std::thread::spawn(move || -> anyhow::Result<()> {
-                let runtime = tokio::runtime::Builder::new_current_thread()
-                    .enable_all()
-                    .build()?;
-                runtime.block_on(async move {
-                    let listener = tokio::net::TcpListener::from_std(listener)?;
-                    axum::serve(listener, motif::engine::ws::router(hub))
-                        .with_graceful_shutdown(async move {
-                            shutdown_signal().await;
-                            stop.store(true, Ordering::Relaxed);
-                        })
-                        .await?;
-                    Ok(())
-                })
-            }))
-        }
+        (Some(_), Some(web), Some(hub)) => Some(serve_monitor(args, web, hub, stop.clone())?),
         _ => None,
     };
     let about = if args.session == Path::new(DEMO_SESSION) {
@@ -149,6 +109,59 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
             .map_err(|_| anyhow::anyhow!("the monitor's server panicked"))??;
     }
     Ok(())
+}
+
+/// The demo's files are there and its speed is a speed.
+fn check_args(args: &DemoArgs) -> anyhow::Result<()> {
+    for path in [args.config.as_path(), args.session.as_path()] {
+        if !path.is_file() {
+            let shipped = path == Path::new(DEFAULT_CONFIG) || path == Path::new(DEMO_SESSION);
+            return Err(Reported(if shipped {
+                format!(
+                    "{} is not here: run motif demo from the repository's root",
+                    path.display()
+                )
+            } else {
+                format!("{}: no such file", path.display())
+            })
+            .into());
+        }
+    }
+    if !(args.speed > 0.0 && args.speed.is_finite()) {
+        return Err(Reported(format!("--speed {} must be positive", args.speed)).into());
+    }
+    Ok(())
+}
+
+/// Serves the monitor on its own thread until Ctrl-C or SIGTERM (which also sets `stop`).
+fn serve_monitor(
+    args: &DemoArgs,
+    web: &WebSocketConfig,
+    hub: Arc<motif::engine::ws::Hub>,
+    stop: Arc<AtomicBool>,
+) -> anyhow::Result<std::thread::JoinHandle<anyhow::Result<()>>> {
+    let listener = motif::engine::ws::listen(&web.bind, web.send_buffer)
+        .map_err(|e| Reported(format!("--monitor {}: {e}", web.bind)))?;
+    let address = listener.local_addr()?;
+    eprintln!("motif: the monitor is at http://{address}/");
+    if let Some(path) = &args.port_file {
+        std::fs::write(path, format!("{}\n", address.port()))?;
+    }
+    Ok(std::thread::spawn(move || -> anyhow::Result<()> {
+        let runtime = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()?;
+        runtime.block_on(async move {
+            let listener = tokio::net::TcpListener::from_std(listener)?;
+            axum::serve(listener, motif::engine::ws::router(hub))
+                .with_graceful_shutdown(async move {
+                    shutdown_signal().await;
+                    stop.store(true, Ordering::Relaxed);
+                })
+                .await?;
+            Ok(())
+        })
+    }))
 }
 
 /// Ctrl-C or SIGTERM during the replay.

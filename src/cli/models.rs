@@ -175,103 +175,7 @@ pub enum ModelCommand {
 pub fn model(command: &ModelCommand) -> anyhow::Result<()> {
     match command {
         ModelCommand::Show { model } => {
-            let r = load(model)?;
-            println!(
-                "model:      {} (trained {})",
-                r.info.name, r.info.trained_at
-            );
-            if !r.info.description.is_empty() {
-                println!("about:      {}", r.info.description);
-            }
-            let actions: Vec<&str> = r.actions.iter().map(|m| m.name.as_str()).collect();
-            println!("actions:    {}", actions.join(", "));
-            for (action, models) in &r.styles {
-                let names: Vec<&str> = models.iter().map(|m| m.name.as_str()).collect();
-                println!("styles:     {action}: {}", names.join(", "));
-            }
-            let states = r.actions.first().map_or(0, |m| m.hmm.states());
-            println!("states:     {states}");
-            for (k, v) in &r.info.settings {
-                println!("  {k}: {v}");
-            }
-            let p = &r.preprocess;
-            println!(
-                "preprocess: {} fps, filter {} ({}), features {:?} over {:?}, hips in {:?} frame",
-                p.fps,
-                p.filter,
-                if p.zero_phase {
-                    "zero phase offline"
-                } else {
-                    "causal"
-                },
-                p.features.kind,
-                p.features.joints,
-                p.features.heading
-            );
-            println!("columns:    {} ({})", r.columns.len(), r.columns.join(", "));
-            println!(
-                "data:       {} training clips, {} held out",
-                r.info.training_files.len(),
-                r.info.validation_files.len()
-            );
-            let methods: Vec<&str> = r.methods().iter().map(|m| m.name()).collect();
-            println!("methods:    {}", methods.join(", "));
-            let scored: usize = r.actions.iter().map(|m| m.familiar.len()).sum();
-            println!(
-                "familiar:   {}",
-                if scored == 0 {
-                    "no training scores (a model file older than format 4): familiarity is null"
-                        .to_string()
-                } else {
-                    format!(
-                        "the scores of {scored} training clips under their action models, and under their style models"
-                    )
-                }
-            );
-            if !r.restyle.is_empty() {
-                let pairs: Vec<String> = r
-                    .restyle
-                    .iter()
-                    .map(|d| format!("{} {}→{}", d.action, d.from, d.to))
-                    .collect();
-                println!("restyle:    {}", pairs.join(", "));
-            }
-            if let Some(f) = &r.restyle_forest {
-                let cells: Vec<String> = f
-                    .forest
-                    .styles
-                    .iter()
-                    .flat_map(|(a, nets)| nets.iter().map(move |n| format!("{a} {}", n.name)))
-                    .collect();
-                println!(
-                    "transfer:   {} networks over {} joints ({})",
-                    cells.len(),
-                    f.joints.len(),
-                    cells.join(", ")
-                );
-            }
-            if let Some(k) = &r.knn {
-                println!(
-                    "knn:        {} references over {} columns",
-                    k.references.len(),
-                    k.dim()
-                );
-            }
-            if let Some(f) = &r.forest {
-                let nets: Vec<_> = f
-                    .actions
-                    .iter()
-                    .chain(f.styles.values().flatten())
-                    .collect();
-                let epochs: Vec<usize> = nets.iter().map(|n| n.epochs).collect();
-                println!(
-                    "forest:     {} networks of {} parameters, {}–{} epochs",
-                    nets.len(),
-                    nets.first().map_or(0, |n| n.mlp.parameters()),
-                    epochs.iter().min().unwrap_or(&0),
-                    epochs.iter().max().unwrap_or(&0)
-                );
-            }
+            show(&load(model)?);
             Ok(())
         }
         ModelCommand::Export { model, .. } => {
@@ -283,5 +187,109 @@ pub fn model(command: &ModelCommand) -> anyhow::Result<()> {
             println!("{}", serde_json::to_string_pretty(&doc)?);
             Ok(())
         }
+    }
+}
+
+/// `motif model show`: what the model is, how it was trained, and the parts it has.
+fn show(r: &Recognizer) {
+    println!(
+        "model:      {} (trained {})",
+        r.info.name, r.info.trained_at
+    );
+    if !r.info.description.is_empty() {
+        println!("about:      {}", r.info.description);
+    }
+    let actions: Vec<&str> = r.actions.iter().map(|m| m.name.as_str()).collect();
+    println!("actions:    {}", actions.join(", "));
+    for (action, models) in &r.styles {
+        let names: Vec<&str> = models.iter().map(|m| m.name.as_str()).collect();
+        println!("styles:     {action}: {}", names.join(", "));
+    }
+    let states = r.actions.first().map_or(0, |m| m.hmm.states());
+    println!("states:     {states}");
+    for (k, v) in &r.info.settings {
+        println!("  {k}: {v}");
+    }
+    let p = &r.preprocess;
+    println!(
+        "preprocess: {} fps, filter {} ({}), features {:?} over {:?}, hips in {:?} frame",
+        p.fps,
+        p.filter,
+        if p.zero_phase {
+            "zero phase offline"
+        } else {
+            "causal"
+        },
+        p.features.kind,
+        p.features.joints,
+        p.features.heading
+    );
+    println!("columns:    {} ({})", r.columns.len(), r.columns.join(", "));
+    println!(
+        "data:       {} training clips, {} held out",
+        r.info.training_files.len(),
+        r.info.validation_files.len()
+    );
+    let methods: Vec<&str> = r.methods().iter().map(|m| m.name()).collect();
+    println!("methods:    {}", methods.join(", "));
+    let scored: usize = r.actions.iter().map(|m| m.familiar.len()).sum();
+    println!(
+        "familiar:   {}",
+        if scored == 0 {
+            "no training scores (a model file older than format 4): familiarity is null".to_string()
+        } else {
+            format!(
+                "the scores of {scored} training clips under their action models, and under their style models"
+            )
+        }
+    );
+    show_parts(r);
+}
+
+/// The optional parts of a model: style differences, transfer networks, kNN, forest.
+fn show_parts(r: &Recognizer) {
+    if !r.restyle.is_empty() {
+        let pairs: Vec<String> = r
+            .restyle
+            .iter()
+            .map(|d| format!("{} {}→{}", d.action, d.from, d.to))
+            .collect();
+        println!("restyle:    {}", pairs.join(", "));
+    }
+    if let Some(f) = &r.restyle_forest {
+        let cells: Vec<String> = f
+            .forest
+            .styles
+            .iter()
+            .flat_map(|(a, nets)| nets.iter().map(move |n| format!("{a} {}", n.name)))
+            .collect();
+        println!(
+            "transfer:   {} networks over {} joints ({})",
+            cells.len(),
+            f.joints.len(),
+            cells.join(", ")
+        );
+    }
+    if let Some(k) = &r.knn {
+        println!(
+            "knn:        {} references over {} columns",
+            k.references.len(),
+            k.dim()
+        );
+    }
+    if let Some(f) = &r.forest {
+        let nets: Vec<_> = f
+            .actions
+            .iter()
+            .chain(f.styles.values().flatten())
+            .collect();
+        let epochs: Vec<usize> = nets.iter().map(|n| n.epochs).collect();
+        println!(
+            "forest:     {} networks of {} parameters, {}–{} epochs",
+            nets.len(),
+            nets.first().map_or(0, |n| n.mlp.parameters()),
+            epochs.iter().min().unwrap_or(&0),
+            epochs.iter().max().unwrap_or(&0)
+        );
     }
 }

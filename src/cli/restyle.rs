@@ -17,6 +17,7 @@ use motif::eval;
 use motif::frame::Motion;
 use motif::recognizer::Recognizer;
 use motif::restyle::additive;
+use motif::skeleton::canonical::CanonicalMaps;
 
 /// How the style is changed.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -119,118 +120,9 @@ pub fn run(args: &RestyleArgs) -> anyhow::Result<()> {
         return Err(Reported("--weight must be a finite number".into()).into());
     }
     let restyled = match args.method {
-        RestyleMethod::Model => {
-            let action = match &args.action {
-                Some(a) => a.clone(),
-                None => recognizer.classify(&clip, &maps)?.action,
-            };
-            let mut steps = vec![(args.from.clone(), args.to.clone(), args.weight)];
-            for extra in &args.add {
-                let parts: Vec<&str> = extra.split(':').collect();
-                if parts.len() < 2 || parts.len() > 3 {
-                    return Err(
-                        Reported(format!("--add {extra}: give FROM:TO or FROM:TO:WEIGHT")).into(),
-                    );
-                }
-                let weight = match parts.get(2).map(|w| w.parse::<f64>()) {
-                    None => 1.0,
-                    Some(Ok(w)) if w.is_finite() => w,
-                    Some(_) => {
-                        return Err(
-                            Reported(format!("--add {extra}: the weight is not a number")).into(),
-                        );
-                    }
-                };
-                steps.push((parts[0].to_string(), parts[1].to_string(), weight));
-            }
-            let map = maps
-                .resolve(&clip.skeleton)
-                .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?;
-            let mut motion = clip.motion.clone();
-            for (step, (from, to, weight)) in steps.iter().enumerate() {
-                let delta = recognizer
-                    .restyle
-                    .iter()
-                    .find(|d| d.action == action && &d.from == from && &d.to == to)
-                    .ok_or_else(|| {
-                        let have: Vec<String> = recognizer
-                            .restyle
-                            .iter()
-                            .filter(|d| d.action == action)
-                            .map(|d| format!("{} → {}", d.from, d.to))
-                            .collect();
-                        Reported(format!(
-                            "{}: no style difference {} → {} for {action} (it has: {})",
-                            args.model.display(),
-                            from,
-                            to,
-                            if have.is_empty() {
-                                "none".into()
-                            } else {
-                                have.join(", ")
-                            }
-                        ))
-                    })?;
-                // The first pair sets the cadence.
-                motion = if args.retime && step == 0 {
-                    delta.apply_retimed(&clip.skeleton, &map, &motion, *weight, args.space.into())
-                } else {
-                    delta.apply(&clip.skeleton, &map, &motion, *weight, args.space.into())
-                }
-                .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?;
-            }
-            motion
-        }
-        RestyleMethod::Forest => {
-            if !args.add.is_empty() || args.retime {
-                return Err(Reported(
-                    "--add and --retime are for the additive model: use --method model".into(),
-                )
-                .into());
-            }
-            let forest = recognizer.restyle_forest.as_ref().ok_or_else(|| {
-                Reported(format!(
-                    "{}: the model has no transfer networks (train it with [restyle] forest = true)",
-                    args.model.display()
-                ))
-            })?;
-            let action = match &args.action {
-                Some(a) => a.clone(),
-                None => recognizer.classify(&clip, &maps)?.action,
-            };
-            forest
-                .transfer(&clip.skeleton, &clip.motion, &action, &args.to, args.weight)
-                .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?
-        }
-        RestyleMethod::Interp => {
-            if !args.add.is_empty() {
-                return Err(Reported(
-                    "--add combines style differences: use it with --method model".into(),
-                )
-                .into());
-            }
-            let path = args
-                .target
-                .as_ref()
-                .ok_or_else(|| Reported("--method interp needs --target FILE".into()))?;
-            let target = Clip::read(path).map_err(|e| Reported(e.to_string()))?;
-            if !target.skeleton.same_layout(&clip.skeleton) {
-                return Err(Reported(format!(
-                    "{}: another skeleton than {}",
-                    path.display(),
-                    args.input.display()
-                ))
-                .into());
-            }
-            additive::interpolate(
-                &clip.skeleton,
-                &clip.motion,
-                &target.motion,
-                args.weight,
-                motif::restyle::align::Critical::Minimum,
-            )
-            .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?
-        }
+        RestyleMethod::Model => by_model(args, &recognizer, &clip, &maps)?,
+        RestyleMethod::Forest => by_forest(args, &recognizer, &clip, &maps)?,
+        RestyleMethod::Interp => by_interp(args, &clip)?,
     };
     let restyled = match &args.offsets {
         Some(path) => apply_offsets(&clip, restyled, path)?,
@@ -256,6 +148,130 @@ pub fn run(args: &RestyleArgs) -> anyhow::Result<()> {
         out.motion.len()
     );
     Ok(())
+}
+
+/// `--method model`: the model's style differences Γ, the pair asked for and each `--add`.
+fn by_model(
+    args: &RestyleArgs,
+    recognizer: &Recognizer,
+    clip: &Clip,
+    maps: &CanonicalMaps,
+) -> anyhow::Result<Motion> {
+    let action = match &args.action {
+        Some(a) => a.clone(),
+        None => recognizer.classify(clip, maps)?.action,
+    };
+    let mut steps = vec![(args.from.clone(), args.to.clone(), args.weight)];
+    for extra in &args.add {
+        let parts: Vec<&str> = extra.split(':').collect();
+        if parts.len() < 2 || parts.len() > 3 {
+            return Err(Reported(format!("--add {extra}: give FROM:TO or FROM:TO:WEIGHT")).into());
+        }
+        let weight = match parts.get(2).map(|w| w.parse::<f64>()) {
+            None => 1.0,
+            Some(Ok(w)) if w.is_finite() => w,
+            Some(_) => {
+                return Err(Reported(format!("--add {extra}: the weight is not a number")).into());
+            }
+        };
+        steps.push((parts[0].to_string(), parts[1].to_string(), weight));
+    }
+    let map = maps
+        .resolve(&clip.skeleton)
+        .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?;
+    let mut motion = clip.motion.clone();
+    for (step, (from, to, weight)) in steps.iter().enumerate() {
+        let delta = recognizer
+            .restyle
+            .iter()
+            .find(|d| d.action == action && &d.from == from && &d.to == to)
+            .ok_or_else(|| {
+                let have: Vec<String> = recognizer
+                    .restyle
+                    .iter()
+                    .filter(|d| d.action == action)
+                    .map(|d| format!("{} → {}", d.from, d.to))
+                    .collect();
+                Reported(format!(
+                    "{}: no style difference {} → {} for {action} (it has: {})",
+                    args.model.display(),
+                    from,
+                    to,
+                    if have.is_empty() {
+                        "none".into()
+                    } else {
+                        have.join(", ")
+                    }
+                ))
+            })?;
+        // The first pair sets the cadence.
+        motion = if args.retime && step == 0 {
+            delta.apply_retimed(&clip.skeleton, &map, &motion, *weight, args.space.into())
+        } else {
+            delta.apply(&clip.skeleton, &map, &motion, *weight, args.space.into())
+        }
+        .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?;
+    }
+    Ok(motion)
+}
+
+/// `--method forest`: the ANN transfer networks.
+fn by_forest(
+    args: &RestyleArgs,
+    recognizer: &Recognizer,
+    clip: &Clip,
+    maps: &CanonicalMaps,
+) -> anyhow::Result<Motion> {
+    if !args.add.is_empty() || args.retime {
+        return Err(Reported(
+            "--add and --retime are for the additive model: use --method model".into(),
+        )
+        .into());
+    }
+    let forest = recognizer.restyle_forest.as_ref().ok_or_else(|| {
+        Reported(format!(
+            "{}: the model has no transfer networks (train it with [restyle] forest = true)",
+            args.model.display()
+        ))
+    })?;
+    let action = match &args.action {
+        Some(a) => a.clone(),
+        None => recognizer.classify(clip, maps)?.action,
+    };
+    Ok(forest
+        .transfer(&clip.skeleton, &clip.motion, &action, &args.to, args.weight)
+        .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?)
+}
+
+/// `--method interp`: interpolation towards a target take.
+fn by_interp(args: &RestyleArgs, clip: &Clip) -> anyhow::Result<Motion> {
+    if !args.add.is_empty() {
+        return Err(Reported(
+            "--add combines style differences: use it with --method model".into(),
+        )
+        .into());
+    }
+    let path = args
+        .target
+        .as_ref()
+        .ok_or_else(|| Reported("--method interp needs --target FILE".into()))?;
+    let target = Clip::read(path).map_err(|e| Reported(e.to_string()))?;
+    if !target.skeleton.same_layout(&clip.skeleton) {
+        return Err(Reported(format!(
+            "{}: another skeleton than {}",
+            path.display(),
+            args.input.display()
+        ))
+        .into());
+    }
+    Ok(additive::interpolate(
+        &clip.skeleton,
+        &clip.motion,
+        &target.motion,
+        args.weight,
+        motif::restyle::align::Critical::Minimum,
+    )
+    .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?)
 }
 
 /// The transformation `motif eval restyle --method` names.

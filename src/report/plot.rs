@@ -282,43 +282,7 @@ pub fn timeline(
         let e = |e: &dyn std::fmt::Display| e.to_string();
         let (upper, lower) = root.split_vertically(curve_height + 40);
         let length = length.max(1e-3);
-        if !curves.is_empty() {
-            let (low, high) = curves
-                .iter()
-                .flat_map(|c| c.points.iter().map(|p| p.1))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
-                    (a.min(y), b.max(y))
-                });
-            let (low, high) = if low.is_finite() && high > low {
-                (low, high)
-            } else {
-                (0.0, 1.0)
-            };
-            let mut chart = ChartBuilder::on(&upper)
-                .caption(title, (FONT, 16))
-                .margin(10)
-                .margin_left(20)
-                .x_label_area_size(0)
-                .y_label_area_size(50)
-                .build_cartesian_2d(0f64..length, low..high)
-                .map_err(|x| e(&x))?;
-            chart
-                .configure_mesh()
-                .light_line_style(WHITE)
-                .y_desc(y_label)
-                .x_labels(0)
-                .draw()
-                .map_err(|x| e(&x))?;
-            lines(&mut chart, curves, classes, SeriesLabelPosition::UpperLeft)?;
-        } else {
-            upper
-                .draw(&Text::new(
-                    title.to_string(),
-                    (10, 20),
-                    text(16, Pos::new(HPos::Left, VPos::Center)),
-                ))
-                .map_err(|x| e(&x))?;
-        }
+        curves_panel(&upper, title, classes, curves, y_label, length)?;
         let mut chart = ChartBuilder::on(&lower)
             .margin(10)
             .margin_left(20)
@@ -369,6 +333,56 @@ pub fn timeline(
         }
         Ok(())
     })
+}
+
+/// The timeline's upper panel: the curves over the stream (or the title alone, without any).
+fn curves_panel(
+    upper: &DrawingArea<SVGBackend, Shift>,
+    title: &str,
+    classes: &[String],
+    curves: &[Series],
+    y_label: &str,
+    length: f64,
+) -> Result<(), String> {
+    let e = |e: &dyn std::fmt::Display| e.to_string();
+    if !curves.is_empty() {
+        let (low, high) = curves
+            .iter()
+            .flat_map(|c| c.points.iter().map(|p| p.1))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+                (a.min(y), b.max(y))
+            });
+        let (low, high) = if low.is_finite() && high > low {
+            (low, high)
+        } else {
+            (0.0, 1.0)
+        };
+        let mut chart = ChartBuilder::on(upper)
+            .caption(title, (FONT, 16))
+            .margin(10)
+            .margin_left(20)
+            .x_label_area_size(0)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0f64..length, low..high)
+            .map_err(|x| e(&x))?;
+        chart
+            .configure_mesh()
+            .light_line_style(WHITE)
+            .y_desc(y_label)
+            .x_labels(0)
+            .draw()
+            .map_err(|x| e(&x))?;
+        lines(&mut chart, curves, classes, SeriesLabelPosition::UpperLeft)?;
+    } else {
+        upper
+            .draw(&Text::new(
+                title.to_string(),
+                (10, 20),
+                text(16, Pos::new(HPos::Left, VPos::Center)),
+            ))
+            .map_err(|x| e(&x))?;
+    }
+    Ok(())
 }
 
 /// Curves against a shared x axis (joint angles over a cycle before and after a transform,

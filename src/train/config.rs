@@ -217,7 +217,39 @@ impl TrainConfig {
         if let Some(e) = filter_problem {
             check(false, &format!("preprocess.filter: {e}"));
         }
-        let m = &self.model;
+        problems.extend(self.model.problems());
+        if let Some(k) = &self.knn {
+            problems.extend(k.problems());
+        }
+        if let Some(f) = &self.forest {
+            problems.extend(f.problems().into_iter().map(|p| format!("forest: {p}")));
+        }
+        if let Some(r) = &self.restyle {
+            problems.extend(r.problems());
+        }
+        config::problems_to_result(origin, problems)
+    }
+
+    /// Raw action name → class.
+    pub fn action_map(&self) -> BTreeMap<String, String> {
+        self.classes
+            .actions
+            .iter()
+            .flat_map(|(class, raws)| raws.iter().map(move |r| (r.clone(), class.clone())))
+            .collect()
+    }
+}
+
+impl ModelConfig {
+    /// What is wrong with `[model]`.
+    pub fn problems(&self) -> Vec<String> {
+        let mut problems = Vec::new();
+        let mut check = |ok: bool, what: &str| {
+            if !ok {
+                problems.push(what.to_string());
+            }
+        };
+        let m = self;
         check(m.states >= 1, "model.states must be at least 1");
         check(m.iterations >= 1, "model.iterations must be at least 1");
         if let Some(o) = m.outlier {
@@ -280,24 +312,6 @@ impl TrainConfig {
                 );
             }
         }
-        if let Some(k) = &self.knn {
-            problems.extend(k.problems());
-        }
-        if let Some(f) = &self.forest {
-            problems.extend(f.problems().into_iter().map(|p| format!("forest: {p}")));
-        }
-        if let Some(r) = &self.restyle {
-            problems.extend(r.problems());
-        }
-        config::problems_to_result(origin, problems)
-    }
-
-    /// Raw action name → class.
-    pub fn action_map(&self) -> BTreeMap<String, String> {
-        self.classes
-            .actions
-            .iter()
-            .flat_map(|(class, raws)| raws.iter().map(move |r| (r.clone(), class.clone())))
-            .collect()
+        problems
     }
 }

@@ -20,7 +20,17 @@ pub(super) fn initial_hmm(
             assigned[(t * n / len).min(n - 1)].push(frame);
         }
     }
-    let (start, trans) = match config.topology {
+    let (start, trans) = transitions(config.topology, n);
+    let all: Vec<&[f64]> = assigned.iter().flatten().copied().collect();
+    let emission = emission(config, &assigned, &all, dim, symbols);
+    // The tables above are stochastic by construction.
+    Hmm::new(&start, &trans, emission).expect("initial HMM is valid")
+}
+
+/// Start and transition probabilities of `n` states: 0.9 for staying, the rest spread evenly
+/// (ergodic) or to the next state (left-right, starting in the first).
+fn transitions(topology: Topology, n: usize) -> (Vec<f64>, Vec<f64>) {
+    match topology {
         Topology::Ergodic => {
             let off = if n > 1 { 0.1 / (n - 1) as f64 } else { 0.0 };
             let trans = (0..n * n)
@@ -48,9 +58,20 @@ pub(super) fn initial_hmm(
             start[0] = 1.0;
             (start, trans)
         }
-    };
-    let all: Vec<&[f64]> = assigned.iter().flatten().copied().collect();
-    let emission = match config.emission {
+    }
+}
+
+/// Each state's emission from the frames `assigned` to it (`all`: every frame, for a state
+/// with fewer than two): mean and variance, or symbol counts plus the pseudo-count.
+fn emission(
+    config: &config::ModelConfig,
+    assigned: &[Vec<&[f64]>],
+    all: &[&[f64]],
+    dim: usize,
+    symbols: usize,
+) -> Emission {
+    let n = assigned.len();
+    match config.emission {
         EmissionConfig::Gaussian { variance_floor } => {
             let moments = |frames: &[&[f64]]| {
                 let count = frames.len().max(1) as f64;
@@ -65,9 +86,9 @@ pub(super) fn initial_hmm(
                     .collect();
                 (mean, var)
             };
-            let global = moments(&all);
+            let global = moments(all);
             let (mut means, mut vars) = (Vec::new(), Vec::new());
-            for frames in &assigned {
+            for frames in assigned {
                 let (m, v) = if frames.len() >= 2 {
                     moments(frames)
                 } else {
@@ -86,7 +107,7 @@ pub(super) fn initial_hmm(
                 dim
             };
             let mut log_probs = Vec::with_capacity(n * dims * symbols);
-            for frames in &assigned {
+            for frames in assigned {
                 for d in 0..dims {
                     let mut counts = vec![pseudo_count.max(1e-3); symbols];
                     for f in frames {
@@ -109,7 +130,5 @@ pub(super) fn initial_hmm(
                 }
             }
         }
-    };
-    // The tables above are stochastic by construction.
-    Hmm::new(&start, &trans, emission).expect("initial HMM is valid")
+    }
 }

@@ -93,6 +93,19 @@ fn restyle_pairs_max() -> usize {
 }
 
 impl RestyleConfig {
+    /// Each (from, to) pair Γ is built for: the configured pairs, and with `both_directions`
+    /// each one reversed after it.
+    pub fn directed_pairs(&self) -> Vec<(String, String)> {
+        let mut pairs = Vec::new();
+        for [a, b] in &self.pairs {
+            pairs.push((a.clone(), b.clone()));
+            if self.both_directions {
+                pairs.push((b.clone(), a.clone()));
+            }
+        }
+        pairs
+    }
+
     /// What is wrong with the settings.
     pub fn problems(&self) -> Vec<String> {
         let mut p = Vec::new();
@@ -150,13 +163,7 @@ pub fn fit(
         cutoff_hz: config.cutoff_hz,
         max_pairs: config.max_pairs,
     };
-    let mut pairs: Vec<(String, String)> = Vec::new();
-    for [a, b] in &config.pairs {
-        pairs.push((a.clone(), b.clone()));
-        if config.both_directions {
-            pairs.push((b.clone(), a.clone()));
-        }
-    }
+    let pairs = config.directed_pairs();
     let mut actions: Vec<&str> = read.iter().map(|(s, _)| s.action.as_str()).collect();
     actions.sort();
     actions.dedup();

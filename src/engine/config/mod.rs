@@ -8,7 +8,6 @@
 mod sinks;
 
 use std::collections::BTreeSet;
-use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -16,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{self, ConfigError};
 
 pub use super::input::SNAP_RATES;
+use sinks::address;
 pub use sinks::{EVENT_TYPES, MqttConfig, OutputConfig, RecordConfig, WebSocketConfig, host_port};
 
 /// A performer's frame rate: estimated from the first second of frames, or given.
@@ -166,6 +166,43 @@ fn report_every() -> f64 {
     10.0
 }
 
+impl Limits {
+    /// What is wrong with the limits, with `declared` performers in the config.
+    fn problems(&self, declared: usize) -> Vec<String> {
+        let checks = [
+            (
+                (64..=65_507).contains(&self.max_datagram),
+                "limits.max_datagram must be in [64, 65507]",
+            ),
+            (
+                (1..=10_000).contains(&self.max_performers),
+                "limits.max_performers must be in [1, 10000]",
+            ),
+            (
+                (16..=1_000_000).contains(&self.queue),
+                "limits.queue must be in [16, 1000000]",
+            ),
+            (
+                self.report_every_s >= 0.0 && self.report_every_s.is_finite(),
+                "limits.report_every_s must be 0 or more",
+            ),
+            (
+                self.workers <= 256,
+                "limits.workers must be in [0, 256] (0: one per core)",
+            ),
+            (
+                declared <= self.max_performers,
+                "more performers declared than limits.max_performers",
+            ),
+        ];
+        checks
+            .into_iter()
+            .filter(|(ok, _)| !ok)
+            .map(|(_, what)| what.to_string())
+            .collect()
+    }
+}
+
 impl Default for Limits {
     fn default() -> Self {
         Limits {
@@ -253,59 +290,12 @@ impl EngineConfig {
     /// Every problem in the config, or `Ok`.
     pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
         let mut problems = Vec::new();
-        let address = |key: &str, text: &str, problems: &mut Vec<String>| {
-            if text.parse::<SocketAddr>().is_err() {
-                problems.push(format!(
-                    "{key} = {text:?} is not an address like 127.0.0.1:9100"
-                ));
-            }
-        };
         address("osc.bind", &self.osc.bind, &mut problems);
         if let Some(w) = &self.websocket {
-            address("websocket.bind", &w.bind, &mut problems);
-            if !(1..=1_000_000).contains(&w.queue) {
-                problems.push("websocket.queue must be in [1, 1000000]".into());
-            }
-            if !(1..=100_000).contains(&w.max_subscribers) {
-                problems.push("websocket.max_subscribers must be in [1, 100000]".into());
-            }
-            if !(4096..=64 << 20).contains(&w.send_buffer) {
-                problems.push("websocket.send_buffer must be in [4096, 67108864]".into());
-            }
-            if !(0.01..=3600.0).contains(&w.send_timeout_s) {
-                problems.push("websocket.send_timeout_s must be in [0.01, 3600]".into());
-            }
+            problems.extend(w.problems());
         }
         if let Some(m) = &self.mqtt {
-            if host_port(&m.broker).is_none() {
-                problems.push(format!(
-                    "mqtt.broker = {:?} is not host:port like 127.0.0.1:1883",
-                    m.broker
-                ));
-            }
-            if m.client_id.is_empty() || m.client_id.len() > 23 {
-                problems.push("mqtt.client_id must be 1 to 23 characters".into());
-            }
-            if m.topic_prefix.is_empty() || m.topic_prefix.contains(['+', '#']) {
-                problems.push("mqtt.topic_prefix must be non-empty, without + or #".into());
-            }
-            if m.qos > 2 {
-                problems.push("mqtt.qos must be 0, 1 or 2".into());
-            }
-            for t in &m.types {
-                if !EVENT_TYPES.contains(&t.as_str()) {
-                    problems.push(format!(
-                        "mqtt.types: {t:?} is not one of {}",
-                        EVENT_TYPES.join(", ")
-                    ));
-                }
-            }
-            if !(1..=1_000_000).contains(&m.queue) {
-                problems.push("mqtt.queue must be in [1, 1000000]".into());
-            }
-            if !(1..=3600).contains(&m.keep_alive_s) {
-                problems.push("mqtt.keep_alive_s must be in [1, 3600]".into());
-            }
+            problems.extend(m.problems());
         }
         for (i, target) in self.output.osc.iter().enumerate() {
             address(&format!("output.osc[{i}]"), target, &mut problems);
@@ -322,6 +312,13 @@ impl EngineConfig {
         if let Some(r) = &self.restyle {
             problems.extend(r.problems(self.record.is_some()));
         }
+        self.file_and_performer_problems(&mut problems);
+        problems.extend(self.limits.problems(self.performers.len()));
+        config::problems_to_result(origin, problems)
+    }
+
+    /// The defaults' and the declared performers' problems: files, rates, names, markers.
+    fn file_and_performer_problems(&self, problems: &mut Vec<String>) {
         let mut check = |ok: bool, what: String| {
             if !ok {
                 problems.push(what);
@@ -369,32 +366,6 @@ impl EngineConfig {
                 );
             }
         }
-        let l = &self.limits;
-        check(
-            (64..=65_507).contains(&l.max_datagram),
-            "limits.max_datagram must be in [64, 65507]".into(),
-        );
-        check(
-            (1..=10_000).contains(&l.max_performers),
-            "limits.max_performers must be in [1, 10000]".into(),
-        );
-        check(
-            (16..=1_000_000).contains(&l.queue),
-            "limits.queue must be in [16, 1000000]".into(),
-        );
-        check(
-            l.report_every_s >= 0.0 && l.report_every_s.is_finite(),
-            "limits.report_every_s must be 0 or more".into(),
-        );
-        check(
-            l.workers <= 256,
-            "limits.workers must be in [0, 256] (0: one per core)".into(),
-        );
-        check(
-            self.performers.len() <= l.max_performers,
-            "more performers declared than limits.max_performers".into(),
-        );
-        config::problems_to_result(origin, problems)
     }
 
     /// The declared entry of `name`, if any.

@@ -173,3 +173,70 @@ pub struct RecordConfig {
     /// The folder: one `{performer}.bvh` and `{performer}.frames.csv` each.
     pub dir: PathBuf,
 }
+
+/// Adds a problem when `text` (the value of `key`) is not an address like 127.0.0.1:9100.
+pub(super) fn address(key: &str, text: &str, problems: &mut Vec<String>) {
+    if text.parse::<std::net::SocketAddr>().is_err() {
+        problems.push(format!(
+            "{key} = {text:?} is not an address like 127.0.0.1:9100"
+        ));
+    }
+}
+
+impl WebSocketConfig {
+    /// What is wrong with `[websocket]`.
+    pub(super) fn problems(&self) -> Vec<String> {
+        let mut problems = Vec::new();
+        address("websocket.bind", &self.bind, &mut problems);
+        if !(1..=1_000_000).contains(&self.queue) {
+            problems.push("websocket.queue must be in [1, 1000000]".into());
+        }
+        if !(1..=100_000).contains(&self.max_subscribers) {
+            problems.push("websocket.max_subscribers must be in [1, 100000]".into());
+        }
+        if !(4096..=64 << 20).contains(&self.send_buffer) {
+            problems.push("websocket.send_buffer must be in [4096, 67108864]".into());
+        }
+        if !(0.01..=3600.0).contains(&self.send_timeout_s) {
+            problems.push("websocket.send_timeout_s must be in [0.01, 3600]".into());
+        }
+        problems
+    }
+}
+
+impl MqttConfig {
+    /// What is wrong with `[mqtt]`.
+    pub(super) fn problems(&self) -> Vec<String> {
+        let mut problems = Vec::new();
+        if host_port(&self.broker).is_none() {
+            problems.push(format!(
+                "mqtt.broker = {:?} is not host:port like 127.0.0.1:1883",
+                self.broker
+            ));
+        }
+        if self.client_id.is_empty() || self.client_id.len() > 23 {
+            problems.push("mqtt.client_id must be 1 to 23 characters".into());
+        }
+        if self.topic_prefix.is_empty() || self.topic_prefix.contains(['+', '#']) {
+            problems.push("mqtt.topic_prefix must be non-empty, without + or #".into());
+        }
+        if self.qos > 2 {
+            problems.push("mqtt.qos must be 0, 1 or 2".into());
+        }
+        for t in &self.types {
+            if !EVENT_TYPES.contains(&t.as_str()) {
+                problems.push(format!(
+                    "mqtt.types: {t:?} is not one of {}",
+                    EVENT_TYPES.join(", ")
+                ));
+            }
+        }
+        if !(1..=1_000_000).contains(&self.queue) {
+            problems.push("mqtt.queue must be in [1, 1000000]".into());
+        }
+        if !(1..=3600).contains(&self.keep_alive_s) {
+            problems.push("mqtt.keep_alive_s must be in [1, 3600]".into());
+        }
+        problems
+    }
+}

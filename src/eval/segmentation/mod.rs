@@ -240,47 +240,92 @@ pub fn evaluate(
         {
             examples.push(((s.action.clone(), use_distractor), e));
         }
-        let (first, last) = stream.pieces[1];
-        let overlap =
-            |g: &Segment| (g.end_frame.min(last) + 1).saturating_sub(g.start_frame.max(first));
-        let right = |action: usize| {
-            recognizer
-                .actions
-                .get(action - 1)
-                .is_some_and(|m| m.name == s.action)
-        };
-        let hit = found
-            .iter()
-            .filter(|g| right(g.action) && 2 * overlap(g) > last - first)
-            .max_by_key(|g| overlap(g));
-        // The first onset of the right action inside the clip.
-        let onset = onsets
-            .iter()
-            .find(|&&(a, start, frame)| right(a) && frame >= first && start <= last);
-        trials.push(Trial {
-            file: clip.file_name().to_string(),
-            action: s.action.clone(),
-            style: s.style.clone(),
+        trials.push(trial(
+            recognizer,
+            s,
+            &clip,
+            &found,
+            &onsets,
+            stream.pieces[1],
             padding,
-            detected: hit.is_some(),
-            start_error: hit.map(|g| (g.start_frame as f64 - first as f64).abs()),
-            start_offset: hit.map(|g| g.start_frame as i64 - first as i64),
-            end_offset: hit.map(|g| g.end_frame as i64 - last as i64),
-            end_error: hit.map(|g| (g.end_frame as f64 - last as f64).abs()),
-            latency_s: hit.map(|g| (g.decided_frame as f64 - g.end_frame as f64) / fps),
-            onset_latency_s: onset.map(|&(_, _, frame)| (frame as f64 - first as f64) / fps),
-            extra_segments: found.len() - usize::from(hit.is_some()),
-            found_style: hit.and_then(|g| {
-                let action = &recognizer.actions[g.action - 1].name;
-                g.style
-                    .and_then(|i| recognizer.styles.get(action)?.get(i))
-                    .map(|m| m.name.clone())
-            }),
-            familiarity: hit.and_then(|g| g.familiarity),
-            style_familiarity: hit.and_then(|g| g.style_familiarity),
-        });
+        ));
     }
-    // Distractor-only streams: all held-out distractor clips, joined in groups of 8.
+    let (minutes, false_segments, false_onsets) =
+        distractor_streams(recognizer, &distractor_clips, maps, config, metric);
+    SegmentationReport {
+        trials,
+        distractor_minutes: minutes,
+        false_segments,
+        false_onsets,
+        fps,
+        examples: examples.into_iter().map(|e| e.1).collect(),
+    }
+}
+
+/// What one action clip's stream gave: the segment that covers most of the clip (more than half
+/// of it) with the right action, its errors, and the first onset of that action inside it.
+/// `piece` is the clip's first and last frame in the stream.
+fn trial(
+    recognizer: &Recognizer,
+    s: &Selected,
+    clip: &Clip,
+    found: &[Segment],
+    onsets: &[(usize, u64, u64)],
+    piece: (u64, u64),
+    padding: String,
+) -> Trial {
+    let fps = recognizer.preprocess.fps;
+    let (first, last) = piece;
+    let overlap =
+        |g: &Segment| (g.end_frame.min(last) + 1).saturating_sub(g.start_frame.max(first));
+    let right = |action: usize| {
+        recognizer
+            .actions
+            .get(action - 1)
+            .is_some_and(|m| m.name == s.action)
+    };
+    let hit = found
+        .iter()
+        .filter(|g| right(g.action) && 2 * overlap(g) > last - first)
+        .max_by_key(|g| overlap(g));
+    // The first onset of the right action inside the clip.
+    let onset = onsets
+        .iter()
+        .find(|&&(a, start, frame)| right(a) && frame >= first && start <= last);
+    Trial {
+        file: clip.file_name().to_string(),
+        action: s.action.clone(),
+        style: s.style.clone(),
+        padding,
+        detected: hit.is_some(),
+        start_error: hit.map(|g| (g.start_frame as f64 - first as f64).abs()),
+        start_offset: hit.map(|g| g.start_frame as i64 - first as i64),
+        end_offset: hit.map(|g| g.end_frame as i64 - last as i64),
+        end_error: hit.map(|g| (g.end_frame as f64 - last as f64).abs()),
+        latency_s: hit.map(|g| (g.decided_frame as f64 - g.end_frame as f64) / fps),
+        onset_latency_s: onset.map(|&(_, _, frame)| (frame as f64 - first as f64) / fps),
+        extra_segments: found.len() - usize::from(hit.is_some()),
+        found_style: hit.and_then(|g| {
+            let action = &recognizer.actions[g.action - 1].name;
+            g.style
+                .and_then(|i| recognizer.styles.get(action)?.get(i))
+                .map(|m| m.name.clone())
+        }),
+        familiarity: hit.and_then(|g| g.familiarity),
+        style_familiarity: hit.and_then(|g| g.style_familiarity),
+    }
+}
+
+/// Distractor-only streams: all held-out distractor clips, joined in groups of 8. Returns their
+/// minutes, and the segments and onsets found in them (all false).
+fn distractor_streams(
+    recognizer: &Recognizer,
+    distractor_clips: &[(String, Clip)],
+    maps: &CanonicalMaps,
+    config: SegmenterConfig,
+    metric: Option<Metric>,
+) -> (f64, usize, usize) {
+    let fps = recognizer.preprocess.fps;
     let (mut minutes, mut false_segments, mut false_onsets) = (0.0, 0, 0);
     for group in distractor_clips.chunks(8) {
         let clips: Vec<&Clip> = group.iter().map(|(_, c)| c).collect();
@@ -301,14 +346,7 @@ pub fn evaluate(
             false_onsets += onsets.len();
         }
     }
-    SegmentationReport {
-        trials,
-        distractor_minutes: minutes,
-        false_segments,
-        false_onsets,
-        fps,
-        examples: examples.into_iter().map(|e| e.1).collect(),
-    }
+    (minutes, false_segments, false_onsets)
 }
 
 /// Runs the segmenter over `stream` again, taking its likelihoods every 4 frames, for a plot

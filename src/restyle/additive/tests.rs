@@ -19,19 +19,52 @@ fn clip(name: &str) -> Clip {
 
 /// Γ from a take to itself is zero, and so changes nothing; Γ from a take to a copy with
 /// every changed channel offset by 10° is 10° (Euler) and applies exactly.
-#[test]
-fn a_known_offset_is_recovered_and_applied() {
+/// The walk, its joint map, the two joints offset and the build settings of the tests below.
+fn offset_case() -> (
+    Clip,
+    crate::skeleton::canonical::CanonicalMap,
+    Vec<usize>,
+    BuildSettings,
+) {
     let walk = clip("dataset-2_walk_masculine_002.bvh.gz");
-    let sk = &walk.skeleton;
     let map = crate::skeleton::canonical::CanonicalMaps::builtin()
-        .resolve(sk)
+        .resolve(&walk.skeleton)
         .unwrap();
-    let joints: Vec<usize> = [1, 2].into();
     let settings = BuildSettings {
         critical: Critical::Minimum,
         cutoff_hz: 3.0,
         max_pairs: 4,
     };
+    (walk, map, [1, 2].into(), settings)
+}
+
+/// The walk with every rotation channel of `joints` moved by 10 degrees, and those channels.
+fn shifted_by_ten(walk: &Clip, joints: &[usize]) -> (Motion, Vec<usize>) {
+    let sk = &walk.skeleton;
+    let mut shifted = walk.motion.values().to_vec();
+    let width = walk.motion.channels();
+    let changed: Vec<usize> = joints
+        .iter()
+        .flat_map(|&j| {
+            sk.joints()[j]
+                .rotation_channels()
+                .into_iter()
+                .map(|(_, c)| c)
+        })
+        .collect();
+    for t in 0..walk.motion.len() {
+        for &c in &changed {
+            shifted[t * width + c] += 10.0;
+        }
+    }
+    let shifted = Motion::new(walk.motion.frame_time(), width, shifted).unwrap();
+    (shifted, changed)
+}
+
+#[test]
+fn a_take_against_itself_gives_no_offset() {
+    let (walk, map, joints, settings) = offset_case();
+    let sk = &walk.skeleton;
     let zero = build(
         sk,
         &joints,
@@ -52,24 +85,14 @@ fn a_known_offset_is_recovered_and_applied() {
             .zip(walk.motion.values())
             .all(|(a, b)| (a - b).abs() < 1e-3)
     );
+}
 
-    let mut shifted = walk.motion.values().to_vec();
+#[test]
+fn a_known_euler_offset_is_recovered_and_applied_at_full_and_half_weight() {
+    let (walk, map, joints, settings) = offset_case();
+    let sk = &walk.skeleton;
     let width = walk.motion.channels();
-    let changed: Vec<usize> = joints
-        .iter()
-        .flat_map(|&j| {
-            sk.joints()[j]
-                .rotation_channels()
-                .into_iter()
-                .map(|(_, c)| c)
-        })
-        .collect();
-    for t in 0..walk.motion.len() {
-        for &c in &changed {
-            shifted[t * width + c] += 10.0;
-        }
-    }
-    let shifted = Motion::new(walk.motion.frame_time(), width, shifted).unwrap();
+    let (shifted, changed) = shifted_by_ten(&walk, &joints);
     let delta = build(
         sk,
         &joints,
@@ -96,8 +119,21 @@ fn a_known_offset_is_recovered_and_applied() {
             );
         }
     }
-    // In rotation space: a copy with every changed joint turned by a constant local
-    // rotation gives that rotation as Γ, which lands on the copy.
+    // Half the weight, half the Euler offset.
+    let half = delta
+        .apply(sk, &map, &walk.motion, 0.5, Space::Euler)
+        .unwrap();
+    let c = changed[0];
+    assert!((half.frame(3)[c] - walk.motion.frame(3)[c] - 5.0).abs() < 1e-2);
+}
+
+/// In rotation space: a copy with every changed joint turned by a constant local rotation
+/// gives that rotation as Γ, which lands on the copy.
+#[test]
+fn a_known_rotation_is_recovered_and_applied() {
+    let (walk, map, joints, settings) = offset_case();
+    let sk = &walk.skeleton;
+    let width = walk.motion.channels();
     let turn = UnitQuaternion::from_scaled_axis(Vector3::new(0.2, -0.1, 0.15));
     let mut turned = walk.motion.values().to_vec();
     for t in 0..walk.motion.len() {
@@ -133,21 +169,6 @@ fn a_known_offset_is_recovered_and_applied() {
             assert!(got.angle_to(&want) < 1e-4, "frame {t} joint {j}");
         }
     }
-    let delta = build(
-        sk,
-        &joints,
-        &[&walk.motion],
-        &[&shifted],
-        ("walk", "a", "b"),
-        &settings,
-    )
-    .unwrap();
-    // Half the weight, half the Euler offset.
-    let half = delta
-        .apply(sk, &map, &walk.motion, 0.5, Space::Euler)
-        .unwrap();
-    let c = changed[0];
-    assert!((half.frame(3)[c] - walk.motion.frame(3)[c] - 5.0).abs() < 1e-2);
 }
 
 /// Takes too short to align are refused, not sliced out of range.

@@ -58,6 +58,59 @@ fn column(name: String, unit: Unit) -> Column {
     Column { name, unit }
 }
 
+/// The output columns for `joints` (in order), with the root and body columns after them.
+fn columns_of(config: &FeatureConfig, joints: &[Selected]) -> Vec<Column> {
+    use CanonicalJoint::Hips;
+    let mut columns = Vec::new();
+    for joint in joints {
+        let name = joint.canonical.name();
+        match config.kind {
+            FeatureKind::Thesis => {
+                for axis in &joint.axes {
+                    columns.push(column(
+                        format!("{name}.vel_{}rot", axis.letter()),
+                        Unit::DegPerSec,
+                    ));
+                }
+                if joint.canonical == Hips {
+                    for axis in ["x", "y", "z"] {
+                        columns.push(column(format!("{name}.vel_{axis}pos"), Unit::CmPerSec));
+                    }
+                    if config.heading == HeadingFrame::Hips {
+                        columns.push(column(format!("{name}.vel_heading"), Unit::DegPerSec));
+                    }
+                }
+            }
+            FeatureKind::Rotvec => {
+                for axis in ["x", "y", "z"] {
+                    columns.push(column(format!("{name}.angvel_{axis}"), Unit::DegPerSec));
+                }
+            }
+            FeatureKind::Position => {
+                for axis in ["right", "up", "fwd"] {
+                    columns.push(column(format!("{name}.pos_{axis}"), Unit::LegLengths));
+                }
+                for axis in ["right", "up", "fwd"] {
+                    columns.push(column(format!("{name}.vel_{axis}"), Unit::LegLengthsPerSec));
+                }
+            }
+        }
+    }
+    let (linear, speed) = match config.kind {
+        FeatureKind::Position => (Unit::LegLengthsPerSec, Unit::LegLengthsPerSec),
+        FeatureKind::Rotvec | FeatureKind::Thesis => (Unit::CmPerSec, Unit::DegPerSec),
+    };
+    if config.root {
+        columns.push(column("root.speed".into(), linear));
+        columns.push(column("root.vel_up".into(), linear));
+    }
+    if config.body {
+        columns.push(column("body.mean_speed".into(), speed));
+        columns.push(column("body.net_velocity".into(), speed));
+    }
+    columns
+}
+
 impl FeatureExtractor {
     /// Builds the extractor for `skeleton` (resolved by `map`) at `fps` frames per second.
     pub fn new(
@@ -103,53 +156,7 @@ impl FeatureExtractor {
         if config.kind == FeatureKind::Position {
             joints.retain(|j| j.canonical != Hips);
         }
-        let mut columns = Vec::new();
-        for joint in &joints {
-            let name = joint.canonical.name();
-            match config.kind {
-                FeatureKind::Thesis => {
-                    for axis in &joint.axes {
-                        columns.push(column(
-                            format!("{name}.vel_{}rot", axis.letter()),
-                            Unit::DegPerSec,
-                        ));
-                    }
-                    if joint.canonical == Hips {
-                        for axis in ["x", "y", "z"] {
-                            columns.push(column(format!("{name}.vel_{axis}pos"), Unit::CmPerSec));
-                        }
-                        if config.heading == HeadingFrame::Hips {
-                            columns.push(column(format!("{name}.vel_heading"), Unit::DegPerSec));
-                        }
-                    }
-                }
-                FeatureKind::Rotvec => {
-                    for axis in ["x", "y", "z"] {
-                        columns.push(column(format!("{name}.angvel_{axis}"), Unit::DegPerSec));
-                    }
-                }
-                FeatureKind::Position => {
-                    for axis in ["right", "up", "fwd"] {
-                        columns.push(column(format!("{name}.pos_{axis}"), Unit::LegLengths));
-                    }
-                    for axis in ["right", "up", "fwd"] {
-                        columns.push(column(format!("{name}.vel_{axis}"), Unit::LegLengthsPerSec));
-                    }
-                }
-            }
-        }
-        let (linear, speed) = match config.kind {
-            FeatureKind::Position => (Unit::LegLengthsPerSec, Unit::LegLengthsPerSec),
-            FeatureKind::Rotvec | FeatureKind::Thesis => (Unit::CmPerSec, Unit::DegPerSec),
-        };
-        if config.root {
-            columns.push(column("root.speed".into(), linear));
-            columns.push(column("root.vel_up".into(), linear));
-        }
-        if config.body {
-            columns.push(column("body.mean_speed".into(), speed));
-            columns.push(column("body.net_velocity".into(), speed));
-        }
+        let columns = columns_of(config, &joints);
         let fk = ForwardKinematics::new(skeleton);
         let pose = fk.new_pose();
         let n = joints.len();
