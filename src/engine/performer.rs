@@ -1,9 +1,8 @@
 //! One performer's pipeline: frames at the sender's rate in, JSON events out.
 //!
-//! Synchronous (the engine gives each performer its own thread): rate estimation (for `auto`,
-//! [`super::input`]),
-//! gap handling at the input rate, the stream resampler to the model's rate, and the
-//! segmentation stage. Event frame numbers and times are the sender's: a model frame `f` is
+//! Synchronous (one worker of the pool runs it at a time, [`super::pool`]): rate estimation
+//! (for `auto`, [`super::input`]), gap handling at the input rate, the stream resampler to the
+//! model's rate, and the segmentation stage. Event frame numbers and times are the sender's: a model frame `f` is
 //! input frame `round(f · fps_in / fps_model)`.
 
 use std::sync::Arc;

@@ -10,9 +10,9 @@
 //! last one stays, faded out by the cycle tracker when the steps stop.
 //!
 //! Style requests (`/motif/style s performer s from s to f weight` on the OSC socket, or
-//! `{"command": "style", ...}` on the WebSocket) reach the performer's thread through
-//! [`super::controls::Controls`]; each is answered by a `style` event (applied) or a `style_refused` event (with
-//! the reason) from that performer.
+//! `{"command": "style", ...}` on the WebSocket) reach the performer's pipeline through
+//! [`super::controls::Controls`]; each is answered by a `style` event (applied) or a
+//! `style_refused` event (with the reason) from that performer.
 
 use std::net::{SocketAddr, UdpSocket};
 
