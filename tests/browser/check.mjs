@@ -3,8 +3,8 @@
 //
 //   node check.mjs monitor URL SCREENSHOT.png [STYLE_REQUEST_JSON]
 //     Opens the monitor, samples the likelihood bars every 200 ms until two decided segments
-//     are on the timeline, and every action named in MONITOR_UNTIL (comma-separated) among them
-//     (90 s at most), then counts the figure's poses, optionally submits the re-stylisation
+//     are on the timeline, and every action named in MONITOR_UNTIL (comma-separated) is among
+//     them and has led the bars in a sample (90 s at most), then counts the figure's poses, optionally submits the re-stylisation
 //     form, and saves a screenshot.
 //   node check.mjs report INDEX.html SCREENSHOT.png
 //     Opens a report from disk and says, for each image, whether it loaded and its size.
@@ -80,11 +80,16 @@ async function monitor(page) {
   const decided = `${performer} .timeline .segment:not(.open)`;
   out.samples = [];
   const deadline = Date.now() + 90000;
+  // Actions whose bar has led (above one half) in some sample: the page may connect at the
+  // end of a walk, so its decided walk arrives when the bars already show the run.
+  const led = new Set();
   while (Date.now() < deadline) {
-    out.samples.push(await bars());
+    const sample = await bars();
+    out.samples.push(sample);
+    for (const [action, p] of Object.entries(sample)) if (p > 0.5) led.add(action);
     const actions = await page.evaluate((sel) => [...document.querySelectorAll(sel)]
       .map((s) => s.dataset.action), decided);
-    if (actions.length >= 2 && until.every((a) => actions.includes(a))) break;
+    if (actions.length >= 2 && until.every((a) => actions.includes(a) && led.has(a))) break;
     await sleep(200);
   }
   out.segments = await page.evaluate((sel) => [...document.querySelectorAll(sel)].map((s) => ({
