@@ -1,12 +1,12 @@
 //! WebSocket fan-out: what one `segment` event costs the engine with 1, 10 and 100 subscribers
 //! connected over loopback.
 //!
-//! - `publish/N`: `Hub::publish` alone, the part the sink thread pays (one JSON serialisation,
-//!   then a push onto each subscriber's queue).
+//! - `publish/N`: `Hub::publish` alone, the part the sink thread pays for the subscribers (a
+//!   push of the event's text, written once for the JSON lines, onto each subscriber's queue).
 //! - `delivered/N`: from publishing a burst of events until every subscriber has read every one
 //!   (tungstenite clients, one thread each), per event.
 //!
-//! Baseline in the same run: serialising the event to JSON (`serialise`), which `publish` does
+//! Baseline in the same run: serialising the event to JSON (`serialise`), which the sink does
 //! once whatever the number of subscribers. `cargo bench --bench fanout`.
 
 use std::hint::black_box;
@@ -15,16 +15,45 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use motif::engine::ws::{Hub, Metrics, listen, router};
-use serde_json::{Value, json};
+use motif::pipeline::event::{Classes, Event, Segment};
+use motif::sinks::ws::{Hub, Metrics, listen, router};
+use serde_json::json;
 
-fn segment() -> Value {
-    json!({"event":"segment","action":"walk","style":"masculine","start_frame":4,"end_frame":860,
-        "start_time":0.033,"end_time":7.167,"confidence":1.0,"style_confidence":1.0,
-        "action_scores":{"run":-67.939,"walk":-42.963},
-        "style_scores":{"energetic":-73.716,"feminine":-98.726,"masculine":-7.607,"neutral":-50.485,
-            "old":-271.921,"tired":-47.179,"young":-75.581},
-        "decided_frame":896,"latency_s":0.3,"performer":"demo"})
+/// A segment of the default model's shape: two actions, seven styles.
+fn segment() -> Event {
+    let names = |list: &[&str]| list.iter().map(|&n| Arc::from(n)).collect::<Vec<_>>();
+    let styles = names(&[
+        "energetic",
+        "feminine",
+        "masculine",
+        "neutral",
+        "old",
+        "tired",
+        "young",
+    ]);
+    Event::Segment(Segment {
+        performer: Some(Arc::from("demo")),
+        classes: Arc::new(Classes {
+            actions: names(&["background", "run", "walk"]),
+            styles: vec![vec![], styles.clone(), styles],
+        }),
+        action: 2,
+        style: Some(2),
+        start_frame: 4,
+        end_frame: 860,
+        start_time: 0.033,
+        end_time: 7.167,
+        confidence: 1.0,
+        style_confidence: Some(1.0),
+        familiarity: Some(0.5),
+        style_familiarity: Some(0.5),
+        action_scores: Arc::new(vec![-67.939, -42.963]),
+        style_scores: Arc::new(vec![
+            -73.716, -98.726, -7.607, -50.485, -271.921, -47.179, -75.581,
+        ]),
+        decided_frame: 896,
+        latency_s: 0.3,
+    })
 }
 
 /// A hub served on loopback with `n` reading subscribers; the count of messages they received.
@@ -66,12 +95,15 @@ fn fanout(c: &mut Criterion) {
         .build()
         .unwrap();
     let event = segment();
+    let text = serde_json::to_string(&event).unwrap();
     let mut group = c.benchmark_group("fanout");
-    group.bench_function("serialise", |b| b.iter(|| black_box(&event).to_string()));
+    group.bench_function("serialise", |b| {
+        b.iter(|| serde_json::to_string(black_box(&event)).unwrap())
+    });
     for n in [1usize, 10, 100] {
         let (hub, received) = serve(&runtime, n);
         group.bench_function(format!("publish/{n}"), |b| {
-            b.iter(|| hub.publish(black_box(&event)))
+            b.iter(|| hub.publish(black_box(&event), &text))
         });
         // Let the subscribers catch up before timing delivery.
         let mut seen = received.load(Ordering::Relaxed);
@@ -88,7 +120,7 @@ fn fanout(c: &mut Criterion) {
                 let target = received.load(Ordering::Relaxed) + iters * n as u64;
                 let start = Instant::now();
                 for _ in 0..iters {
-                    hub.publish(&event);
+                    hub.publish(&event, &text);
                 }
                 while received.load(Ordering::Relaxed) < target {
                     std::hint::spin_loop();

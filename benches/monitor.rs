@@ -1,17 +1,16 @@
 //! Cost of the monitor's `pose` events on the shipped masculine walk (22 joints, 5 end sites):
-//! one event (forward kinematics of the frame, the JSON object) and the same event written as
-//! text, as the sink does for each WebSocket subscriber, against one forward-kinematics solve
+//! one event (forward kinematics of the frame, the positions in a recycled buffer) and the
+//! same event written as JSON text, as the sink does once for the WebSocket subscribers, against one forward-kinematics solve
 //! measured in the same run. Poses are made at `websocket.pose_fps` (30 a second by default)
 //! per performer, only while a subscriber asks for them.
 
 use std::hint::black_box;
 use std::sync::Arc;
-use std::sync::atomic::Ordering;
+use std::sync::atomic::AtomicUsize;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use motif::clip::Clip;
-use motif::engine::pose::PoseStream;
-use motif::engine::ws::Metrics;
+use motif::pipeline::pose::PoseStream;
 use motif::skeleton::kinematics::ForwardKinematics;
 
 fn poses(c: &mut Criterion) {
@@ -28,14 +27,14 @@ fn poses(c: &mut Criterion) {
             }
         })
     });
-    let metrics = Arc::new(Metrics::default());
-    metrics.pose_subscribers.store(1, Ordering::Relaxed);
+    let wanted = Arc::new(AtomicUsize::new(1));
+    let performer: Arc<str> = Arc::from("p");
     // A pose every frame: the stream's rate equals the pose rate.
-    let mut stream = PoseStream::new(&clip.skeleton, 30.0, 30.0, metrics);
+    let mut stream = PoseStream::new(&clip.skeleton, 30.0, 30.0, wanted);
     group.bench_function("pose_event", |b| {
         b.iter(|| {
             for (n, frame) in clip.motion.frames().enumerate() {
-                black_box(stream.frame("p", n as u64, 0.0, black_box(frame), None));
+                black_box(stream.frame(&performer, n as u64, 0.0, black_box(frame), None));
             }
             stream.reset();
         })
@@ -43,8 +42,8 @@ fn poses(c: &mut Criterion) {
     group.bench_function("pose_event_text", |b| {
         b.iter(|| {
             for (n, frame) in clip.motion.frames().enumerate() {
-                let event = stream.frame("p", n as u64, 0.0, black_box(frame), None);
-                black_box(event.map(|e| e.to_string()));
+                let event = stream.frame(&performer, n as u64, 0.0, black_box(frame), None);
+                black_box(event.map(|e| serde_json::to_string(&e).unwrap()));
             }
             stream.reset();
         })

@@ -2,10 +2,13 @@
 //!
 //! # Architecture
 //! A live stream flows through a pipeline of stages:
-//! - **sources** turn bytes from a socket or a file into frames (OSC/UDP, Vicon UDP, BVH replay);
-//! - **transforms** are synchronous, allocation-free per frame: filter → features → HMM scoring
-//!   → segmentation → re-stylisation;
-//! - **sinks** send events and frames out (WebSocket, OSC, JSON lines, BVH).
+//! - **sources** turn bytes from a socket into frames (OSC/UDP, Vicon UDP), through the
+//!   **codecs** (no I/O);
+//! - a performer's **pipeline** is synchronous and allocation-free per frame: rate → gaps →
+//!   re-stylisation → resampling → filter → features → HMM scoring → segmentation, giving
+//!   typed events;
+//! - **sinks** send events and frames out (JSON lines, WebSocket, OSC, MQTT, BVH recordings);
+//! - the **engine** wires them: routing, a worker pool, shutdown.
 //!
 //! Beside the live pipeline, offline **training** (Baum-Welch, RPROP) and **evaluation** read
 //! labelled clips from disk and produce model files and the thesis's tables.
@@ -29,12 +32,18 @@
 //!    alignment and the ANN transfer.
 //! 3. `segment`: the online segmentation stage (composite-model Viterbi over background and
 //!    actions) and the exhaustive oracle.
-//! 4. `train`, `eval`, `summary`: fitting a recogniser from a config and labelled clips;
-//!    classification tables, test streams and the segmentation and re-stylisation protocols;
-//!    what `motif inspect` reports about a clip.
-//! 5. `engine`: the live engine: OSC/UDP and Vicon sources, per-performer pipelines, JSON-lines,
-//!    WebSocket, OSC and MQTT sinks, the monitor page.
-//! 6. `report`: evaluation reports (HTML and Markdown with SVG plots) and `motif plot`.
+//! 4. `pipeline`, `train`, `eval`, `summary`: one performer's live pipeline (rate, gaps,
+//!    re-stylisation, poses, resampling, segmentation) as a synchronous `process(frame, &mut
+//!    outputs)` giving typed events, without I/O; fitting a recogniser from a config and
+//!    labelled clips; classification tables, test streams and the segmentation and
+//!    re-stylisation protocols; what `motif inspect` reports about a clip.
+//! 5. `sources`, `sinks`: the OSC/UDP and Vicon receive loop (handing datagrams to a
+//!    `Router`) and the Vicon objects' mapping; the JSON-lines, OSC, MQTT and WebSocket sinks
+//!    (with `/health`, `/metrics`, `/status` and the monitor page) and the recorders, each
+//!    writing typed events in its own format, with their settings.
+//! 6. `engine`: wiring only: the config, routing frames to performers' pipelines on a worker
+//!    pool, style requests, and `engine::run(engine, sockets, shutdown)`.
+//! 7. `report`: evaluation reports (HTML and Markdown with SVG plots) and `motif plot`.
 //!
 //! The command line (`src/main.rs`, `src/cli/`) sits on top of all of them.
 
@@ -48,11 +57,14 @@ pub mod engine;
 pub mod eval;
 pub mod frame;
 pub mod model;
+pub mod pipeline;
 pub mod recognizer;
 pub mod report;
 pub mod restyle;
 pub mod segment;
+pub mod sinks;
 pub mod skeleton;
+pub mod sources;
 pub mod summary;
 pub mod train;
 pub mod transforms;

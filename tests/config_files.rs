@@ -62,3 +62,55 @@ fn every_config_file_loads_and_validates() {
     }
     assert!(checked >= 9, "{checked}");
 }
+
+/// The engine config's `[segmenter]` table reaches every performer's segmenter: the shipped
+/// session replayed with `decision_delay_s = 1.0` has its segments decided a second after they
+/// end (latency_s ≥ 0.95), where the default 0.3 s decides them sooner (latency_s < 0.6). The
+/// last segment is left out: it is settled at the end of the stream, not by the delay.
+#[test]
+fn the_segmenter_table_of_the_engine_config_sets_the_decision_delay() {
+    use common::engine::{of, replay, start};
+    let session = common::repo().join("replay/sessions/walk-run-dash-walk.bvh.gz");
+    let mut latencies = Vec::new();
+    for extra in ["", "[segmenter]\ndecision_delay_s = 1.0\n"] {
+        let engine = start(extra);
+        replay(engine.port, &session, &["--speed", "4", "--performer", "p"]);
+        let events = engine.stop();
+        let segments = of(&events, "segment", "p");
+        assert!(segments.len() >= 3, "{extra}: {segments:?}");
+        let decided: Vec<f64> = segments[..segments.len() - 1]
+            .iter()
+            .map(|s| s["latency_s"].as_f64().unwrap())
+            .collect();
+        latencies.push(decided);
+    }
+    assert!(latencies[0].iter().all(|&l| l < 0.6), "{latencies:?}");
+    assert!(latencies[1].iter().all(|&l| l >= 0.95), "{latencies:?}");
+}
+
+/// A `[segmenter]` value out of range is a problem of the config, named by its key.
+#[test]
+fn a_segmenter_setting_out_of_range_is_a_config_problem() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("engine.toml");
+    let root = common::repo();
+    std::fs::write(
+        &path,
+        format!(
+            "[osc]\nbind = \"127.0.0.1:0\"\n[defaults]\nmodel = {:?}\nskeleton = {:?}\n\n\
+             [segmenter]\nenter_log_prob = 3.0\n\
+             max_segment_s = 0\nlikelihood_every = 5\n",
+            root.join("models/default.motif"),
+            root.join(common::engine::WALK),
+        ),
+    )
+    .unwrap();
+    let text = EngineConfig::load(&path).unwrap_err().to_string();
+    for key in [
+        "segmenter.enter_log_prob = 3 must be negative",
+        "segmenter.max_segment_s = 0 must be in (0, 600] seconds",
+        "segmenter.likelihood_every: set output.likelihoods_every instead",
+    ] {
+        assert!(text.contains(key), "{key} missing from {text}");
+    }
+}

@@ -387,10 +387,9 @@ fn in_process(
     socket: std::net::UdpSocket,
     stop: tokio::sync::oneshot::Receiver<()>,
 ) -> (
-    std::sync::Arc<motif::engine::ws::Metrics>,
+    std::sync::Arc<motif::sinks::ws::Metrics>,
     std::thread::JoinHandle<(motif::engine::Report, Vec<Value>)>,
 ) {
-    use motif::engine::listen::{Sockets, receive};
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("engine.toml");
     let events = dir.path().join("events.jsonl");
@@ -404,25 +403,24 @@ fn in_process(
     std::fs::write(&path, text).unwrap();
     let config = motif::engine::config::EngineConfig::load(&path).unwrap();
     let out = std::io::BufWriter::new(std::fs::File::create(&events).unwrap());
-    let mut engine = motif::engine::Engine::new(config, Box::new(out)).unwrap();
+    let engine = motif::engine::Engine::new(config, Box::new(out)).unwrap();
     let metrics = engine.metrics();
     let thread = std::thread::spawn(move || {
         let runtime = tokio::runtime::Builder::new_current_thread()
             .enable_all()
             .build()
             .unwrap();
-        runtime.block_on(async {
-            socket.set_nonblocking(true).unwrap();
-            let sockets = Sockets {
-                osc: tokio::net::UdpSocket::from_std(socket).unwrap(),
-                vicon: None,
-            };
-            receive(&mut engine, &sockets, async {
+        socket.set_nonblocking(true).unwrap();
+        let sockets = motif::engine::run::Sockets {
+            osc: socket,
+            vicon: None,
+            web: None,
+        };
+        let report = runtime
+            .block_on(motif::engine::run::run(engine, sockets, async {
                 let _ = stop.await;
-            })
-            .await;
-        });
-        let report = engine.finish().unwrap();
+            }))
+            .unwrap();
         let lines = std::fs::read_to_string(&events).unwrap();
         drop(dir);
         let events = lines.lines().map(|l| serde_json::from_str(l).unwrap());

@@ -400,10 +400,11 @@ fn the_import_reader_resolves_use_trees_and_relative_paths() {
         ["crate::a::b", "crate::a::c::d", "crate::a::c::e", "g"]
     );
     let src = common::repo().join("src");
-    let got = imports(&src, &src.join("engine/performer.rs"));
+    let got = imports(&src, &src.join("pipeline/running.rs"));
     assert!(got.contains(&src.join("segment/mod.rs")), "{got:?}");
-    assert!(got.contains(&src.join("engine/config/mod.rs")), "{got:?}");
-    assert!(!got.contains(&src.join("engine/performer.rs")));
+    assert!(got.contains(&src.join("pipeline/naming.rs")), "{got:?}");
+    assert!(got.contains(&src.join("pipeline/output.rs")), "{got:?}");
+    assert!(!got.contains(&src.join("pipeline/running.rs")));
 }
 
 #[test]

@@ -21,7 +21,7 @@ fn setup() -> (Recognizer, Clip, CanonicalMap) {
 }
 
 fn pair(model: &Recognizer, from: &str, to: &str) -> Vec<StyleDelta> {
-    motif::engine::restyle::deltas_for(model, from, to).unwrap()
+    motif::pipeline::restyle::deltas_for(model, from, to).unwrap()
 }
 
 /// Degrees between two angles, wrapped.

@@ -1,6 +1,7 @@
 //! The per-frame paths allocate nothing once built: a counting global allocator watches every
 //! `process` call of the filters, the stream resampler, the feature extractor, forward
-//! kinematics and the quantisers on a real clip.
+//! kinematics, the quantisers and the segmenter on a real clip, and a performer's whole
+//! pipeline with its typed events (and their JSON lines) once warm.
 //!
 //! Counting is per thread (a `const` thread-local, which itself never allocates), so tests
 //! running in parallel do not disturb each other.
@@ -170,4 +171,112 @@ fn per_frame_paths_allocate_nothing_after_build() {
     });
     assert_eq!(n, 0, "quantisers");
     assert!(sum > 0);
+}
+
+/// A performer's whole pipeline: rate, gaps, live re-stylisation with restyled frames given
+/// out, poses for a subscriber, the resampler (120 fps in) or none (30 fps in), the segmenter,
+/// and the typed events with their names and scores; then each event written as the JSON
+/// line the sink writes, into a reused buffer. After two warm-up passes of the looped walk, a
+/// third allocates nothing, though it gives segments, likelihoods, poses and restyled frames.
+#[test]
+fn a_performers_pipeline_and_its_events_allocate_nothing_after_warm_up() {
+    use motif::pipeline::event::Event;
+    use motif::pipeline::input::{Input, Rate};
+    use motif::pipeline::restyle::LiveRestyleConfig;
+    use motif::pipeline::{Output, Pipeline};
+    use std::sync::Arc;
+    use std::sync::atomic::AtomicUsize;
+
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let clip = Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz")).unwrap();
+    let model =
+        Arc::new(motif::recognizer::Recognizer::load(&root.join("models/default.motif")).unwrap());
+    let restyle: LiveRestyleConfig = toml::from_str(
+        "target = \"127.0.0.1:9\"\nfrom = \"masculine\"\nto = \"feminine\"\nweight = 1.0",
+    )
+    .unwrap();
+    for fps in [30.0, 120.0] {
+        let motion = if fps == 30.0 {
+            clip.motion.clone()
+        } else {
+            motif::transforms::band_limited::resample(&clip.skeleton, &clip.motion, fps, 1.0)
+                .unwrap()
+        };
+        let config = motif::segment::SegmenterConfig {
+            likelihood_every: 7,
+            ..Default::default()
+        };
+        let mut pipeline = Pipeline::new(
+            "p",
+            model.clone(),
+            clip.skeleton.clone(),
+            Rate::Fixed(fps),
+            config,
+            CanonicalMaps::builtin(),
+        )
+        .unwrap()
+        .with_restyle(restyle.clone())
+        .with_poses(30.0, Arc::new(AtomicUsize::new(1)));
+        // Three passes of the walk, numbered on: the first two warm up (the first segment is
+        // decided in the second), the third is counted.
+        let inputs: Vec<Vec<Input>> = (0..3)
+            .map(|pass| {
+                motion
+                    .frames()
+                    .enumerate()
+                    .map(|(i, f)| {
+                        let number = (pass * motion.len() + i) as u64;
+                        Input {
+                            number,
+                            values: f.to_vec(),
+                            capture_time: None,
+                            arrival: number as f64 / fps,
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut outputs: Vec<Output> = Vec::with_capacity(64);
+        let mut line: Vec<u8> = Vec::with_capacity(64 * 1024);
+        let mut kinds = std::collections::BTreeMap::<&str, usize>::new();
+        let mut run = |pass: Vec<Input>, kinds: &mut std::collections::BTreeMap<&str, usize>| {
+            let mut seen = [0usize; 4];
+            for input in pass {
+                pipeline.process(input, &mut outputs);
+                for output in outputs.drain(..) {
+                    match &output {
+                        Output::Restyled(_) => seen[0] += 1,
+                        Output::Event(e) => {
+                            line.clear();
+                            serde_json::to_writer(&mut line, e).unwrap();
+                            match e {
+                                Event::Segment(_) => seen[1] += 1,
+                                Event::Likelihoods(_) => seen[2] += 1,
+                                Event::Pose(_) => seen[3] += 1,
+                                _ => {}
+                            }
+                        }
+                    }
+                }
+            }
+            for (k, n) in ["restyled", "segment", "likelihoods", "pose"]
+                .iter()
+                .zip(seen)
+            {
+                *kinds.entry(k).or_default() += n;
+            }
+        };
+        let mut inputs = inputs.into_iter();
+        run(inputs.next().unwrap(), &mut kinds);
+        run(inputs.next().unwrap(), &mut kinds);
+        let third = inputs.next().unwrap();
+        // Every key there before counting (a new key would allocate).
+        let mut counted: std::collections::BTreeMap<&str, usize> =
+            kinds.keys().map(|&k| (k, 0)).collect();
+        let n = allocations(|| run(third, &mut counted));
+        assert_eq!(n, 0, "pipeline at {fps} fps: {counted:?}");
+        for kind in ["restyled", "segment", "likelihoods", "pose"] {
+            assert!(counted[kind] > 0, "{fps} fps: no {kind} in {counted:?}");
+        }
+    }
 }

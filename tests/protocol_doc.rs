@@ -282,7 +282,7 @@ fn every_example_in_the_protocol_page_is_what_the_engine_sends() {
                     let outcome = match doc["event"].as_str() {
                         Some("hello") => same(&doc, &hello),
                         Some("disconnect") => {
-                            same(&doc, &motif::engine::ws::disconnect_notice(1024))
+                            same(&doc, &motif::sinks::ws::disconnect_notice(1024))
                         }
                         Some("counters") => same_but_latency(&doc, find(&doc)),
                         Some("pose") => {
@@ -332,8 +332,12 @@ fn every_example_in_the_protocol_page_is_what_the_engine_sends() {
                     let real = find(&doc);
                     same(&doc, real).unwrap_or_else(|e| panic!("{line}: {e}"));
                     assert_eq!(
-                        motif::engine::mqtt::topic("motif", real).as_deref(),
-                        Some(topic)
+                        motif::sinks::mqtt::topic(
+                            "motif",
+                            real["event"].as_str().unwrap(),
+                            real["performer"].as_str()
+                        ),
+                        topic
                     );
                     if let Some(sent) = &mqtt_sent {
                         assert!(

@@ -513,8 +513,8 @@ fn held_out_streams_at_120_fps_give_the_same_segments() {
 /// 2 frames early (the causal filter's phase is not linear; docs/RESULTS.md, "30 and 120 fps").
 #[test]
 fn held_out_streams_at_120_fps_through_the_live_pipeline_give_the_same_segments() {
-    use motif::engine::config::Rate;
-    use motif::engine::performer::{Input, Pipeline};
+    use motif::pipeline::input::Rate;
+    use motif::pipeline::{Output, Pipeline, event::Event, input::Input};
     let model = std::sync::Arc::new(
         Recognizer::load(&common::repo().join("models/default.motif")).unwrap(),
     );
@@ -540,13 +540,13 @@ fn held_out_streams_at_120_fps_through_the_live_pipeline_give_the_same_segments(
         )
         .unwrap();
         let mut live = Vec::new();
-        let mut keep = |v: serde_json::Value| {
-            if v["event"] == "segment" {
-                live.push((
-                    v["action"].as_str().unwrap().to_string(),
-                    v["start_frame"].as_u64().unwrap(),
-                    v["end_frame"].as_u64().unwrap(),
-                ));
+        let mut outputs = Vec::new();
+        let mut keep = |outputs: &mut Vec<Output>| {
+            for output in outputs.drain(..) {
+                if let Output::Event(Event::Segment(s)) = output {
+                    let action = s.classes.actions[s.action].to_string();
+                    live.push((action, s.start_frame, s.end_frame));
+                }
             }
         };
         for (i, frame) in at120.frames().enumerate() {
@@ -556,9 +556,11 @@ fn held_out_streams_at_120_fps_through_the_live_pipeline_give_the_same_segments(
                 capture_time: None,
                 arrival: i as f64 / 120.0,
             };
-            pipeline.push(input, &mut keep);
+            pipeline.process(input, &mut outputs);
+            keep(&mut outputs);
         }
-        pipeline.finish(0, &mut keep);
+        pipeline.finish(0, &mut outputs);
+        keep(&mut outputs);
         let at30: Vec<(String, u64, u64)> = segment(&model, template, &stream.motion)
             .into_iter()
             .map(|(s, n)| (n, s.start_frame, s.end_frame))
@@ -887,7 +889,7 @@ fn every_onset_is_settled_by_its_segment_or_a_cancel() {
     for path in paths {
         let clip = Clip::read(&path).unwrap();
         let events =
-            motif::engine::events::clip_events(&model, &clip, &maps, SegmenterConfig::default())
+            motif::pipeline::naming::clip_events(&model, &clip, &maps, SegmenterConfig::default())
                 .unwrap();
         let (o, c) = onsets_are_settled(&path.display().to_string(), &events);
         onsets += o;

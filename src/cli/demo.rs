@@ -137,10 +137,10 @@ fn check_args(args: &DemoArgs) -> anyhow::Result<()> {
 fn serve_monitor(
     args: &DemoArgs,
     web: &WebSocketConfig,
-    hub: Arc<motif::engine::ws::Hub>,
+    hub: Arc<motif::sinks::ws::Hub>,
     stop: Arc<AtomicBool>,
 ) -> anyhow::Result<std::thread::JoinHandle<anyhow::Result<()>>> {
-    let listener = motif::engine::ws::listen(&web.bind, web.send_buffer)
+    let listener = motif::sinks::ws::listen(&web.bind, web.send_buffer)
         .map_err(|e| Reported(format!("--monitor {}: {e}", web.bind)))?;
     let address = listener.local_addr()?;
     eprintln!("motif: the monitor is at http://{address}/");
@@ -153,7 +153,7 @@ fn serve_monitor(
             .build()?;
         runtime.block_on(async move {
             let listener = tokio::net::TcpListener::from_std(listener)?;
-            axum::serve(listener, motif::engine::ws::router(hub))
+            axum::serve(listener, motif::sinks::ws::router(hub))
                 .with_graceful_shutdown(async move {
                     shutdown_signal().await;
                     stop.store(true, Ordering::Relaxed);

@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::net::{SocketAddr, UdpSocket};
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant};
 
 use clap::Args;
 
@@ -12,11 +12,9 @@ use motif::clip::Clip;
 use motif::codec::osc::{self, FrameMessage};
 use motif::config::ConfigError;
 use motif::engine::config::EngineConfig;
-use motif::engine::listen::{Sockets, receive};
-use motif::engine::record::Stamp;
 use motif::engine::{Engine, Report};
-use motif::frame::{Motion, nominal_fps};
-use motif::transforms::resample;
+use motif::frame::Motion;
+use motif::sinks::record::Stamp;
 
 /// The shipped engine config and demo session, relative to the repository root.
 pub(super) const DEFAULT_CONFIG: &str = "config/default.toml";
@@ -98,25 +96,6 @@ pub(super) async fn shutdown_signal() {
     }
 }
 
-/// A UDP socket bound to `bind`, with a large receive buffer (4 MiB asked; the system may
-/// give less) so bursts are not lost in the kernel while the engine is busy.
-fn udp_socket(bind: &str) -> std::io::Result<tokio::net::UdpSocket> {
-    let address: SocketAddr = bind
-        .parse()
-        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))?;
-    let socket = socket2::Socket::new(
-        socket2::Domain::for_address(address),
-        socket2::Type::DGRAM,
-        Some(socket2::Protocol::UDP),
-    )?;
-    if let Err(e) = socket.set_recv_buffer_size(4 << 20) {
-        tracing::warn!("could not enlarge the receive buffer: {e}");
-    }
-    socket.bind(&address.into())?;
-    socket.set_nonblocking(true)?;
-    tokio::net::UdpSocket::from_std(socket.into())
-}
-
 /// Arguments of `motif record`.
 #[derive(Args)]
 pub struct RecordArgs {
@@ -147,67 +126,30 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
 }
 
 fn serve(config: &EngineConfig, port_file: Option<&Path>) -> anyhow::Result<()> {
-    let mut engine = engine(config)?;
+    let engine = engine(config)?;
+    let sockets = motif::engine::run::Sockets::bind(config).map_err(|e| Reported(e.to_string()))?;
+    let at = sockets.addresses()?;
+    eprintln!("motif: listening for OSC on {}", at.osc);
+    if let Some(v) = at.vicon {
+        eprintln!("motif: listening for Vicon Tracker on {v}");
+    }
+    if let Some(w) = at.web {
+        eprintln!("motif: WebSocket events on ws://{w}/events (and /health, /metrics)");
+    }
+    if let Some(path) = port_file {
+        let mut text = format!("{}\n", at.osc.port());
+        if let Some(v) = at.vicon {
+            text += &format!("vicon {}\n", v.port());
+        }
+        if let Some(w) = at.web {
+            text += &format!("websocket {}\n", w.port());
+        }
+        std::fs::write(path, text)?;
+    }
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()?;
-    let hub = engine.hub();
-    let result: anyhow::Result<Report> = runtime.block_on(async move {
-        let socket = udp_socket(&config.osc.bind)
-            .map_err(|e| Reported(format!("osc.bind {}: {e}", config.osc.bind)))?;
-        let local = socket.local_addr()?;
-        eprintln!("motif: listening for OSC on {local}");
-        let vicon = match &config.vicon {
-            Some(v) => {
-                let s = udp_socket(&v.bind)
-                    .map_err(|e| Reported(format!("vicon.bind {}: {e}", v.bind)))?;
-                eprintln!("motif: listening for Vicon Tracker on {}", s.local_addr()?);
-                Some(s)
-            }
-            None => None,
-        };
-        let web = match (&config.websocket, engine.hub()) {
-            (Some(w), Some(hub)) => {
-                let listener = motif::engine::ws::listen(&w.bind, w.send_buffer)
-                    .and_then(tokio::net::TcpListener::from_std)
-                    .map_err(|e| Reported(format!("websocket.bind {}: {e}", w.bind)))?;
-                let address = listener.local_addr()?;
-                eprintln!(
-                    "motif: WebSocket events on ws://{address}/events (and /health, /metrics)"
-                );
-                tokio::spawn(async move {
-                    if let Err(e) = axum::serve(listener, motif::engine::ws::router(hub)).await {
-                        tracing::error!("WebSocket server: {e}");
-                    }
-                });
-                Some(address)
-            }
-            _ => None,
-        };
-        if let Some(path) = port_file {
-            let mut text = format!("{}\n", local.port());
-            if let Some(v) = &vicon {
-                text += &format!("vicon {}\n", v.local_addr()?.port());
-            }
-            if let Some(w) = web {
-                text += &format!("websocket {}\n", w.port());
-            }
-            std::fs::write(path, text)?;
-        }
-        let sockets = Sockets { osc: socket, vicon };
-        receive(&mut engine, &sockets, shutdown_signal()).await;
-        // Finish off the runtime's thread so the WebSocket tasks keep sending meanwhile: the
-        // events of the last frames (open segments, counters) still reach subscribers.
-        let report = tokio::task::spawn_blocking(move || engine.finish()).await??;
-        if let Some(hub) = hub {
-            let deadline = tokio::time::Instant::now() + std::time::Duration::from_secs(2);
-            while hub.pending() > 0 && tokio::time::Instant::now() < deadline {
-                tokio::time::sleep(std::time::Duration::from_millis(10)).await;
-            }
-        }
-        Ok(report)
-    });
-    let report = result?;
+    let report = runtime.block_on(motif::engine::run::run(engine, sockets, shutdown_signal()))?;
     summary(&report);
     Ok(())
 }
@@ -241,51 +183,20 @@ pub struct ReplayArgs {
 
 /// The frames to play, at `fps` (or the file's rate).
 pub(super) fn frames(file: &Path, fps: Option<f64>) -> anyhow::Result<(Motion, f64)> {
-    let clip = Clip::read(file).map_err(|e| Reported(e.to_string()))?;
-    let rate = fps.unwrap_or_else(|| nominal_fps(clip.motion.fps()));
-    if !(rate > 0.0 && rate.is_finite()) {
-        return Err(Reported(format!("--fps {rate} must be a positive rate")).into());
-    }
-    let motion = resample::resample(&clip.skeleton, &clip.motion, rate)
-        .map_err(|e| Reported(format!("{}: {e}", file.display())))?;
-    Ok((motion, rate))
+    Ok(motif::sources::replay::motion_at(file, fps).map_err(|e| Reported(e.to_string()))?)
 }
 
-/// Sends one frame: (number, channel values, capture time in Unix seconds).
-pub(super) type SendFrame<'a> = dyn FnMut(u64, &[f64], f64) -> anyhow::Result<()> + 'a;
-
-/// Plays `motion` in real time (over `speed`): `send(number, frame, capture_time)` at each
-/// frame's due time, scheduled from the start (not by fixed sleeps, so delays do not add up).
-/// Returns (frames sent, frames sent more than 2 ms late).
+/// Plays `motion` in real time (see [`motif::sources::replay::run`]); (frames sent, frames sent late).
 pub(super) fn play(
     motion: &Motion,
     fps: f64,
     speed: f64,
     repeat: bool,
-    send: &mut SendFrame,
+    send: &mut motif::sources::replay::Send<'_, anyhow::Error>,
 ) -> anyhow::Result<(u64, u64)> {
-    let start = Instant::now();
-    let unix = SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0.0, |d| d.as_secs_f64());
-    let (mut number, mut late) = (0u64, 0u64);
-    loop {
-        for frame in motion.frames() {
-            let t = number as f64 / fps;
-            let due = start + Duration::from_secs_f64(t / speed);
-            let now = Instant::now();
-            if due > now {
-                std::thread::sleep(due - now);
-            } else if now - due > Duration::from_millis(2) {
-                late += 1;
-            }
-            send(number, frame, unix + t)?;
-            number += 1;
-        }
-        if !repeat {
-            return Ok((number, late));
-        }
-    }
+    let pace = motif::sources::replay::Pace::new(fps, speed, repeat)
+        .map_err(|e| Reported(e.to_string()))?;
+    motif::sources::replay::run(motion, pace, send)
 }
 
 /// `motif replay`.
@@ -293,7 +204,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     if !(args.speed > 0.0 && args.speed.is_finite()) {
         return Err(Reported(format!("--speed {} must be positive", args.speed)).into());
     }
-    let sidecar = motif::engine::record::sidecar_path(&args.file);
+    let sidecar = motif::sinks::record::sidecar_path(&args.file);
     if sidecar.is_file() {
         return replay_recording(args, &sidecar);
     }
@@ -346,7 +257,7 @@ fn replay_recording(args: &ReplayArgs, sidecar: &Path) -> anyhow::Result<()> {
     }
     let clip = Clip::read(&args.file).map_err(|e| Reported(e.to_string()))?;
     let stamps =
-        motif::engine::record::read_sidecar(sidecar).map_err(|e| Reported(e.to_string()))?;
+        motif::sinks::record::read_sidecar(sidecar).map_err(|e| Reported(e.to_string()))?;
     if stamps.len() != clip.motion.len() {
         return Err(Reported(format!(
             "{}: {} frames but {} rows in {}",

@@ -47,35 +47,20 @@ pub struct SegmenterArgs {
 }
 
 impl SegmenterArgs {
-    /// The defaults with these settings applied; an error for a value out of range.
+    /// The defaults with these settings applied; an error for a value out of range (the
+    /// segmenter's own rules, [`motif::segment::SegmenterConfig::problems`]).
     pub fn config(&self) -> anyhow::Result<motif::segment::SegmenterConfig> {
         let mut c = motif::segment::SegmenterConfig::default();
-        let check = |name: &str, v: f64, ok: bool| -> anyhow::Result<f64> {
-            if ok && v.is_finite() {
-                Ok(v)
-            } else {
-                Err(Reported(format!("--{name} {v} is out of range")).into())
-            }
-        };
-        if let Some(v) = self.enter_log_prob {
-            c.enter_log_prob = check("enter-log-prob", v, v < 0.0)?;
+        c.enter_log_prob = self.enter_log_prob.unwrap_or(c.enter_log_prob);
+        c.exit_log_prob = self.exit_log_prob.unwrap_or(c.exit_log_prob);
+        c.decision_delay_s = self.decision_delay.unwrap_or(c.decision_delay_s);
+        c.style_paths = c.style_paths && !self.action_paths_only;
+        c.switch_after_s = self.switch_after.unwrap_or(c.switch_after_s);
+        c.switch_log_prob = self.switch_log_prob.unwrap_or(c.switch_log_prob);
+        match c.problems().as_slice() {
+            [] => Ok(c),
+            problems => Err(Reported(format!("segmenter: {}", problems.join("; "))).into()),
         }
-        if let Some(v) = self.exit_log_prob {
-            c.exit_log_prob = check("exit-log-prob", v, v < 0.0)?;
-        }
-        if let Some(v) = self.decision_delay {
-            c.decision_delay_s = check("decision-delay", v, v >= 0.0)?;
-        }
-        if self.action_paths_only {
-            c.style_paths = false;
-        }
-        if let Some(v) = self.switch_after {
-            c.switch_after_s = check("switch-after", v, v >= 0.0)?;
-        }
-        if let Some(v) = self.switch_log_prob {
-            c.switch_log_prob = check("switch-log-prob", v, v < 0.0)?;
-        }
-        Ok(c)
     }
 }
 

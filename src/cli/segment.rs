@@ -137,7 +137,7 @@ pub fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         likelihood_every: args.likelihoods,
         ..args.segmenter.config()?
     };
-    let lines = motif::engine::events::clip_events(&recognizer, &clip, &maps, config)
+    let lines = motif::pipeline::naming::clip_events(&recognizer, &clip, &maps, config)
         .map_err(|e| bad(&e))?;
     for line in lines {
         print_line(&line, args.json);

@@ -56,3 +56,9 @@ impl Controls {
         Ok(())
     }
 }
+
+impl crate::sinks::ws::Requests for Controls {
+    fn style(&self, command: StyleCommand) -> Result<(), String> {
+        self.send(command).map_err(|e| e.to_string())
+    }
+}

@@ -28,6 +28,14 @@ pub enum EngineError {
         /// What went wrong.
         message: String,
     },
+    /// A socket cannot be bound.
+    #[error("{what}: {message}")]
+    Bind {
+        /// The config key and its address.
+        what: String,
+        /// What went wrong.
+        message: String,
+    },
     /// A sink cannot be started.
     #[error("{0}")]
     Sink(String),

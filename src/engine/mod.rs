@@ -1,45 +1,33 @@
-//! The live engine: sources → per-performer pipelines → sinks.
+//! The live engine, wiring only: sources → per-performer pipelines → sinks.
 //!
 //! ```text
-//!  UDP socket ──(tokio task: recv, decode OSC)──► Engine::datagram ──► route by performer
+//!  UDP sockets ──(crate::sources::udp: recv)──► Engine (Router): decode, route by performer
 //!                                                         │ a ring (ringbuf) each, and a wake
 //!                          ┌──────────────────────────────┴─────────────┐
 //!                   worker thread: its performers'        worker thread: ...
-//!                   Pipelines (rate, gaps, resample,      (a fixed pool: one per core
-//!                   restyle, segment), one at a time       unless limits.workers says)
-//!                          └────────────── events (JSON) ───────────────┘
+//!                   Pipelines (crate::pipeline),          (a fixed pool: one per core
+//!                   one at a time; restyled frames         unless limits.workers says)
+//!                   out and recordings written here
+//!                          └────────────── typed events ────────────────┘
 //!                                               ▼ bounded queue
-//!                                   sink thread: JSON lines (stdout / file)
+//!                     sink thread (crate::sinks::lines): JSON lines, then OSC, MQTT, WebSocket
 //! ```
 //!
-//! Async only at the edge (the socket); every stage in the middle is synchronous, and each
-//! performer is held by one worker of a fixed pool ([`pool`]), so the thread count does not
+//! Async only at the edge (the sockets, [`run::run`]); every stage in the middle is synchronous, and
+//! each performer is held by one worker of a fixed pool ([`pool`]), so the thread count does not
 //! grow with the performers. A full performer queue drops the new frame and counts it (the
-//! network keeps going); the event queue blocks instead, so no event is ever lost. [`Engine::finish`] closes the queues: every queued frame is still scored, open
-//! segments are emitted, each performer ends with a `counters` event, a `source` event gives the
-//! datagram and rejection counts, and the sink is flushed.
+//! network keeps going); the event queue blocks instead, so no event is ever lost (but poses,
+//! which the monitor can miss). [`Engine::finish`] closes the queues: every queued frame is
+//! still scored, open segments are emitted, each performer ends with a `counters` event, a
+//! `source` event gives the datagram and rejection counts, and the sink is flushed.
 
 pub mod config;
 pub mod controls;
 mod error;
-pub mod events;
-pub mod input;
-pub mod latency;
-pub mod listen;
 pub mod markers;
-pub mod metrics;
-pub mod monitor;
-pub mod mqtt;
-pub mod osc_out;
-pub mod performer;
 pub mod pool;
-pub mod pose;
-pub mod record;
-pub mod restyle;
-mod sink;
-pub mod vicon;
+pub mod run;
 mod worker;
-pub mod ws;
 
 use std::collections::{BTreeMap, HashMap};
 use std::io::Write;
@@ -48,20 +36,21 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crossbeam_channel::{Sender, bounded};
-use ringbuf::traits::{Producer, Split};
-use serde_json::Value;
-
 use crate::codec::osc::{self, FrameMessage, Rejection};
+use crate::pipeline::Pipeline;
+use crate::pipeline::event::{Event, SourceReport};
+use crate::pipeline::input::Input;
 use crate::recognizer::Recognizer;
 use crate::segment::SegmenterConfig;
+use crate::sinks::{lines, mqtt, osc_out, record, restyled, ws};
 use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMaps;
+use crate::sources::vicon;
 use config::{EngineConfig, Rate};
+use crossbeam_channel::{Sender, bounded};
 pub use error::EngineError;
 use error::load_files;
-use input::Input;
-use performer::Pipeline;
+use ringbuf::traits::{Producer, Split};
 
 /// A performer's queue and how to wake its worker.
 struct Handle {
@@ -95,7 +84,7 @@ pub struct Engine {
     performers: HashMap<String, Handle>,
     /// The threads that run the performers.
     pool: Option<pool::Pool>,
-    events: Option<Sender<Value>>,
+    events: Option<Sender<Event>>,
     sink: Option<JoinHandle<std::io::Result<u64>>>,
     clock: Instant,
     report: Report,
@@ -115,13 +104,18 @@ impl Engine {
     /// start-up, not at the first frame.
     pub fn new(config: EngineConfig, out: Box<dyn Write + Send>) -> Result<Engine, EngineError> {
         let (models, skeletons) = load_files(&config)?;
-        let (tx, rx) = bounded::<Value>(4096);
-        let targets: Vec<std::net::SocketAddr> = config
+        let (tx, rx) = bounded::<Event>(4096);
+        // Checked by the config's validation; a config built in code gets the same error.
+        let targets = config
             .output
             .osc
             .iter()
-            .filter_map(|t| t.parse().ok())
-            .collect();
+            .enumerate()
+            .map(|(i, t)| {
+                t.parse::<std::net::SocketAddr>()
+                    .map_err(|e| EngineError::Sink(format!("output.osc[{i}] = {t:?}: {e}")))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let osc_out = if targets.is_empty() {
             None
         } else {
@@ -162,11 +156,11 @@ impl Engine {
         let sink_metrics = metrics.clone();
         let sink = std::thread::Builder::new()
             .name("motif-sink".into())
-            .spawn(move || sink::write_lines(rx, out, osc_out, mqtt_out, sink_hub, sink_metrics))
+            .spawn(move || lines::write_lines(rx, out, osc_out, mqtt_out, sink_hub, sink_metrics))
             .map_err(|e| EngineError::Sink(format!("cannot start the sink thread: {e}")))?;
         let segmenter = SegmenterConfig {
             likelihood_every: config.output.likelihoods_every,
-            ..SegmenterConfig::default()
+            ..config.segmenter
         };
         let pool = pool::Pool::new(config.limits.workers)
             .map_err(|e| EngineError::Sink(format!("cannot start the worker threads: {e}")))?;
@@ -263,12 +257,14 @@ impl Engine {
         };
         let mut pipeline = Pipeline::new(name, model, skeleton.clone(), rate, segmenter, maps)
             .map_err(|e| failed(e.to_string()))?;
+        let mut restyled = None;
         if let Some(r) = &self.config.restyle {
             let dir = self.config.record.as_ref().map(|r| r.dir.clone());
-            pipeline = pipeline.with_restyle(r.clone(), dir);
+            restyled = Some(restyled::RestyledOut::new(r, name, &skeleton, dir).map_err(&failed)?);
+            pipeline = pipeline.with_restyle(r.clone());
         }
         if let Some(w) = &self.config.websocket {
-            pipeline = pipeline.with_poses(w.pose_fps, self.metrics.clone());
+            pipeline = pipeline.with_poses(w.pose_fps, self.metrics.pose_subscribers.clone());
         }
         let (producer, consumer) = ringbuf::HeapRb::<Input>::new(self.config.limits.queue).split();
         let (control_tx, control_rx) = bounded(controls::CONTROL_QUEUE);
@@ -292,7 +288,9 @@ impl Engine {
             frames: consumer,
             controls: control_rx,
             events,
+            outputs: Vec::new(),
             recorder,
+            restyled,
             shared: shared.clone(),
             metrics: self.metrics.clone(),
             clock: self.clock,
@@ -474,9 +472,11 @@ impl Engine {
         }
         if let Some(events) = self.events.take() {
             let r = &self.report;
-            let _ = events.send(serde_json::json!({
-                "event": "source", "datagrams": r.datagrams, "frames": r.frames,
-                "rejected": r.rejected, "source_errors": r.source_errors,
+            let _ = events.send(Event::Source(SourceReport {
+                datagrams: r.datagrams,
+                frames: r.frames,
+                rejected: r.rejected.clone(),
+                source_errors: r.source_errors,
             }));
         }
         if let Some(sink) = self.sink.take() {

@@ -11,7 +11,7 @@
 //! frames, and puts it back on the queue if more are waiting, so one busy performer does not
 //! hold up the others.
 
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::atomic::{AtomicU8, Ordering, fence};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -93,7 +93,13 @@ impl Waker {
 
 /// Puts `slot` on the ready queue unless it is there or running already (SeqCst: a wake that
 /// finds it running leaves a note the worker sees before it lets the performer go idle).
+///
+/// The fence orders the caller's push onto the ring (a release store of another atomic) before
+/// this read of the state; with the fence after a worker's `RUNNING` store, either this wake
+/// sees the worker running (and leaves a note) or the worker sees the frame. Without them a
+/// frame could sit in the ring until the next wake, a frame period later.
 fn schedule(slot: &Arc<Slot>, ready: &Sender<Job>) {
+    fence(Ordering::SeqCst);
     let mut state = slot.state.load(Ordering::SeqCst);
     loop {
         let next = match state {
@@ -147,11 +153,6 @@ impl Pool {
             threads: handles,
             slots,
         })
-    }
-
-    /// How many worker threads there are.
-    pub fn threads(&self) -> usize {
-        self.threads.len()
     }
 
     /// Takes `task` into the pool; the waker wakes the pool for it.
@@ -217,6 +218,8 @@ fn work(jobs: Receiver<Job>, ready: Sender<Job>, slots: Arc<Mutex<Vec<Arc<Slot>>
 /// Runs one scheduled performer for a batch, then lets it go idle or queues it again.
 fn run(slot: &Arc<Slot>, ready: &Sender<Job>) {
     slot.state.store(RUNNING, Ordering::SeqCst);
+    // Pairs with the fence in `schedule`.
+    fence(Ordering::SeqCst);
     let more = match slot.task.lock() {
         Ok(mut task) => task.as_mut().is_some_and(|t| t.run(BATCH)),
         Err(_) => false,

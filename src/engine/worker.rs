@@ -8,13 +8,14 @@ use std::time::Instant;
 use crossbeam_channel::{Receiver, Sender};
 use ringbuf::HeapCons;
 use ringbuf::traits::{Consumer, Observer};
-use serde_json::Value;
 
-use super::input::Input;
-use super::metrics::Metrics;
-use super::performer::Pipeline;
-use super::record::Recorder;
 use crate::codec::osc::StyleCommand;
+use crate::pipeline::event::Event;
+use crate::pipeline::input::Input;
+use crate::pipeline::{Output, Pipeline};
+use crate::sinks::metrics::Metrics;
+use crate::sinks::record::Recorder;
+use crate::sinks::restyled::RestyledOut;
 
 /// What the source and the worker share for one performer.
 #[derive(Debug, Default)]
@@ -29,8 +30,12 @@ pub(super) struct Task {
     pub pipeline: Pipeline,
     pub frames: HeapCons<Input>,
     pub controls: Receiver<StyleCommand>,
-    pub events: Sender<Value>,
+    pub events: Sender<Event>,
+    /// What the pipeline gave for the frame being taken (reused).
+    pub outputs: Vec<Output>,
     pub recorder: Option<Recorder>,
+    /// Where restyled frames go, when re-stylisation is on.
+    pub restyled: Option<RestyledOut>,
     /// The frames dropped at the full ring (counted by the router).
     pub shared: Arc<Shared>,
     pub metrics: Arc<Metrics>,
@@ -44,13 +49,24 @@ pub(super) struct Task {
     pub stale: bool,
 }
 
-/// Sends one event to the sink: a pose (for the monitor's figure) never makes the performer
-/// wait, and is dropped with the sink behind; every other event waits, so none is lost.
-fn emit(events: &Sender<Value>, v: Value) {
-    if v["event"] == "pose" {
-        let _ = events.try_send(v);
-    } else {
-        let _ = events.send(v);
+/// Sends what the pipeline gave: restyled frames to their target and recording, events to the
+/// sink. A pose (for the monitor's figure) never makes the performer wait, and is dropped with
+/// the sink behind; every other event waits, so none is lost.
+fn deliver(outputs: &mut Vec<Output>, events: &Sender<Event>, restyled: &mut Option<RestyledOut>) {
+    for output in outputs.drain(..) {
+        match output {
+            Output::Event(e @ Event::Pose(_)) => {
+                let _ = events.try_send(e);
+            }
+            Output::Event(e) => {
+                let _ = events.send(e);
+            }
+            Output::Restyled(frame) => {
+                if let Some(r) = restyled {
+                    r.send(&frame);
+                }
+            }
+        }
     }
 }
 
@@ -58,9 +74,9 @@ impl Task {
     /// Takes the style requests waiting, then up to `most` frames; says whether frames are
     /// still waiting.
     pub(super) fn run(&mut self, most: usize) -> bool {
-        let events = &self.events;
         while let Ok(command) = self.controls.try_recv() {
-            self.pipeline.command(command, &mut |v| emit(events, v));
+            self.pipeline.command(command, &mut self.outputs);
+            deliver(&mut self.outputs, &self.events, &mut self.restyled);
         }
         for _ in 0..most {
             let Some(input) = self.frames.try_pop() else {
@@ -80,8 +96,8 @@ impl Task {
             self.recorder = None;
         }
         let arrival = input.arrival;
-        let events = &self.events;
-        self.pipeline.push(input, &mut |v| emit(events, v));
+        self.pipeline.process(input, &mut self.outputs);
+        deliver(&mut self.outputs, &self.events, &mut self.restyled);
         self.pipeline
             .note_latency(self.clock.elapsed().as_secs_f64() - arrival);
         // The live counters for /metrics, about once a second at 120 fps, and when the
@@ -118,10 +134,13 @@ impl Task {
     /// Ends the pipeline (open segment, `counters`) and the recording.
     pub(super) fn finish(mut self: Box<Self>) {
         let dropped = self.shared.dropped.load(Ordering::Relaxed);
-        let events = &self.events;
-        self.pipeline.finish(dropped, &mut |v| emit(events, v));
+        self.pipeline.finish(dropped, &mut self.outputs);
+        deliver(&mut self.outputs, &self.events, &mut self.restyled);
+        let fps = self.pipeline.fps_in().unwrap_or(self.model_fps);
+        if let Some(r) = &mut self.restyled {
+            r.finish(fps);
+        }
         if let Some(r) = self.recorder.take() {
-            let fps = self.pipeline.fps_in().unwrap_or(self.model_fps);
             match r.finish(fps) {
                 Ok(path) => {
                     tracing::info!(performer = %self.performer, "recorded {}", path.display())

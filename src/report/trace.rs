@@ -5,7 +5,7 @@ use serde_json::Value;
 
 use super::plot::{self, PlotError, Series, Span};
 use crate::clip::Clip;
-use crate::engine::events::{ClipEventsError, clip_events};
+use crate::pipeline::naming::{ClipEventsError, clip_events};
 use crate::recognizer::Recognizer;
 use crate::segment::SegmenterConfig;
 use crate::skeleton::canonical::CanonicalMaps;

@@ -2,9 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Segmentation settings.
+/// Segmentation settings (any left out of a TOML table take their default).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct SegmenterConfig {
     /// `ln` probability per frame of entering an action from the background.
     pub enter_log_prob: f64,
@@ -74,6 +74,50 @@ impl Default for SegmenterConfig {
             switch_log_prob: switch_default(),
             switch_after_s: switch_after_default(),
         }
+    }
+}
+
+impl SegmenterConfig {
+    /// Every setting out of its range, by its name: ln probabilities negative, durations not
+    /// negative (and a style window of at most 10 minutes, since it is held in memory), the
+    /// shortest segment a fraction in (0, 10].
+    pub fn problems(&self) -> Vec<String> {
+        let mut problems = Vec::new();
+        let mut check = |name: &str, value: f64, ok: bool, rule: &str| {
+            if !(ok && value.is_finite()) {
+                problems.push(format!("{name} = {value} must be {rule}"));
+            }
+        };
+        for (name, value) in [
+            ("enter_log_prob", self.enter_log_prob),
+            ("exit_log_prob", self.exit_log_prob),
+            ("switch_log_prob", self.switch_log_prob),
+        ] {
+            check(name, value, value < 0.0, "negative");
+        }
+        for (name, value) in [
+            ("decision_delay_s", self.decision_delay_s),
+            ("onset_s", self.onset_s),
+            ("bridge_gap_s", self.bridge_gap_s),
+            ("switch_after_s", self.switch_after_s),
+        ] {
+            check(name, value, value >= 0.0, "0 or more seconds");
+        }
+        let window = self.max_segment_s;
+        check(
+            "max_segment_s",
+            window,
+            window > 0.0 && window <= 600.0,
+            "in (0, 600] seconds",
+        );
+        let fraction = self.min_fraction;
+        check(
+            "min_fraction",
+            fraction,
+            fraction > 0.0 && fraction <= 10.0,
+            "in (0, 10]",
+        );
+        problems
     }
 }
 

@@ -5,8 +5,6 @@
 //! address. [`EngineConfig::load`] reads, checks and resolves a file, listing every problem at
 //! once.
 
-mod sinks;
-
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
@@ -14,47 +12,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{self, ConfigError};
 
-pub use super::input::SNAP_RATES;
-use sinks::address;
-pub use sinks::{EVENT_TYPES, MqttConfig, OutputConfig, RecordConfig, WebSocketConfig, host_port};
-
-/// A performer's frame rate: estimated from the first second of frames, or given.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub enum Rate {
-    /// From frame numbers and capture times (OSC timetags) or arrival times, snapped to
-    /// [`SNAP_RATES`].
-    #[default]
-    Auto,
-    /// This many frames per second.
-    Fixed(f64),
-}
-
-impl Serialize for Rate {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self {
-            Rate::Auto => s.serialize_str("auto"),
-            Rate::Fixed(f) => s.serialize_f64(*f),
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for Rate {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Rate, D::Error> {
-        #[derive(Deserialize)]
-        #[serde(untagged)]
-        enum Raw {
-            Text(String),
-            Number(f64),
-        }
-        match Raw::deserialize(d)? {
-            Raw::Text(t) if t == "auto" => Ok(Rate::Auto),
-            Raw::Text(t) => Err(serde::de::Error::custom(format!(
-                "rate {t:?} is neither \"auto\" nor a number of frames per second"
-            ))),
-            Raw::Number(f) => Ok(Rate::Fixed(f)),
-        }
-    }
-}
+pub use crate::pipeline::input::{Rate, SNAP_RATES};
+use crate::sinks::config::address;
+pub use crate::sinks::config::{
+    EVENT_TYPES, MqttConfig, OutputConfig, RecordConfig, WebSocketConfig, host_port,
+};
 
 /// The OSC/UDP source.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -243,10 +205,14 @@ pub struct EngineConfig {
     pub record: Option<RecordConfig>,
     /// Live re-stylisation (omit: none).
     #[serde(default)]
-    pub restyle: Option<super::restyle::LiveRestyleConfig>,
+    pub restyle: Option<crate::pipeline::restyle::LiveRestyleConfig>,
     /// Limits.
     #[serde(default)]
     pub limits: Limits,
+    /// The segmenter's settings for every performer (omit: the defaults; the `likelihoods`
+    /// rate is `output.likelihoods_every`).
+    #[serde(default)]
+    pub segmenter: crate::segment::SegmenterConfig,
 }
 
 impl EngineConfig {
@@ -314,6 +280,17 @@ impl EngineConfig {
         }
         self.file_and_performer_problems(&mut problems);
         problems.extend(self.limits.problems(self.performers.len()));
+        let segmenter = &self.segmenter;
+        problems.extend(
+            segmenter
+                .problems()
+                .iter()
+                .map(|p| format!("segmenter.{p}")),
+        );
+        if segmenter.likelihood_every != 0 {
+            problems
+                .push("segmenter.likelihood_every: set output.likelihoods_every instead".into());
+        }
         config::problems_to_result(origin, problems)
     }
 

@@ -10,9 +10,9 @@ use std::fs::File;
 use std::io::{self, BufRead, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use super::input::Input;
 use crate::codec::bvh::{self, Precision, WriteOptions};
 use crate::frame::Motion;
+use crate::pipeline::input::Input;
 use crate::skeleton::Skeleton;
 
 /// The sidecar file next to a recorded BVH.
@@ -77,11 +77,18 @@ impl Recorder {
 
     /// Appends one frame.
     pub fn push(&mut self, input: &Input) -> io::Result<()> {
-        self.push_values(input, &input.values)
+        self.push_values(
+            Stamp {
+                number: input.number,
+                capture_time: input.capture_time,
+                arrival: input.arrival,
+            },
+            &input.values,
+        )
     }
 
-    /// Appends one frame with `input`'s number and times but these `values` (a restyled frame).
-    pub fn push_values(&mut self, input: &Input, values: &[f64]) -> io::Result<()> {
+    /// Appends one frame stamped with its number and times.
+    pub fn push_values(&mut self, stamp: Stamp, values: &[f64]) -> io::Result<()> {
         for (i, v) in values.iter().enumerate() {
             if i > 0 {
                 self.rows.write_all(b" ")?;
@@ -89,9 +96,9 @@ impl Recorder {
             self.rows.write_all(self.number.format(*v).as_bytes())?;
         }
         self.rows.write_all(b"\n")?;
-        match input.capture_time {
-            Some(t) => writeln!(self.sidecar, "{},{t},{}", input.number, input.arrival)?,
-            None => writeln!(self.sidecar, "{},,{}", input.number, input.arrival)?,
+        match stamp.capture_time {
+            Some(t) => writeln!(self.sidecar, "{},{t},{}", stamp.number, stamp.arrival)?,
+            None => writeln!(self.sidecar, "{},,{}", stamp.number, stamp.arrival)?,
         }
         self.count += 1;
         Ok(())

@@ -1,8 +1,8 @@
-//! The engine's receive loop: datagrams from the OSC socket (and the Vicon socket, when there
-//! is one) into the [`Engine`] until shutdown.
+//! The receive loop: datagrams from the OSC socket (and the Vicon socket, when there is one)
+//! into a [`Router`] (the engine) until shutdown.
 //!
 //! A receive error (an ICMP error queued on the socket, a kernel out of buffers, ...) never
-//! stops the engine: it is counted ([`Engine::source_error`]: the `source` event's
+//! stops the engine: it is counted ([`Router::source_error`]: the `source` event's
 //! `source_errors`, `motif_source_errors_total` on `/metrics`), logged at the 1st, 2nd, 4th,
 //! 8th... occurrence, and the socket is read again. A socket whose errors keep coming (more
 //! than [`PERSISTENT`] in a row) is read at most once per [`BACKOFF`] until it gives a
@@ -15,13 +15,32 @@ use std::time::Duration;
 use tokio::net::UdpSocket;
 use tokio::time::Instant;
 
-use super::Engine;
+use super::Router;
 
 /// Errors in a row after which a socket is read at most once per [`BACKOFF`].
 pub const PERSISTENT: u32 = 64;
 
 /// The pause between reads of a socket whose errors persist.
 pub const BACKOFF: Duration = Duration::from_millis(1);
+
+/// A UDP socket bound to `bind` (non-blocking), with a large receive buffer (4 MiB asked; the
+/// system may give less) so bursts are not lost in the kernel while the engine is busy.
+pub fn bind(bind: &str) -> std::io::Result<std::net::UdpSocket> {
+    let address: std::net::SocketAddr = bind
+        .parse()
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))?;
+    let socket = socket2::Socket::new(
+        socket2::Domain::for_address(address),
+        socket2::Type::DGRAM,
+        Some(socket2::Protocol::UDP),
+    )?;
+    if let Err(e) = socket.set_recv_buffer_size(4 << 20) {
+        tracing::warn!("could not enlarge the receive buffer: {e}");
+    }
+    socket.bind(&address.into())?;
+    socket.set_nonblocking(true)?;
+    Ok(socket.into())
+}
 
 /// The sockets the engine reads.
 pub struct Sockets {
@@ -72,11 +91,11 @@ impl Reader {
     }
 }
 
-/// Feeds every datagram of `sockets` to `engine` until `shutdown` completes. An OSC datagram
-/// longer than the engine's `limits.max_datagram` is passed on with one byte more than the
+/// Feeds every datagram of `sockets` to `router` until `shutdown` completes. An OSC datagram
+/// longer than the router's [`Router::max_datagram`] is passed on with one byte more than the
 /// limit, so the decoder rejects it as oversize. Must run inside a tokio runtime.
-pub async fn receive(engine: &mut Engine, sockets: &Sockets, shutdown: impl Future<Output = ()>) {
-    let mut osc = Reader::new(engine.config.limits.max_datagram + 1);
+pub async fn run(sockets: &Sockets, router: &mut impl Router, shutdown: impl Future<Output = ()>) {
+    let mut osc = Reader::new(router.max_datagram() + 1);
     let mut vicon = Reader::new(65_536);
     tokio::pin!(shutdown);
     loop {
@@ -84,15 +103,15 @@ pub async fn receive(engine: &mut Engine, sockets: &Sockets, shutdown: impl Futu
             received = osc.next(Some(&sockets.osc)) => {
                 osc.outcome(received.is_err());
                 match received {
-                    Ok(n) => engine.datagram(&osc.buffer[..n]),
-                    Err(e) => engine.source_error("osc", &e),
+                    Ok(n) => router.datagram(&osc.buffer[..n]),
+                    Err(e) => router.source_error("osc", &e),
                 }
             }
             received = vicon.next(sockets.vicon.as_ref()) => {
                 vicon.outcome(received.is_err());
                 match received {
-                    Ok(n) => engine.vicon_datagram(&vicon.buffer[..n]),
-                    Err(e) => engine.source_error("vicon", &e),
+                    Ok(n) => router.vicon_datagram(&vicon.buffer[..n]),
+                    Err(e) => router.source_error("vicon", &e),
                 }
             }
             _ = &mut shutdown => break,

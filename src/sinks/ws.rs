@@ -26,7 +26,10 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use serde_json::Value;
 
+use crate::pipeline::event::Event;
+
 pub use super::metrics::Metrics;
+use crate::codec::osc::StyleCommand;
 
 /// The model's actions and each one's styles, as the `hello` message gives them:
 /// `{"actions": {"walk": ["feminine", ...], ...}}`.
@@ -44,6 +47,12 @@ pub fn classes(model: &crate::recognizer::Recognizer) -> Value {
         })
         .collect();
     serde_json::json!({ "actions": classes })
+}
+
+/// Where subscribers' style requests go (the engine's performers).
+pub trait Requests: Send + Sync {
+    /// Passes `command` on to its performer, or says why not.
+    fn style(&self, command: StyleCommand) -> Result<(), String>;
 }
 
 /// What a subscriber asked for.
@@ -76,9 +85,7 @@ impl Filter {
         self.types.as_ref().is_some_and(|t| t.contains("pose"))
     }
 
-    fn wants(&self, event: &Value) -> bool {
-        let kind = event["event"].as_str().unwrap_or("");
-        let performer = event["performer"].as_str();
+    fn wants(&self, kind: &str, performer: Option<&str>) -> bool {
         let asked = match &self.types {
             Some(t) => t.contains(kind),
             None => kind != "pose",
@@ -110,7 +117,7 @@ pub struct Hub {
     /// The shared counters.
     pub metrics: Arc<Metrics>,
     /// Where style requests from subscribers go.
-    controls: Option<Arc<super::controls::Controls>>,
+    controls: Option<Arc<dyn Requests>>,
     /// Whether live re-stylisation is on (said in `hello`).
     restyle: bool,
 }
@@ -132,7 +139,7 @@ impl Hub {
     }
 
     /// Takes style requests from subscribers and passes them to `controls`.
-    pub fn with_controls(mut self, controls: Arc<super::controls::Controls>) -> Hub {
+    pub fn with_controls(mut self, controls: Arc<dyn Requests>) -> Hub {
         self.controls = Some(controls);
         self
     }
@@ -146,11 +153,8 @@ impl Hub {
         let Some(controls) = &self.controls else {
             return refused("this engine takes no requests".into());
         };
-        match crate::codec::osc::StyleCommand::from_json(text) {
-            Ok(command) => controls
-                .send(command)
-                .err()
-                .and_then(|e| refused(e.to_string())),
+        match StyleCommand::from_json(text) {
+            Ok(command) => controls.style(command).err().and_then(refused),
             Err(e) => refused(e),
         }
     }
@@ -187,9 +191,9 @@ impl Hub {
         self.len() == 0
     }
 
-    /// Queues `event` for every subscriber that wants it; never waits.
-    pub fn publish(&self, event: &Value) {
-        if let Some(p) = event["performer"].as_str()
+    /// Queues `event` (written as `text`) for every subscriber that wants it; never waits.
+    pub fn publish(&self, event: &Event, text: &str) {
+        if let Some(p) = event.performer()
             && let Ok(mut set) = self.performers.lock()
             && !set.contains(p)
         {
@@ -201,9 +205,12 @@ impl Hub {
         if list.is_empty() {
             return;
         }
-        let droppable = event["event"] == "likelihoods" || event["event"] == "pose";
-        let text: Arc<str> = event.to_string().into();
-        for s in list.iter().filter(|s| s.filter.wants(event)) {
+        let droppable = event.droppable();
+        let text: Arc<str> = text.into();
+        for s in list
+            .iter()
+            .filter(|s| s.filter.wants(event.kind(), event.performer()))
+        {
             if s.overflowed.load(Ordering::Relaxed) {
                 continue;
             }
@@ -436,14 +443,15 @@ mod tests {
 
     #[test]
     fn poses_go_only_to_subscribers_that_ask_for_them() {
-        let pose = serde_json::json!({"event": "pose", "performer": "a"});
-        let segment = serde_json::json!({"event": "segment", "performer": "a"});
+        let pose = ("pose", Some("a"));
+        let segment = ("segment", Some("a"));
+        let wants = |f: &Filter, (kind, performer): (&str, Option<&str>)| f.wants(kind, performer);
         let everything = Filter::from_query(&query(&[]));
-        assert!(everything.wants(&segment) && !everything.wants(&pose));
+        assert!(wants(&everything, segment) && !wants(&everything, pose));
         assert!(!everything.wants_poses());
         let monitor = Filter::from_query(&query(&[("types", "segment,pose")]));
-        assert!(monitor.wants(&segment) && monitor.wants(&pose) && monitor.wants_poses());
+        assert!(wants(&monitor, segment) && wants(&monitor, pose) && monitor.wants_poses());
         let other = Filter::from_query(&query(&[("types", "pose"), ("performers", "b")]));
-        assert!(!other.wants(&pose));
+        assert!(!wants(&other, pose));
     }
 }

@@ -4,15 +4,15 @@ use std::io::Write;
 use std::sync::Arc;
 
 use crossbeam_channel::Receiver;
-use serde_json::Value;
 
 use super::{mqtt, osc_out, ws};
+use crate::pipeline::event::Event;
 
 /// Writes each event as one line, flushing after each so subscribers see it at once, sends it
 /// to the OSC targets (non-blocking: a dead target costs nothing), hands it to the MQTT client
 /// and queues it for the WebSocket subscribers (neither ever waits; see [`super::mqtt`], [`super::ws`]).
-pub(super) fn write_lines(
-    rx: Receiver<Value>,
+pub fn write_lines(
+    rx: Receiver<Event>,
     mut out: Box<dyn Write + Send>,
     mut osc: Option<osc_out::OscOut>,
     mut mqtt: Option<mqtt::MqttOut>,
@@ -20,34 +20,34 @@ pub(super) fn write_lines(
     metrics: Arc<ws::Metrics>,
 ) -> std::io::Result<u64> {
     let mut n = 0;
-    for v in rx.iter() {
-        if v["event"] == "pose" {
-            // For the monitor only (see super::pose).
+    let mut line = Vec::new();
+    for event in rx.iter() {
+        line.clear();
+        serde_json::to_writer(&mut line, &event)?;
+        let text = std::str::from_utf8(&line).unwrap_or_default();
+        if let Event::Pose(_) = event {
+            // For the monitor only (see crate::pipeline::pose).
             if let Some(h) = &hub {
-                h.publish(&v);
+                h.publish(&event, text);
             }
             continue;
         }
-        let text = v.to_string();
-        writeln!(out, "{text}")?;
+        out.write_all(&line)?;
+        out.write_all(b"\n")?;
         out.flush()?;
         if let Some(o) = &mut osc {
-            o.send(&v);
+            o.send(&event);
         }
         if let Some(m) = &mut mqtt {
-            m.send(&v, &text);
+            m.send(&event, text);
         }
         if let Some(h) = &hub {
-            h.publish(&v);
+            h.publish(&event, text);
         }
-        if v["event"] == "counters"
-            && let (Some(p), Ok(c)) = (
-                v["performer"].as_str(),
-                serde_json::from_value::<crate::segment::InputCounts>(v.clone()),
-            )
+        if let Event::Counters(c) = &event
             && let Ok(mut map) = metrics.performers.lock()
         {
-            map.insert(p.to_string(), c);
+            map.insert(c.performer.to_string(), c.counts);
         }
         metrics
             .events

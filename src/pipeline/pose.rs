@@ -14,33 +14,34 @@
 //! dropped rather than make a performer wait for a busy sink, and are the first events dropped
 //! for a slow subscriber. While no subscriber asks for them none
 //! are computed; each one costs a forward-kinematics solve (about a microsecond on the shipped
-//! skeleton) and its JSON.
+//! skeleton), and its JSON is written by the sink.
 
 use std::sync::Arc;
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
-use serde_json::Value;
-
-use super::metrics::Metrics;
+use super::event::{Event, Pose};
+use super::recycle::Buffers;
 use crate::skeleton::Skeleton;
-use crate::skeleton::kinematics::{ForwardKinematics, Pose};
+use crate::skeleton::kinematics::{ForwardKinematics, Pose as Positions};
 
 /// One performer's pose stream.
 pub struct PoseStream {
     fk: ForwardKinematics,
-    pose: Pose,
-    parents: Value,
+    pose: Positions,
+    parents: Arc<[i64]>,
     /// Frames between poses.
     every: u64,
     /// The frame number from which the next pose is due.
     next: Option<u64>,
-    metrics: Arc<Metrics>,
+    /// How many subscribers want poses.
+    wanted: Arc<AtomicUsize>,
+    buffers: Buffers,
 }
 
 impl PoseStream {
-    /// Poses at about `pose_fps` of a stream at `fps_in`, while `metrics` counts a subscriber
+    /// Poses at about `pose_fps` of a stream at `fps_in`, while `wanted` counts a subscriber
     /// that wants them.
-    pub fn new(skeleton: &Skeleton, fps_in: f64, pose_fps: f64, metrics: Arc<Metrics>) -> Self {
+    pub fn new(skeleton: &Skeleton, fps_in: f64, pose_fps: f64, wanted: Arc<AtomicUsize>) -> Self {
         let fk = ForwardKinematics::new(skeleton);
         let mut parents: Vec<i64> = skeleton
             .joints()
@@ -54,22 +55,21 @@ impl PoseStream {
             parents: parents.into(),
             every: (fps_in / pose_fps).round().max(1.0) as u64,
             next: None,
-            metrics,
+            wanted,
+            buffers: Buffers::default(),
         }
     }
 
     /// The `pose` event for frame `number`, when one is due and wanted.
     pub fn frame(
         &mut self,
-        performer: &str,
+        performer: &Arc<str>,
         number: u64,
         time: f64,
         values: &[f64],
         restyled: Option<&[f64]>,
-    ) -> Option<Value> {
-        if self.next.is_some_and(|n| number < n)
-            || self.metrics.pose_subscribers.load(Ordering::Relaxed) == 0
-        {
+    ) -> Option<Event> {
+        if self.next.is_some_and(|n| number < n) || self.wanted.load(Ordering::Relaxed) == 0 {
             return None;
         }
         if values.iter().any(|v| !v.is_finite()) {
@@ -77,24 +77,23 @@ impl PoseStream {
         }
         self.next = Some(number + self.every);
         let joints = self.points(values);
-        let restyled = restyled.map_or(Value::Null, |r| self.points(r));
-        Some(serde_json::json!({
-            "event": "pose", "performer": performer, "frame": number,
-            "time": (time * 1000.0).round() / 1000.0, "parents": self.parents.clone(),
-            "joints": joints, "restyled": restyled,
+        let restyled = restyled.map(|r| self.points(r));
+        Some(Event::Pose(Pose {
+            performer: performer.clone(),
+            frame: number,
+            time: (time * 1000.0).round() / 1000.0,
+            parents: self.parents.clone(),
+            joints,
+            restyled,
         }))
     }
 
-    fn points(&mut self, frame: &[f64]) -> Value {
+    fn points(&mut self, frame: &[f64]) -> Arc<Vec<f64>> {
         self.fk.solve(frame, &mut self.pose);
         let round = |x: f64| (x * 10.0).round() / 10.0;
-        self.pose
-            .positions
-            .iter()
-            .chain(&self.pose.end_sites)
-            .map(|p| Value::from(vec![round(p.x), round(p.y), round(p.z)]))
-            .collect::<Vec<_>>()
-            .into()
+        let points = self.pose.positions.iter().chain(&self.pose.end_sites);
+        self.buffers
+            .fill(points.flat_map(|p| [round(p.x), round(p.y), round(p.z)]))
     }
 
     /// Starts again after a gap: the next frame gives a pose.
@@ -117,16 +116,18 @@ mod tests {
     #[test]
     fn poses_come_at_the_asked_rate_only_while_wanted_and_match_forward_kinematics() {
         let clip = walk();
-        let metrics = Arc::new(Metrics::default());
-        let mut stream = PoseStream::new(&clip.skeleton, 120.0, 30.0, metrics.clone());
+        let wanted = Arc::new(AtomicUsize::new(0));
+        let p: Arc<str> = Arc::from("p");
+        let mut stream = PoseStream::new(&clip.skeleton, 120.0, 30.0, wanted.clone());
         let frame = clip.motion.frame(10);
-        assert_eq!(stream.frame("p", 0, 0.0, frame, None), None, "nobody asked");
-        metrics.pose_subscribers.store(1, Ordering::Relaxed);
+        assert_eq!(stream.frame(&p, 0, 0.0, frame, None), None, "nobody asked");
+        wanted.store(1, Ordering::Relaxed);
         let sent: Vec<u64> = (0..12)
-            .filter(|&n| stream.frame("p", n, 0.0, frame, None).is_some())
+            .filter(|&n| stream.frame(&p, n, 0.0, frame, None).is_some())
             .collect();
         assert_eq!(sent, [0, 4, 8]);
-        let pose = stream.frame("p", 12, 0.1, frame, Some(frame)).unwrap();
+        let pose = stream.frame(&p, 12, 0.1, frame, Some(frame)).unwrap();
+        let pose = serde_json::to_value(&pose).unwrap();
         let fk = ForwardKinematics::new(&clip.skeleton);
         let mut expected = fk.new_pose();
         fk.solve(frame, &mut expected);
@@ -148,6 +149,6 @@ mod tests {
         assert_eq!(pose["restyled"], pose["joints"]);
         let mut bad = frame.to_vec();
         bad[7] = f64::NAN;
-        assert_eq!(stream.frame("p", 100, 1.0, &bad, None), None);
+        assert_eq!(stream.frame(&p, 100, 1.0, &bad, None), None);
     }
 }

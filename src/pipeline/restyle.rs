@@ -2,8 +2,9 @@
 //!
 //! Each frame the performer sends is restyled as it is taken, at the sender's rate and before
 //! the segmenter sees it ([`crate::restyle::live::LiveRestyler`]: Γ by gait phase, weight
-//! ramps, fades at the start and end of an action), and sent on at once as `/motif/frame` OSC
-//! with the sender's performer name and frame number to `restyle.target`, and recorded to
+//! ramps, fades at the start and end of an action), and comes out of the pipeline at once as a
+//! [`super::Restyled`] frame, which the engine sends as `/motif/frame` OSC with the sender's
+//! performer name and frame number to `restyle.target`, and records to
 //! `{record.dir}/{performer}.restyled.bvh` when `restyle.record` is set. No frame waits for a
 //! later one, so the stage adds no latency beyond its own computation. The Γ applied is the
 //! one for the action the segmenter sees under way (after its `onset`); between actions the
@@ -14,13 +15,12 @@
 //! [`super::controls::Controls`]; each is answered by a `style` event (applied) or a
 //! `style_refused` event (with the reason) from that performer.
 
-use std::net::{SocketAddr, UdpSocket};
+use std::net::SocketAddr;
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
-use serde_json::{Value, json};
 
-use super::input::Input;
-use super::record::{Recorder, file_stem};
+use super::event::{Event, StyleAnswer};
 use crate::codec::osc::StyleCommand;
 use crate::recognizer::Recognizer;
 use crate::restyle::additive::{Space, StyleDelta};
@@ -119,68 +119,31 @@ pub fn deltas_for(model: &Recognizer, from: &str, to: &str) -> Result<Vec<StyleD
 
 /// The stage in one performer's pipeline.
 pub struct Stage {
-    performer: String,
+    performer: Arc<str>,
     restyler: LiveRestyler,
     out: Vec<f64>,
-    socket: Option<(UdpSocket, SocketAddr)>,
-    /// The datagram of the frame being sent, reused from frame to frame.
-    datagram: Vec<u8>,
-    recorder: Option<Recorder>,
-    /// Frames sent, and sends that failed.
-    sent: u64,
-    failed: u64,
 }
 
 impl Stage {
-    /// The stage for `performer` on `skeleton` (mapped by `map`) at the sender's `fps`;
-    /// `record_dir` when restyled frames are recorded.
+    /// The stage for `performer` on `skeleton` (mapped by `map`) at the sender's `fps`.
     pub fn new(
         config: &LiveRestyleConfig,
-        performer: &str,
+        performer: &Arc<str>,
         skeleton: &Skeleton,
         map: &CanonicalMap,
         fps: f64,
-        record_dir: Option<&std::path::Path>,
     ) -> Result<Stage, String> {
         let restyler = LiveRestyler::new(skeleton, map, fps, config.space, config.ramp_s)
             .map_err(|e| e.to_string())?;
-        let socket = match &config.target {
-            Some(t) => {
-                let target: SocketAddr = t.parse().map_err(|e| format!("restyle.target: {e}"))?;
-                let bind = if target.is_ipv4() {
-                    "127.0.0.1:0"
-                } else {
-                    "[::1]:0"
-                };
-                let socket = UdpSocket::bind(bind).map_err(|e| format!("restyle socket: {e}"))?;
-                socket
-                    .set_nonblocking(true)
-                    .map_err(|e| format!("restyle socket: {e}"))?;
-                Some((socket, target))
-            }
-            None => None,
-        };
-        let recorder = match record_dir {
-            Some(dir) if config.record => Some(
-                Recorder::named(dir, &format!("{}.restyled", file_stem(performer)), skeleton)
-                    .map_err(|e| format!("recording the restyled frames: {e}"))?,
-            ),
-            _ => None,
-        };
         Ok(Stage {
-            performer: performer.to_string(),
+            performer: performer.clone(),
             restyler,
             out: vec![0.0; skeleton.channel_count()],
-            socket,
-            datagram: Vec::new(),
-            recorder,
-            sent: 0,
-            failed: 0,
         })
     }
 
     /// Applies a request; returns the event that answers it.
-    pub fn command(&mut self, model: &Recognizer, command: &StyleCommand) -> Value {
+    pub fn command(&mut self, model: &Recognizer, command: &StyleCommand) -> Event {
         let applied = deltas_for(model, &command.from, &command.to).and_then(|deltas| {
             self.restyler
                 .set_style(&deltas, command.weight)
@@ -189,37 +152,15 @@ impl Stage {
         answer(&self.performer, command, applied)
     }
 
-    /// Restyles and sends one frame; `action` is the action under way, if known.
-    pub fn frame(&mut self, input: &Input, action: Option<&str>) {
-        if input.values.iter().any(|v| !v.is_finite()) {
-            return;
+    /// Restyles one frame (see [`Self::output`]); `action` is the action under way, if known.
+    /// Says whether it did (a frame with a non-finite value is not restyled).
+    pub fn frame(&mut self, values: &[f64], action: Option<&str>) -> bool {
+        if values.iter().any(|v| !v.is_finite()) {
+            return false;
         }
         self.restyler.observe_action(action);
-        self.restyler.process(&input.values, &mut self.out);
-        if let Some((socket, target)) = &self.socket {
-            crate::codec::osc::encode_frame_into(
-                &mut self.datagram,
-                &self.performer,
-                input.number,
-                &self.out,
-                input.capture_time,
-            );
-            match socket.send_to(&self.datagram, target) {
-                Ok(_) => self.sent += 1,
-                Err(e) => {
-                    if self.failed == 0 {
-                        tracing::warn!(performer = %self.performer, "restyled frames: {e}");
-                    }
-                    self.failed += 1;
-                }
-            }
-        }
-        if let Some(r) = &mut self.recorder {
-            if let Err(e) = r.push_values(input, &self.out) {
-                tracing::error!(performer = %self.performer, "restyled recording stopped: {e}");
-                self.recorder = None;
-            }
-        }
+        self.restyler.process(values, &mut self.out);
+        true
     }
 
     /// The latest frame as restyled (all zeros before the first).
@@ -236,35 +177,15 @@ impl Stage {
     pub fn restyler(&self) -> &LiveRestyler {
         &self.restyler
     }
-
-    /// Restyled frames sent, and sends that failed.
-    pub fn sent(&self) -> (u64, u64) {
-        (self.sent, self.failed)
-    }
-
-    /// Writes the restyled recording at `fps`.
-    pub fn finish(&mut self, fps: f64) {
-        if let Some(r) = self.recorder.take() {
-            match r.finish(fps) {
-                Ok(path) => {
-                    tracing::info!(performer = %self.performer, "recorded {}", path.display())
-                }
-                Err(e) => tracing::error!(performer = %self.performer, "restyled recording: {e}"),
-            }
-        }
-    }
 }
 
-/// The `style` or `style_refused` event answering `command`.
-pub fn answer(performer: &str, command: &StyleCommand, applied: Result<(), String>) -> Value {
-    match applied {
-        Ok(()) => json!({
-            "event": "style", "performer": performer, "from": command.from,
-            "to": command.to, "weight": command.weight,
-        }),
-        Err(reason) => json!({
-            "event": "style_refused", "performer": performer, "from": command.from,
-            "to": command.to, "weight": command.weight, "reason": reason,
-        }),
-    }
+/// The `style` event answering `command`: applied, or refused with the reason.
+pub fn answer(performer: &Arc<str>, command: &StyleCommand, applied: Result<(), String>) -> Event {
+    Event::Style(StyleAnswer {
+        performer: performer.clone(),
+        from: command.from.clone(),
+        to: command.to.clone(),
+        weight: command.weight,
+        refused: applied.err(),
+    })
 }

@@ -18,9 +18,9 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use rumqttc::{Client, ClientError, Event, MqttOptions, Outgoing, Packet, QoS};
-use serde_json::Value;
 
 use super::config::{MqttConfig, host_port};
+use crate::pipeline::event::Event as MotifEvent;
 
 /// The MQTT sink's counters.
 #[derive(Debug, Default)]
@@ -41,18 +41,17 @@ pub struct MqttStats {
     pub connected: AtomicBool,
 }
 
-/// The topic for `event`: `{prefix}/{performer}/{type}`. MQTT's level separator and wildcards
-/// in a performer's name become `_`.
-pub fn topic(prefix: &str, event: &Value) -> Option<String> {
-    let kind = event["event"].as_str()?;
-    let performer: String = match event["performer"].as_str() {
+/// The topic for an event of `kind` about `performer`: `{prefix}/{performer}/{kind}`
+/// (`engine` for none). MQTT's level separator and wildcards in a performer's name become `_`.
+pub fn topic(prefix: &str, kind: &str, performer: Option<&str>) -> String {
+    let performer: String = match performer {
         Some(p) if !p.is_empty() => p
             .chars()
             .map(|c| if matches!(c, '/' | '+' | '#') { '_' } else { c })
             .collect(),
         _ => "engine".into(),
     };
-    Some(format!("{prefix}/{performer}/{kind}"))
+    format!("{prefix}/{performer}/{kind}")
 }
 
 fn qos(level: u8) -> QoS {
@@ -133,16 +132,12 @@ impl MqttOut {
     }
 
     /// Publishes `event` if its type is configured, never waiting.
-    pub fn send(&mut self, event: &Value, text: &str) {
-        let Some(kind) = event["event"].as_str() else {
-            return;
-        };
+    pub fn send(&mut self, event: &MotifEvent, text: &str) {
+        let kind = event.kind();
         if !self.config.types.iter().any(|t| t == kind) {
             return;
         }
-        let Some(topic) = topic(&self.config.topic_prefix, event) else {
-            return;
-        };
+        let topic = topic(&self.config.topic_prefix, kind, event.performer());
         let level = if matches!(kind, "segment" | "onset" | "cancel") {
             self.config.qos
         } else {
@@ -204,12 +199,11 @@ mod tests {
 
     #[test]
     fn topics_follow_the_performer_and_type() {
-        let e = serde_json::json!({"event": "segment", "performer": "a"});
-        assert_eq!(topic("motif", &e).unwrap(), "motif/a/segment");
-        let e = serde_json::json!({"event": "onset", "performer": "st/age+#1"});
-        assert_eq!(topic("motif", &e).unwrap(), "motif/st_age__1/onset");
-        let e = serde_json::json!({"event": "source", "datagrams": 3});
-        assert_eq!(topic("x", &e).unwrap(), "x/engine/source");
-        assert!(topic("motif", &serde_json::json!({"frames": 1})).is_none());
+        assert_eq!(topic("motif", "segment", Some("a")), "motif/a/segment");
+        assert_eq!(
+            topic("motif", "onset", Some("st/age+#1")),
+            "motif/st_age__1/onset"
+        );
+        assert_eq!(topic("x", "source", None), "x/engine/source");
     }
 }

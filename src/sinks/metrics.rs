@@ -17,7 +17,7 @@ pub struct Metrics {
     /// Receive errors of the source sockets.
     pub source_errors: AtomicU64,
     /// Subscribers that asked for `pose` events.
-    pub pose_subscribers: std::sync::atomic::AtomicUsize,
+    pub pose_subscribers: Arc<std::sync::atomic::AtomicUsize>,
     /// Rejections by reason.
     pub rejected: Mutex<BTreeMap<&'static str, u64>>,
     /// The latest counters of each performer.

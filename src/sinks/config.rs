@@ -175,7 +175,7 @@ pub struct RecordConfig {
 }
 
 /// Adds a problem when `text` (the value of `key`) is not an address like 127.0.0.1:9100.
-pub(super) fn address(key: &str, text: &str, problems: &mut Vec<String>) {
+pub fn address(key: &str, text: &str, problems: &mut Vec<String>) {
     if text.parse::<std::net::SocketAddr>().is_err() {
         problems.push(format!(
             "{key} = {text:?} is not an address like 127.0.0.1:9100"
@@ -185,7 +185,7 @@ pub(super) fn address(key: &str, text: &str, problems: &mut Vec<String>) {
 
 impl WebSocketConfig {
     /// What is wrong with `[websocket]`.
-    pub(super) fn problems(&self) -> Vec<String> {
+    pub fn problems(&self) -> Vec<String> {
         let mut problems = Vec::new();
         address("websocket.bind", &self.bind, &mut problems);
         if !(1..=1_000_000).contains(&self.queue) {
@@ -206,7 +206,7 @@ impl WebSocketConfig {
 
 impl MqttConfig {
     /// What is wrong with `[mqtt]`.
-    pub(super) fn problems(&self) -> Vec<String> {
+    pub fn problems(&self) -> Vec<String> {
         let mut problems = Vec::new();
         if host_port(&self.broker).is_none() {
             problems.push(format!(

@@ -1,6 +1,46 @@
 //! A frame as a performer's pipeline receives it, and the input rate read from a run of them
 //! (`fps = "auto"`).
 
+use serde::{Deserialize, Serialize};
+
+/// A performer's frame rate: estimated from the first second of frames, or given.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Rate {
+    /// From frame numbers and capture times (OSC timetags) or arrival times, snapped to
+    /// [`SNAP_RATES`].
+    #[default]
+    Auto,
+    /// This many frames per second.
+    Fixed(f64),
+}
+
+impl Serialize for Rate {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Rate::Auto => s.serialize_str("auto"),
+            Rate::Fixed(f) => s.serialize_f64(*f),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Rate {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Rate, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Text(String),
+            Number(f64),
+        }
+        match Raw::deserialize(d)? {
+            Raw::Text(t) if t == "auto" => Ok(Rate::Auto),
+            Raw::Text(t) => Err(serde::de::Error::custom(format!(
+                "rate {t:?} is neither \"auto\" nor a number of frames per second"
+            ))),
+            Raw::Number(f) => Ok(Rate::Fixed(f)),
+        }
+    }
+}
+
 /// The rates `auto` snaps to.
 pub const SNAP_RATES: [f64; 6] = [30.0, 60.0, 90.0, 100.0, 120.0, 240.0];
 
@@ -18,7 +58,7 @@ pub struct Input {
 }
 
 /// Seconds of frames `auto` looks at before deciding the rate.
-pub(super) const AUTO_SECONDS: f64 = 1.0;
+pub const AUTO_SECONDS: f64 = 1.0;
 
 /// The nearest of [`SNAP_RATES`] to `fps` (by ratio).
 pub fn snap_rate(fps: f64) -> f64 {
@@ -29,7 +69,7 @@ pub fn snap_rate(fps: f64) -> f64 {
 }
 
 /// The rate of `frames` from their numbers and capture times (or arrival times), snapped.
-pub(super) fn estimate(frames: &[Input]) -> Option<f64> {
+pub fn estimate(frames: &[Input]) -> Option<f64> {
     let (first, last) = (frames.first()?, frames.last()?);
     let time = |f: &Input| {
         if frames.iter().all(|f| f.capture_time.is_some()) {

@@ -1,0 +1,16 @@
+//! Where the engine's outputs go, each sink taking typed events ([`crate::pipeline::event`])
+//! and writing its own wire format: JSON lines ([`lines`], which also fans each event out to
+//! the others), OSC ([`osc_out`]), MQTT ([`mqtt`]), WebSocket subscribers with `/health`,
+//! `/metrics`, `/status` and the monitor page ([`ws`], [`metrics`], [`monitor`]), recordings of
+//! what performers sent ([`record`]) and their restyled frames ([`restyled`]). Their settings
+//! are [`config`].
+
+pub mod config;
+pub mod lines;
+pub mod metrics;
+pub mod monitor;
+pub mod mqtt;
+pub mod osc_out;
+pub mod record;
+pub mod restyled;
+pub mod ws;
