@@ -7,7 +7,9 @@
 //!   (tungstenite clients, one thread each), per event.
 //!
 //! Baseline in the same run: serialising the event to JSON (`serialise`), which the sink does
-//! once whatever the number of subscribers. `cargo bench --bench fanout`.
+//! once whatever the number of subscribers; beside it, writing the same event from a
+//! `serde_json::Value` (`serialise_json_value`, the engine's internal bus before typed events).
+//! `cargo bench --bench fanout`.
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -100,21 +102,30 @@ fn fanout(c: &mut Criterion) {
     group.bench_function("serialise", |b| {
         b.iter(|| serde_json::to_string(black_box(&event)).unwrap())
     });
+    // The same event as the JSON value the engine used to pass from its performers to its
+    // sink, written as text there: what `serialise` replaces.
+    let value = serde_json::to_value(&event).unwrap();
+    group.bench_function("serialise_json_value", |b| {
+        b.iter(|| black_box(&value).to_string())
+    });
     for n in [1usize, 10, 100] {
         let (hub, received) = serve(&runtime, n);
+        // Each sample's events are delivered (untimed) before the next: without the wait,
+        // publishing outruns the subscribers and their queues overflow.
         group.bench_function(format!("publish/{n}"), |b| {
-            b.iter(|| hub.publish(black_box(&event), &text))
+            b.iter_custom(|iters| {
+                let target = received.load(Ordering::Relaxed) + iters * n as u64;
+                let start = Instant::now();
+                for _ in 0..iters {
+                    hub.publish(black_box(&event), &text);
+                }
+                let took = start.elapsed();
+                while received.load(Ordering::Relaxed) < target {
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+                took
+            })
         });
-        // Let the subscribers catch up before timing delivery.
-        let mut seen = received.load(Ordering::Relaxed);
-        loop {
-            std::thread::sleep(Duration::from_millis(200));
-            let now = received.load(Ordering::Relaxed);
-            if now == seen && hub.pending() == 0 {
-                break;
-            }
-            seen = now;
-        }
         group.bench_function(format!("delivered/{n}"), |b| {
             b.iter_custom(|iters| {
                 let target = received.load(Ordering::Relaxed) + iters * n as u64;
