@@ -76,5 +76,59 @@ fn segment(c: &mut Criterion) {
     black_box(events);
 }
 
-criterion_group!(benches, segment);
+/// One frame that decides a segment against one that does not, from the same stream: the
+/// shipped session (walk, run, dash, walk) at the model's rate, the segmenter's state just
+/// before each frame cloned for every run (untimed). The ordinary frame is the baseline.
+fn decision(c: &mut Criterion) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let session = Clip::read(root.join("replay/sessions/walk-run-dash-walk.bvh.gz")).unwrap();
+    let model = Recognizer::load(&root.join("models/default.motif")).unwrap();
+    let maps = CanonicalMaps::builtin();
+    let fresh =
+        || Segmenter::new(&model, &session.skeleton, &maps, SegmenterConfig::default()).unwrap();
+    let mut segmenter = fresh();
+    let decided = session
+        .motion
+        .frames()
+        .position(|frame| {
+            let mut segment = false;
+            segmenter.process(frame, |_, e| {
+                segment |= matches!(e, motif::segment::Event::Segment(_));
+            });
+            segment
+        })
+        .expect("the session decides a segment");
+    // The states before the deciding frame and before an ordinary one ten frames earlier.
+    let mut before = fresh();
+    let mut ordinary = None;
+    for (t, frame) in session.motion.frames().take(decided).enumerate() {
+        if t + 10 == decided {
+            ordinary = Some(before.clone());
+        }
+        before.process(frame, |_, _| {});
+    }
+    let ordinary = ordinary.unwrap();
+    let mut group = c.benchmark_group("segment/decision_bandai_22j");
+    for (name, state, t) in [
+        ("ordinary_frame", &ordinary, decided - 10),
+        ("deciding_frame", &before, decided),
+    ] {
+        let frame = session.motion.frame(t);
+        group.bench_function(name, |b| {
+            b.iter_batched(
+                || state.clone(),
+                |mut s| {
+                    s.process(black_box(frame), |_, e| {
+                        black_box(e);
+                    });
+                    s
+                },
+                criterion::BatchSize::SmallInput,
+            )
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, segment, decision);
 criterion_main!(benches);
