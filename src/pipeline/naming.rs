@@ -40,9 +40,9 @@ pub struct Namer {
     performer: Option<Arc<str>>,
     classes: Arc<Classes>,
     /// Model frames to the input's.
-    pub frames: FrameMap,
+    frames: FrameMap,
     /// The input's rate, for times.
-    pub fps_in: f64,
+    fps_in: f64,
     buffers: Buffers,
 }
 
