@@ -12,7 +12,8 @@
 //!
 //! `MOTIF_ICOUNT_STAGE` is `fk` (one forward-kinematics solve per frame, the baseline),
 //! `segment` (the online segmenter, default settings), `rotation` or `euler` (live
-//! re-stylisation, masculine → feminine at full weight). The same file, built against another
+//! re-stylisation, masculine → feminine at full weight), or `pipeline` (a performer's whole
+//! pipeline as the soak drives it: the shipped session at 120 fps, 6,747 frames a pass). The same file, built against another
 //! commit (a worktree with this file and its `[[bench]]` entry added), gives that build's
 //! counts; `docs/PERFORMANCE.md` has both.
 
@@ -58,6 +59,9 @@ fn main() {
     live.set_style(&deltas, 1.0).unwrap();
     let mut out = vec![0.0; clip.motion.channels()];
     let mut events = 0usize;
+    if stage == "pipeline" {
+        return pipeline(root, passes);
+    }
     for _ in 0..passes {
         for frame in clip.motion.frames() {
             match stage.as_str() {
@@ -67,9 +71,48 @@ fn main() {
                     live.observe_action(Some("walk"));
                     live.process(black_box(frame), &mut out);
                 }
-                other => panic!("MOTIF_ICOUNT_STAGE {other:?}: fk, segment, rotation or euler"),
+                other => {
+                    panic!("MOTIF_ICOUNT_STAGE {other:?}: fk, segment, rotation, euler or pipeline")
+                }
             }
         }
     }
     black_box((&pose, &out, events));
+}
+
+/// A performer's whole pipeline as the soak drives it: the shipped session (walk, run, dash,
+/// walk) at 120 fps, numbered on from pass to pass.
+fn pipeline(root: &std::path::Path, passes: usize) {
+    use motif::pipeline::input::{Input, Rate};
+    use motif::pipeline::{Output, Pipeline};
+    let clip = Clip::read(root.join("replay/sessions/walk-run-dash-walk.bvh.gz")).unwrap();
+    let motion =
+        motif::transforms::resample::resample(&clip.skeleton, &clip.motion, 120.0).unwrap();
+    let model = std::sync::Arc::new(Recognizer::load(&root.join("models/default.motif")).unwrap());
+    let mut pipeline = Pipeline::new(
+        "p",
+        model,
+        clip.skeleton.clone(),
+        Rate::Fixed(120.0),
+        SegmenterConfig::default(),
+        CanonicalMaps::builtin(),
+    )
+    .unwrap();
+    let mut outputs: Vec<Output> = Vec::with_capacity(64);
+    let mut events = 0usize;
+    for pass in 0..passes {
+        for (i, frame) in motion.frames().enumerate() {
+            let number = (pass * motion.len() + i) as u64;
+            let input = Input {
+                number,
+                values: frame.to_vec(),
+                capture_time: None,
+                arrival: number as f64 / 120.0,
+            };
+            pipeline.process(black_box(input), &mut outputs);
+            events += outputs.len();
+            outputs.clear();
+        }
+    }
+    black_box(events);
 }

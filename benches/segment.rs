@@ -78,7 +78,10 @@ fn segment(c: &mut Criterion) {
 
 /// One frame that decides a segment against one that does not, from the same stream: the
 /// shipped session (walk, run, dash, walk) at the model's rate, the segmenter's state just
-/// before each frame cloned for every run (untimed). The ordinary frame is the baseline.
+/// before each frame cloned for every run (untimed). The ordinary frame, 60 frames (2 s)
+/// before the decision, inside the walk, is the baseline. Each twice: as the engine runs
+/// (`online`: the decision's scores run over the segment's frames as they come) and with
+/// every decision scoring its segment at once (`at_once`, as before).
 fn decision(c: &mut Criterion) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let session = Clip::read(root.join("replay/sessions/walk-run-dash-walk.bvh.gz")).unwrap();
@@ -98,34 +101,36 @@ fn decision(c: &mut Criterion) {
             segment
         })
         .expect("the session decides a segment");
-    // The states before the deciding frame and before an ordinary one ten frames earlier.
-    let mut before = fresh();
-    let mut ordinary = None;
-    for (t, frame) in session.motion.frames().take(decided).enumerate() {
-        if t + 10 == decided {
-            ordinary = Some(before.clone());
-        }
-        before.process(frame, |_, _| {});
-    }
-    let ordinary = ordinary.unwrap();
     let mut group = c.benchmark_group("segment/decision_bandai_22j");
-    for (name, state, t) in [
-        ("ordinary_frame", &ordinary, decided - 10),
-        ("deciding_frame", &before, decided),
-    ] {
-        let frame = session.motion.frame(t);
-        group.bench_function(name, |b| {
-            b.iter_batched(
-                || state.clone(),
-                |mut s| {
-                    s.process(black_box(frame), |_, e| {
-                        black_box(e);
-                    });
-                    s
-                },
-                criterion::BatchSize::SmallInput,
-            )
-        });
+    for (kind, start) in [("online", fresh()), ("at_once", fresh().scoring_at_once())] {
+        // The states before the deciding frame and before an ordinary one 60 frames earlier.
+        let mut before = start;
+        let mut ordinary = None;
+        for (t, frame) in session.motion.frames().take(decided).enumerate() {
+            if t + 60 == decided {
+                ordinary = Some(before.clone());
+            }
+            before.process(frame, |_, _| {});
+        }
+        let ordinary = ordinary.unwrap();
+        for (name, state, t) in [
+            ("ordinary_frame", &ordinary, decided - 60),
+            ("deciding_frame", &before, decided),
+        ] {
+            let frame = session.motion.frame(t);
+            group.bench_function(format!("{kind}/{name}"), |b| {
+                b.iter_batched(
+                    || state.clone(),
+                    |mut s| {
+                        s.process(black_box(frame), |_, e| {
+                            black_box(e);
+                        });
+                        s
+                    },
+                    criterion::BatchSize::SmallInput,
+                )
+            });
+        }
     }
     group.finish();
 }

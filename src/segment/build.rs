@@ -2,6 +2,7 @@
 //! scores, the composite decoder over them, and the fixed buffers the per-frame path reuses.
 
 use super::decoder::Decoder;
+use super::online::OnlineScores;
 use super::{InputCounts, SegmentError, Segmenter, SegmenterConfig};
 use crate::model::hmm::{Hmm, OnlineForward};
 use crate::recognizer::{PreprocessError, Recognizer};
@@ -127,6 +128,13 @@ impl Segmenter {
                 .iter()
                 .map(|list| list.iter().map(|(_, h)| OnlineForward::new(h)).collect())
                 .collect(),
+            online: Some(OnlineScores::new(
+                &m.models,
+                &m.styles,
+                capacity,
+                config.style_paths,
+            )),
+            decisions: [0; 2],
             scores: vec![0.0; m.models.len()],
             style_scores: vec![0.0; most_styles],
             likelihoods: vec![0.0; m.models.len()],

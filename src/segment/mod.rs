@@ -35,6 +35,7 @@ pub mod decoder;
 mod event;
 pub mod exhaustive;
 pub mod nearest;
+mod online;
 mod settle;
 
 pub use config::{InputCounts, SegmenterConfig};
@@ -49,6 +50,7 @@ use crate::transforms::filter::ChannelFilter;
 use crate::transforms::gap::GapBridge;
 use decoder::{Decoder, Span};
 use event::Pending;
+use online::{OnlineScores, Target};
 
 /// Why a segmenter cannot be built.
 #[derive(Debug, thiserror::Error)]
@@ -90,6 +92,11 @@ pub struct Segmenter {
     forwards: Vec<OnlineForward>,
     /// A forward pass per style model, per action.
     style_forwards: Vec<Vec<OnlineForward>>,
+    /// The same passes run as the segment under way arrives, so a decision only reads them
+    /// (`None`: every decision scores its segment at once).
+    online: Option<OnlineScores>,
+    /// Decisions that read the online scores, and those that scored their segment at once.
+    decisions: [u64; 2],
     scores: Vec<f64>,
     style_scores: Vec<f64>,
     emitted: Option<Span>,
@@ -142,6 +149,20 @@ impl Segmenter {
         &self.style_scores[..self.styles[action].len()]
     }
 
+    /// How many decisions read the scores run online ([`online`]: the first number), and how
+    /// many scored their segment at once (the second).
+    pub fn decisions(&self) -> (u64, u64) {
+        (self.decisions[0], self.decisions[1])
+    }
+
+    /// The same stage, but every decision scores its segment at once, as before the scores
+    /// were run online: the same events, with all of a decision's work on its one frame. For
+    /// comparison in tests and benches.
+    pub fn scoring_at_once(mut self) -> Segmenter {
+        self.online = None;
+        self
+    }
+
     /// The action under way at the last frame: the one on the best path, once its `onset`
     /// has been emitted (`None` in the background, or before that).
     pub fn current_action(&self) -> Option<&str> {
@@ -159,6 +180,9 @@ impl Segmenter {
         self.filter.reset();
         self.features.reset();
         self.decoder.reset();
+        if let Some(online) = &mut self.online {
+            online.reset();
+        }
         self.emitted = None;
         self.committed = None;
         self.onset = None;
@@ -189,19 +213,26 @@ impl Segmenter {
     }
 
     fn decide(&mut self, span: Span) -> Segment {
-        for a in 1..self.models.len() {
-            self.scores[a] = self.score(a, None, span.start, span.end);
+        let n = self.styles[span.action].len();
+        let online = self
+            .online
+            .as_ref()
+            .is_some_and(|o| o.scores(span, &mut self.scores, &mut self.style_scores));
+        self.decisions[usize::from(!online)] += 1;
+        if !online {
+            for a in 1..self.models.len() {
+                self.scores[a] = self.score(a, None, span.start, span.end);
+            }
+            for s in 0..n {
+                self.style_scores[s] = self.score(span.action, Some(s), span.start, span.end);
+            }
         }
         self.scores[0] = f64::NEG_INFINITY;
         let confidence = Self::softmax_share(&self.scores[1..], span.action - 1);
         let familiarity =
             recognizer::familiarity(&self.familiar[span.action], self.scores[span.action]);
-        let n = self.styles[span.action].len();
         let (mut style, mut style_confidence, mut style_familiarity) = (None, None, None);
         if n > 0 {
-            for s in 0..n {
-                self.style_scores[s] = self.score(span.action, Some(s), span.start, span.end);
-            }
             let best = (0..n).fold(0, |b, s| {
                 if self.style_scores[s] > self.style_scores[b] {
                     s
@@ -338,6 +369,7 @@ impl Segmenter {
         self.decoder.step(&self.paths, &self.obs);
         let now = self.decoder.frame() - 1;
         let (model, start, last) = self.decoder.best_path();
+        self.follow(model, start, last, now);
         let delay = (self.config.decision_delay_s * self.fps) as u64;
         if let Some(span) = last
             && now.saturating_sub(span.end) >= delay
@@ -359,6 +391,35 @@ impl Segmenter {
         }
         self.onset_if_due(model, start, now, emit);
         self.likelihoods_if_due(model, start, now, emit);
+    }
+
+    /// Runs the online scores of the segment a decision will come for next: the best path's
+    /// last segment while it is not yet emitted, else the action it is in.
+    fn follow(&mut self, model: usize, start: u64, last: Option<Span>, now: u64) {
+        let target = match last {
+            Some(span) if self.is_new(span) => Some(Target {
+                action: span.action,
+                start: span.start,
+                end: span.end,
+            }),
+            _ if model > 0 => Some(Target {
+                action: model,
+                start,
+                end: now,
+            }),
+            _ => None,
+        };
+        if let (Some(target), Some(online)) = (target, &mut self.online) {
+            online.advance(
+                target,
+                now,
+                &self.ring,
+                self.dim,
+                &self.models,
+                &self.styles,
+                &self.decoder,
+            );
+        }
     }
 
     /// An `onset` once the best path has been inside action `model` (since observation

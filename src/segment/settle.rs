@@ -7,10 +7,7 @@ use super::{Event, Segmenter};
 impl Segmenter {
     /// Emits `span` as a segment unless it (or a later one) was already emitted.
     pub(super) fn emit_new(&mut self, span: Span, emit: &mut impl FnMut(&Self, Event)) {
-        if self
-            .emitted
-            .is_none_or(|e| e.start < span.start || e.action != span.action)
-        {
+        if self.is_new(span) {
             self.emitted = Some(span);
             if let Some(p) = self.pending {
                 if p.confirmed_by(&span) {
@@ -23,6 +20,12 @@ impl Segmenter {
             let segment = self.decide(span);
             emit(self, Event::Segment(segment));
         }
+    }
+
+    /// Whether `span` would be emitted: neither it nor a later segment was.
+    pub(super) fn is_new(&self, span: Span) -> bool {
+        self.emitted
+            .is_none_or(|e| e.start < span.start || e.action != span.action)
     }
 
     /// Emits the pending onset's `cancel`.

@@ -405,6 +405,16 @@ impl OnlineForward {
 
     /// Takes one frame; returns `ln P(o_1 … o_t)`. Allocates nothing.
     pub fn step(&mut self, hmm: &Hmm, obs: &[f64]) -> f64 {
+        self.step_by(hmm, |j| hmm.emission.log_prob(j, obs))
+    }
+
+    /// [`Self::step`] with the frame's emission log-probabilities already computed (state
+    /// order, as `hmm.emission.log_prob` gives them): the same result to the bit.
+    pub fn step_emitted(&mut self, hmm: &Hmm, log_probs: &[f64]) -> f64 {
+        self.step_by(hmm, |j| log_probs[j])
+    }
+
+    fn step_by(&mut self, hmm: &Hmm, emission: impl Fn(usize) -> f64) -> f64 {
         let n = hmm.states();
         for j in 0..n {
             let prior = if self.frames == 0 {
@@ -415,7 +425,7 @@ impl OnlineForward {
                 }
                 log_sum_exp(&self.terms)
             };
-            self.next[j] = prior + hmm.emission.log_prob(j, obs);
+            self.next[j] = prior + emission(j);
         }
         let scale = log_sum_exp(&self.next);
         if scale == f64::NEG_INFINITY {

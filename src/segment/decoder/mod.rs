@@ -87,6 +87,8 @@ pub struct Decoder {
     tokens: Vec<Token>,
     next: Vec<Token>,
     emission: Vec<f64>,
+    /// Whether each path's emissions were computed for the last observation.
+    emitted: Vec<bool>,
     /// Each action's best token that may leave now.
     exits: Vec<Token>,
     frame: u64,
@@ -146,6 +148,7 @@ impl Decoder {
             tokens: vec![NONE; total],
             next: vec![NONE; total],
             emission: vec![0.0; total],
+            emitted: vec![false; models.len()],
             exits: vec![NONE; models.len()],
             frame: 0,
         }
@@ -154,6 +157,12 @@ impl Decoder {
     /// Forgets the stream.
     pub fn reset(&mut self) {
         self.frame = 0;
+    }
+
+    /// The emission log-probabilities of path `m`'s states for the last observation, if the
+    /// last step computed them (it does for every path a token could be in).
+    pub fn emissions(&self, m: usize) -> Option<&[f64]> {
+        self.emitted[m].then(|| &self.emission[self.states(m)])
     }
 
     /// Observation frames seen.

@@ -21,7 +21,8 @@ impl Decoder {
         for (m, hmm) in models.iter().enumerate() {
             let n = hmm.states();
             let base = self.offsets[m];
-            if !self.reachable(m, t) {
+            self.emitted[m] = self.reachable(m, t);
+            if !self.emitted[m] {
                 self.next[base..base + n].fill(NONE);
                 continue;
             }
@@ -42,6 +43,7 @@ impl Decoder {
     /// The first observation: every path that may be entered starts in its model's start
     /// distribution.
     fn first_step(&mut self, models: &[Hmm], obs: &[f64]) {
+        self.emitted.fill(false);
         for (m, hmm) in models.iter().enumerate() {
             let entry = match m {
                 0 => 0.0,

@@ -1,0 +1,190 @@
+//! A segment's decision scores, computed while it is under way.
+//!
+//! Deciding a segment scores its observations with every action model and with each style
+//! model of its action (per-frame forward log-likelihoods, [`Segmenter`](super::Segmenter)).
+//! Done all at once, that is one frame costing about a hundred ordinary ones, and performers
+//! who end an action together (a group, or senders in step) make the workers wait behind all
+//! of their decisions. [`OnlineScores`] runs those forward passes as the observations arrive,
+//! from the start of the action on the decoder's best path, at most [`STEPS`] observations a
+//! frame, so a decision only reads them.
+//!
+//! The result is the same to the bit: each pass starts afresh at the segment's first
+//! observation and takes the same observations in the same order as scoring the segment at
+//! once would. When the decided segment is not the one followed (the best path changed its
+//! start or action late, or the segment is longer than the ring of observations), the
+//! decision scores it at once as before ([`OnlineScores::scores`] says so).
+
+use super::decoder::{Decoder, Span};
+use crate::model::hmm::{Hmm, OnlineForward};
+
+/// Observations a frame the passes may take: one to keep up, the rest to catch up after the
+/// best path's start moved back.
+pub const STEPS: u64 = 3;
+
+/// The segment being followed: its action and first observation, and the last observation
+/// its scores are wanted for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Target {
+    /// Action model index.
+    pub action: usize,
+    /// First observation.
+    pub start: u64,
+    /// Last observation to score so far.
+    pub end: u64,
+}
+
+/// Forward passes of every action model and of the followed action's style models, from the
+/// followed segment's first observation, with the log-likelihood after each observation kept
+/// for as long as the ring of observations keeps it. Built once; allocates nothing after.
+#[derive(Debug, Clone)]
+pub struct OnlineScores {
+    actions: Vec<OnlineForward>,
+    styles: Vec<Vec<OnlineForward>>,
+    /// The followed action and first observation.
+    followed: Option<(usize, u64)>,
+    /// The next observation to take.
+    next: u64,
+    /// `ln P` after each observation (ring, slot `k % capacity`): the action models (index as
+    /// the segmenter's models), then the followed action's style models.
+    history: Vec<f64>,
+    width: usize,
+    capacity: u64,
+    /// The decoder's path of each action model (index as the models), and of each of its
+    /// style models (`None`: no style paths), whose emissions are reused when the passes are
+    /// at the decoder's observation.
+    action_paths: Vec<usize>,
+    style_paths: Vec<Vec<Option<usize>>>,
+}
+
+impl OnlineScores {
+    /// Passes for `models` (the background first, not scored) and each action's `styles`,
+    /// over a ring of `capacity` observations. The decoder's paths are the background, then
+    /// each action's model followed by its style models if `style_paths`.
+    pub fn new(
+        models: &[Hmm],
+        styles: &[Vec<(String, Hmm)>],
+        capacity: u64,
+        style_paths: bool,
+    ) -> OnlineScores {
+        let most_styles = styles.iter().map(Vec::len).max().unwrap_or(0);
+        let width = models.len() + most_styles;
+        let (mut action_paths, mut style_path) = (vec![0], vec![Vec::new()]);
+        let mut path = 1;
+        for list in styles.iter().skip(1) {
+            action_paths.push(path);
+            path += 1;
+            style_path.push(
+                (0..list.len())
+                    .map(|s| style_paths.then_some(path + s))
+                    .collect(),
+            );
+            if style_paths {
+                path += list.len();
+            }
+        }
+        OnlineScores {
+            actions: models.iter().map(OnlineForward::new).collect(),
+            styles: styles
+                .iter()
+                .map(|list| list.iter().map(|(_, h)| OnlineForward::new(h)).collect())
+                .collect(),
+            followed: None,
+            next: 0,
+            history: vec![0.0; capacity as usize * width],
+            width,
+            capacity,
+            action_paths,
+            style_paths: style_path,
+        }
+    }
+
+    /// Follows nothing (after a restart of the stream).
+    pub fn reset(&mut self) {
+        self.followed = None;
+    }
+
+    /// Follows `target` and takes up to [`STEPS`] of its observations not yet taken (until
+    /// `target.end`). `ring` holds the last `capacity` observations of `dim` values, slot
+    /// `k % capacity`; `now` is the last one stored, the one `decoder` last took.
+    #[allow(clippy::too_many_arguments)]
+    pub fn advance(
+        &mut self,
+        target: Target,
+        now: u64,
+        ring: &[f64],
+        dim: usize,
+        models: &[Hmm],
+        styles: &[Vec<(String, Hmm)>],
+        decoder: &Decoder,
+    ) {
+        let key = (target.action, target.start);
+        if self.followed != Some(key) {
+            self.followed = Some(key);
+            self.next = target.start;
+            self.actions.iter_mut().for_each(OnlineForward::reset);
+            self.styles[target.action]
+                .iter_mut()
+                .for_each(OnlineForward::reset);
+        }
+        // Observations older than the ring are gone: this segment is scored at once.
+        if now.saturating_sub(self.next) >= self.capacity {
+            return;
+        }
+        let last = target.end.min(now).min(self.next + STEPS - 1);
+        while self.next <= last {
+            let k = self.next;
+            let slot = (k % self.capacity) as usize;
+            let obs = &ring[slot * dim..(slot + 1) * dim];
+            let row = &mut self.history[slot * self.width..(slot + 1) * self.width];
+            // The decoder's emissions are this observation's when the passes are level with it.
+            let shared =
+                |path: Option<usize>| path.filter(|_| k == now).and_then(|p| decoder.emissions(p));
+            for a in 1..models.len() {
+                row[a] = match shared(Some(self.action_paths[a])) {
+                    Some(e) => self.actions[a].step_emitted(&models[a], e),
+                    None => self.actions[a].step(&models[a], obs),
+                };
+            }
+            let base = models.len();
+            let paths = &self.style_paths[target.action];
+            for (s, forward) in self.styles[target.action].iter_mut().enumerate() {
+                let hmm = &styles[target.action][s].1;
+                row[base + s] = match shared(paths[s]) {
+                    Some(e) => forward.step_emitted(hmm, e),
+                    None => forward.step(hmm, obs),
+                };
+            }
+            self.next += 1;
+        }
+    }
+
+    /// Writes the per-frame log-likelihoods of `span` (every action model's into `scores`,
+    /// index as the models; its action's style models' into `style_scores`) and returns true,
+    /// if `span` is the followed segment and every observation of it has been taken; false
+    /// (nothing written) if it must be scored at once.
+    pub fn scores(&self, span: Span, scores: &mut [f64], style_scores: &mut [f64]) -> bool {
+        let length = span.end + 1 - span.start;
+        if self.followed != Some((span.action, span.start))
+            || self.next <= span.end
+            || length > self.capacity
+            || self.next - 1 - span.end >= self.capacity
+        {
+            return false;
+        }
+        let slot = (span.end % self.capacity) as usize;
+        let row = &self.history[slot * self.width..(slot + 1) * self.width];
+        let n = length as f64;
+        for (a, score) in scores.iter_mut().enumerate().skip(1) {
+            *score = row[a] / n;
+        }
+        let base = scores.len();
+        for (s, score) in style_scores
+            .iter_mut()
+            .take(self.styles[span.action].len())
+            .enumerate()
+        {
+            *score = row[base + s] / n;
+        }
+        true
+    }
+}
