@@ -3,12 +3,14 @@
 //!
 //! `/motif/frame ,si f…` (performer, frame number, one float per channel in the performer's
 //! skeleton channel order), `/motif/markers ,si f…` (x, y, z per marker) and
-//! `/motif/style ,sssf` (performer, from, to, weight). Decoding goes through `rosc`, which
-//! builds an owned packet per datagram; encoding writes into the caller's buffer.
+//! `/motif/style ,sssf` (performer, from, to, weight). [`decode_with`] reads frames in place
+//! from the datagram ([`FrameRef`]) and takes everything else through `rosc` ([`decode`], which
+//! builds an owned packet per datagram); encoding writes into the caller's buffer.
 
 mod decode;
 mod encode;
 mod style;
+mod view;
 
 pub use decode::{
     Decoded, FRAME_ADDRESS, FrameMessage, MARKERS_ADDRESS, Rejection, STYLE_ADDRESS, decode,
@@ -19,3 +21,4 @@ pub use encode::{
     encode_style_into,
 };
 pub use style::StyleCommand;
+pub use view::{FrameRef, Part, decode_with};
