@@ -89,8 +89,15 @@ pub fn slerp(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>, t: f64) -> UnitQu
 }
 
 /// `angle` plus the whole number of turns (360°) that brings it nearest to `reference`.
+#[inline]
 pub fn nearest_turn(angle: f64, reference: f64) -> f64 {
-    angle + 360.0 * ((reference - angle) / 360.0).round()
+    let d = reference - angle;
+    if d.abs() < 179.0 {
+        // Within half a turn the rounding gives ±0 (the sign of `d`): the same sum, without
+        // the call to `round` that most frames would pay for nothing.
+        return angle + 0.0f64.copysign(d);
+    }
+    angle + 360.0 * (d / 360.0).round()
 }
 
 /// Euler angles (degrees, order `axes`) of `m` on the branch nearest `reference`: a
@@ -142,6 +149,20 @@ pub fn wrap_degrees(delta: f64) -> f64 {
 mod tests {
     use super::*;
     use Axis::*;
+
+    proptest::proptest! {
+        /// The shortcut within half a turn gives what rounding gives, to the bit (signed zeros
+        /// included), for angles near and far apart.
+        #[test]
+        fn nearest_turn_is_the_rounded_sum_to_the_bit(
+            angle in proptest::prop_oneof![-1e4..1e4f64, proptest::num::f64::ANY, proptest::strategy::Just(-0.0)],
+            step in proptest::prop_oneof![-200.0..200.0f64, -1e5..1e5f64, proptest::strategy::Just(0.0)],
+        ) {
+            let reference = angle + step;
+            let rounded = angle + 360.0 * ((reference - angle) / 360.0).round();
+            proptest::prop_assert_eq!(nearest_turn(angle, reference).to_bits(), rounded.to_bits());
+        }
+    }
 
     #[test]
     fn heading_is_the_turn_about_up_and_turns_with_the_body() {

@@ -229,26 +229,36 @@ impl ChannelFilter {
     pub fn process(&mut self, frame: &[f64], out: &mut [f64]) {
         let n = self.channels();
         let first = !self.started;
-        for c in 0..n {
-            let raw = frame[c];
-            let x = if self.is_rotation[c] && !first {
-                nearest_turn(raw, self.unwrapped[c])
+        let (frame, out) = (&frame[..n], &mut out[..n]);
+        // Rotations unwrapped next to the last frame's, so no step exceeds 180°.
+        for ((u, &raw), &rotation) in self.unwrapped.iter_mut().zip(frame).zip(&self.is_rotation) {
+            *u = if rotation && !first {
+                nearest_turn(raw, *u)
             } else {
                 raw
             };
-            self.unwrapped[c] = x;
-            out[c] = match &self.kind {
-                Kind::None => x,
-                Kind::Butterworth(b) => {
-                    let s = b.sections.len();
-                    let state = &mut self.state[c * s..(c + 1) * s];
+        }
+        let x = &self.unwrapped;
+        match &self.kind {
+            Kind::None => out.copy_from_slice(x),
+            Kind::Butterworth(b) => {
+                let s = b.sections.len();
+                for ((c, y), state) in out
+                    .iter_mut()
+                    .enumerate()
+                    .zip(self.state.chunks_exact_mut(s))
+                {
                     if first {
-                        b.steady_state(x, state);
+                        b.steady_state(x[c], state);
                     }
-                    b.tick(x, state)
+                    *y = b.tick(x[c], state);
                 }
-                Kind::OneEuro(_) => self.one_euro[c].tick(x),
-            };
+            }
+            Kind::OneEuro(_) => {
+                for ((y, f), &x) in out.iter_mut().zip(&mut self.one_euro).zip(x) {
+                    *y = f.tick(x);
+                }
+            }
         }
         self.started = true;
     }
