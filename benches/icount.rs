@@ -109,7 +109,7 @@ fn pipeline(root: &std::path::Path, passes: usize) {
                 capture_time: None,
                 arrival: number as f64 / 120.0,
             };
-            pipeline.process(black_box(input), &mut outputs);
+            pipeline.process(black_box(&input), &mut outputs);
             events += outputs.len();
             outputs.clear();
         }

@@ -19,7 +19,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use motif::clip::Clip;
-use motif::codec::osc::encode_frame;
+use motif::codec::osc::{encode_frame, encode_frame_into};
 use motif::transforms::resample;
 
 fn env(name: &str, default: u64) -> u64 {
@@ -143,6 +143,9 @@ fn main() {
                 let motion = &motion;
                 scope.spawn(move || {
                     let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+                    let to = std::net::SocketAddr::from(([127, 0, 0, 1], port));
+                    // One datagram buffer, reused: the senders share the engine's two cores.
+                    let mut bytes = Vec::new();
                     let names: Vec<String> = (s..performers)
                         .step_by(senders as usize)
                         .map(|p| format!("performer-{p:02}"))
@@ -158,8 +161,8 @@ fn main() {
                         }
                         let frame = motion.frame((n % motion.len() as u64) as usize);
                         for name in &names {
-                            let bytes = encode_frame(name, n, frame, Some(unix + t));
-                            socket.send_to(&bytes, ("127.0.0.1", port)).unwrap();
+                            encode_frame_into(&mut bytes, name, n, frame, Some(unix + t));
+                            socket.send_to(&bytes, to).unwrap();
                         }
                     }
                     total * names.len() as u64

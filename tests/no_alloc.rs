@@ -242,7 +242,7 @@ fn a_performers_pipeline_and_its_events_allocate_nothing_after_warm_up() {
         let mut run = |pass: Vec<Input>, kinds: &mut std::collections::BTreeMap<&str, usize>| {
             let mut seen = [0usize; 4];
             for input in pass {
-                pipeline.process(input, &mut outputs);
+                pipeline.process(&input, &mut outputs);
                 for output in outputs.drain(..) {
                     match &output {
                         Output::Restyled(_) => seen[0] += 1,

@@ -556,7 +556,7 @@ fn held_out_streams_at_120_fps_through_the_live_pipeline_give_the_same_segments(
                 capture_time: None,
                 arrival: i as f64 / 120.0,
             };
-            pipeline.process(input, &mut outputs);
+            pipeline.process(&input, &mut outputs);
             keep(&mut outputs);
         }
         pipeline.finish(0, &mut outputs);

@@ -11,7 +11,7 @@ use super::Reported;
 use super::engine::{
     DEFAULT_CONFIG, DEMO_SESSION, engine, frames, load_config, play, shutdown_signal, summary,
 };
-use motif::codec::osc::FrameMessage;
+use motif::codec::osc::FrameRef;
 use motif::engine::config::WebSocketConfig;
 
 /// Arguments of `motif demo`.
@@ -83,13 +83,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
             if stop.load(Ordering::Relaxed) {
                 return Err(Interrupted.into());
             }
-            engine.push(FrameMessage {
-                performer: "demo".to_string(),
-                number,
-                values: frame.to_vec(),
-                capture_time: Some(t),
-                markers: false,
-            });
+            engine.push(FrameRef::decoded("demo", number, frame, Some(t), false));
             Ok(())
         },
     );

@@ -9,7 +9,7 @@ use clap::Args;
 
 use super::Reported;
 use motif::clip::Clip;
-use motif::codec::osc::{self, FrameMessage};
+use motif::codec::osc::{self, FrameRef};
 use motif::config::ConfigError;
 use motif::engine::config::EngineConfig;
 use motif::engine::{Engine, Report};
@@ -303,13 +303,13 @@ fn replay_recording(args: &ReplayArgs, sidecar: &Path) -> anyhow::Result<()> {
                 let bytes = encode(&args.performer, s.number, frame, Some(time(s)));
                 socket.send_to(&bytes, *to)?;
             }
-            Target::Engine(engine) => engine.push(FrameMessage {
-                performer: args.performer.clone(),
-                number: s.number,
-                values: frame.to_vec(),
-                capture_time: Some(time(s)),
-                markers: as_markers,
-            }),
+            Target::Engine(engine) => engine.push(FrameRef::decoded(
+                &args.performer,
+                s.number,
+                frame,
+                Some(time(s)),
+                as_markers,
+            )),
         }
     }
     match target {
@@ -332,13 +332,13 @@ fn in_process(
     let config = load_config(config)?;
     let mut engine = engine(&config)?;
     play(motion, fps, speed, repeat, &mut |number, frame, t| {
-        engine.push(FrameMessage {
-            performer: performer.to_string(),
+        engine.push(FrameRef::decoded(
+            performer,
             number,
-            values: frame.to_vec(),
-            capture_time: Some(t),
+            frame,
+            Some(t),
             markers,
-        });
+        ));
         Ok(())
     })?;
     let report = engine.finish()?;

@@ -34,15 +34,15 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
-use crate::codec::osc::{self, FrameMessage, Rejection};
+use crate::codec::osc::{self, FrameRef, Part, Rejection};
 use crate::pipeline::Pipeline;
 use crate::pipeline::event::{Event, SourceReport};
 use crate::pipeline::input::Input;
 use crate::recognizer::Recognizer;
 use crate::segment::SegmenterConfig;
-use crate::sinks::{lines, mqtt, osc_out, record, restyled, ws};
+use crate::sinks::{record, restyled, start, ws};
 use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::sources::vicon;
@@ -50,14 +50,27 @@ use config::{EngineConfig, Rate};
 use crossbeam_channel::{Sender, bounded};
 pub use error::EngineError;
 use error::load_files;
-use ringbuf::traits::{Producer, Split};
+use ringbuf::traits::{Consumer, Observer, Producer, Split};
 
 /// A performer's queue and how to wake its worker.
 struct Handle {
     frames: ringbuf::HeapProd<Input>,
+    /// Buffers of frames the worker has taken, to carry the next ones (none allocated once
+    /// the queue's worth are going round).
+    spare: ringbuf::HeapCons<Vec<f64>>,
     /// Whether it takes `/motif/markers` (else `/motif/frame`).
     markers: bool,
     waker: pool::Waker,
+}
+
+/// The Vicon source as the engine reads it.
+struct ViconSource {
+    mapper: vicon::ViconMapper,
+    performer: String,
+    /// Whether the performer takes markers.
+    markers: bool,
+    /// The frame being mapped (reused).
+    frame: Vec<f64>,
 }
 
 /// What the engine saw, reported at the end.
@@ -81,7 +94,12 @@ pub struct Engine {
     segmenter: SegmenterConfig,
     models: HashMap<PathBuf, Arc<Recognizer>>,
     skeletons: HashMap<PathBuf, Skeleton>,
-    performers: HashMap<String, Handle>,
+    /// The built-in canonical joint maps (read once: a performer's first frame should not
+    /// parse them again).
+    maps: CanonicalMaps,
+    /// By name (hashed with foldhash: every frame looks its performer up, and SipHash's
+    /// defence against chosen keys is not needed once `limits.max_performers` bounds them).
+    performers: HashMap<String, Handle, foldhash::fast::RandomState>,
     /// The threads that run the performers.
     pool: Option<pool::Pool>,
     events: Option<Sender<Event>>,
@@ -92,8 +110,8 @@ pub struct Engine {
     metrics: Arc<ws::Metrics>,
     /// The WebSocket subscribers, when configured.
     hub: Option<Arc<ws::Hub>>,
-    /// The Vicon source's mapper, scratch frame and whether its performer takes markers.
-    vicon: Option<(vicon::ViconMapper, Vec<f64>, bool)>,
+    /// The Vicon source's mapper, performer and scratch frame.
+    vicon: Option<ViconSource>,
     /// Where style requests go.
     controls: Arc<controls::Controls>,
 }
@@ -104,60 +122,11 @@ impl Engine {
     /// start-up, not at the first frame.
     pub fn new(config: EngineConfig, out: Box<dyn Write + Send>) -> Result<Engine, EngineError> {
         let (models, skeletons) = load_files(&config)?;
-        let (tx, rx) = bounded::<Event>(4096);
-        // Checked by the config's validation; a config built in code gets the same error.
-        let targets = config
-            .output
-            .osc
-            .iter()
-            .enumerate()
-            .map(|(i, t)| {
-                t.parse::<std::net::SocketAddr>()
-                    .map_err(|e| EngineError::Sink(format!("output.osc[{i}] = {t:?}: {e}")))
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let osc_out = if targets.is_empty() {
-            None
-        } else {
-            Some(
-                osc_out::OscOut::new(targets)
-                    .map_err(|e| EngineError::Sink(format!("output.osc: {e}")))?,
-            )
-        };
-        let mqtt_stats = config
-            .mqtt
-            .as_ref()
-            .map(|_| Arc::new(mqtt::MqttStats::default()));
-        let mqtt_out = match (&config.mqtt, &mqtt_stats) {
-            (Some(m), Some(stats)) => {
-                Some(mqtt::MqttOut::start(m, stats.clone()).map_err(EngineError::Sink)?)
-            }
-            _ => None,
-        };
-        let metrics = Arc::new(ws::Metrics {
-            mqtt: mqtt_stats,
-            ..ws::Metrics::default()
-        });
         let controls = Arc::new(controls::Controls::default());
-        let hub = config.websocket.as_ref().map(|w| {
-            Arc::new(
-                ws::Hub::new(
-                    w.queue,
-                    w.max_subscribers,
-                    ws::classes(&models[&config.defaults.model]),
-                    metrics.clone(),
-                )
-                .with_send_timeout(Duration::from_secs_f64(w.send_timeout_s))
-                .with_controls(controls.clone())
-                .with_restyle(config.restyle.is_some()),
-            )
-        });
-        let sink_hub = hub.clone();
-        let sink_metrics = metrics.clone();
-        let sink = std::thread::Builder::new()
-            .name("motif-sink".into())
-            .spawn(move || lines::write_lines(rx, out, osc_out, mqtt_out, sink_hub, sink_metrics))
-            .map_err(|e| EngineError::Sink(format!("cannot start the sink thread: {e}")))?;
+        let sinks = config
+            .sinks(out, &models[&config.defaults.model])
+            .map_err(EngineError::Sink)?;
+        let started = start::start(sinks, controls.clone()).map_err(EngineError::Sink)?;
         let segmenter = SegmenterConfig {
             likelihood_every: config.output.likelihoods_every,
             ..config.segmenter
@@ -169,14 +138,15 @@ impl Engine {
             segmenter,
             models,
             skeletons,
-            performers: HashMap::new(),
+            maps: CanonicalMaps::builtin(),
+            performers: HashMap::default(),
             pool: Some(pool),
-            events: Some(tx),
-            sink: Some(sink),
+            events: Some(started.events),
+            sink: Some(started.thread),
             clock: Instant::now(),
             report: Report::default(),
-            metrics,
-            hub,
+            metrics: started.metrics,
+            hub: started.hub,
             vicon: None,
             controls,
         };
@@ -187,7 +157,12 @@ impl Engine {
                     performer: v.performer.clone(),
                     message,
                 })?;
-            engine.vicon = Some((mapper, Vec::new(), is_markers));
+            engine.vicon = Some(ViconSource {
+                mapper,
+                performer: v.performer.clone(),
+                markers: is_markers,
+                frame: Vec::new(),
+            });
         }
         let declared: Vec<String> = engine
             .config
@@ -225,11 +200,7 @@ impl Engine {
                 let path = entry
                     .and_then(|p| p.skeleton.as_ref())
                     .unwrap_or(&self.config.defaults.skeleton);
-                Ok((
-                    self.skeletons[path].clone(),
-                    CanonicalMaps::builtin(),
-                    false,
-                ))
+                Ok((self.skeletons[path].clone(), self.maps.clone(), false))
             }
         }
     }
@@ -266,7 +237,9 @@ impl Engine {
         if let Some(w) = &self.config.websocket {
             pipeline = pipeline.with_poses(w.pose_fps, self.metrics.pose_subscribers.clone());
         }
-        let (producer, consumer) = ringbuf::HeapRb::<Input>::new(self.config.limits.queue).split();
+        let queue = self.config.limits.queue;
+        let (producer, consumer) = ringbuf::HeapRb::<Input>::new(queue).split();
+        let (spare_in, spare_out) = ringbuf::HeapRb::<Vec<f64>>::new(queue).split();
         let (control_tx, control_rx) = bounded(controls::CONTROL_QUEUE);
         let events = self
             .events
@@ -286,6 +259,7 @@ impl Engine {
             performer: name.to_string(),
             pipeline,
             frames: consumer,
+            spare: spare_in,
             controls: control_rx,
             events,
             outputs: Vec::new(),
@@ -310,6 +284,7 @@ impl Engine {
             name.to_string(),
             Handle {
                 frames: producer,
+                spare: spare_out,
                 markers: is_markers,
                 waker,
             },
@@ -333,47 +308,49 @@ impl Engine {
         self.hub.clone()
     }
 
-    /// Takes one frame message: routes it to its performer (created on its first frame).
-    pub fn push(&mut self, frame: FrameMessage) {
-        if !self.performers.contains_key(&frame.performer) {
+    /// Takes one frame: routes it to its performer (created on its first frame).
+    pub fn push(&mut self, frame: FrameRef<'_>) {
+        if !self.performers.contains_key(frame.performer) {
             if self.performers.len() >= self.config.limits.max_performers {
                 self.count_rejection("too_many_performers");
                 return;
             }
-            if let Err(e) = self.add_performer(&frame.performer) {
+            if let Err(e) = self.add_performer(frame.performer) {
                 tracing::error!("{e}");
                 self.count_rejection("performer_failed");
                 return;
             }
         }
-        let input = Input {
-            number: frame.number,
-            values: frame.values,
-            capture_time: frame.capture_time,
-            arrival: self.now(),
-        };
-        let Some(handle) = self.performers.get_mut(&frame.performer) else {
+        let arrival = self.now();
+        let Some(handle) = self.performers.get_mut(frame.performer) else {
             return;
         };
         if handle.markers != frame.markers {
             self.reject(Rejection::WrongKind);
             return;
         }
-        match handle.frames.try_push(input) {
-            Ok(()) => {
-                handle.waker.wake();
-                self.report.frames += 1;
-                self.metrics
-                    .frames
-                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            }
-            Err(_) => {
-                handle
-                    .waker
-                    .shared()
-                    .dropped
-                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            }
+        if handle.frames.is_full() {
+            handle
+                .waker
+                .shared()
+                .dropped
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            return;
+        }
+        let mut values = handle.spare.try_pop().unwrap_or_default();
+        frame.values_into(&mut values);
+        let input = Input {
+            number: frame.number,
+            values,
+            capture_time: frame.capture_time,
+            arrival,
+        };
+        if handle.frames.try_push(input).is_ok() {
+            handle.waker.wake();
+            self.report.frames += 1;
+            self.metrics
+                .frames
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
     }
 
@@ -383,22 +360,19 @@ impl Engine {
         self.metrics
             .datagrams
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let decoded = osc::decode(bytes, self.config.limits.max_datagram);
-        for r in decoded.rejected {
-            self.reject(r);
-        }
-        for f in decoded.frames {
-            self.push(f);
-        }
-        for s in decoded.styles {
-            if let Err(e) = self.controls.send(s) {
-                tracing::warn!("style request: {e}");
-                self.count_rejection(match e {
-                    controls::ControlError::UnknownPerformer(_) => "style_unknown_performer",
-                    controls::ControlError::Busy(_) => "style_queue_full",
-                });
+        osc::decode_with(bytes, self.config.limits.max_datagram, |part| match part {
+            Part::Rejected(r) => self.reject(r),
+            Part::Frame(f) => self.push(f),
+            Part::Style(s) => {
+                if let Err(e) = self.controls.send(s) {
+                    tracing::warn!("style request: {e}");
+                    self.count_rejection(match e {
+                        controls::ControlError::UnknownPerformer(_) => "style_unknown_performer",
+                        controls::ControlError::Busy(_) => "style_queue_full",
+                    });
+                }
             }
-        }
+        });
     }
 
     /// Takes one datagram from the Vicon socket: a frame for the Vicon performer.
@@ -407,31 +381,26 @@ impl Engine {
         self.metrics
             .datagrams
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let Some((mapper, mut frame, is_markers)) = self.vicon.take() else {
+        let Some(mut source) = self.vicon.take() else {
             return;
         };
         match crate::codec::vicon::decode(bytes) {
             Err(e) => self.count_rejection(e.name()),
             Ok(packet) => {
-                if mapper.frame(&packet, &mut frame) == 0 {
+                if source.mapper.frame(&packet, &mut source.frame) == 0 {
                     self.count_rejection("vicon_no_mapped_object");
                 } else {
-                    let performer = self
-                        .config
-                        .vicon
-                        .as_ref()
-                        .map_or("vicon".to_string(), |v| v.performer.clone());
-                    self.push(FrameMessage {
-                        performer,
-                        number: u64::from(packet.frame_number),
-                        values: frame.clone(),
-                        capture_time: None,
-                        markers: is_markers,
-                    });
+                    self.push(FrameRef::decoded(
+                        &source.performer,
+                        u64::from(packet.frame_number),
+                        &source.frame,
+                        None,
+                        source.markers,
+                    ));
                 }
             }
         }
-        self.vicon = Some((mapper, frame, is_markers));
+        self.vicon = Some(source);
     }
 
     /// Counts a receive error of the `socket` source (`"osc"` or `"vicon"`); logs the 1st,

@@ -6,8 +6,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use crossbeam_channel::{Receiver, Sender};
-use ringbuf::HeapCons;
-use ringbuf::traits::{Consumer, Observer};
+use ringbuf::traits::{Consumer, Observer, Producer};
+use ringbuf::{HeapCons, HeapProd};
 
 use crate::codec::osc::StyleCommand;
 use crate::pipeline::event::Event;
@@ -29,6 +29,8 @@ pub(super) struct Task {
     pub performer: String,
     pub pipeline: Pipeline,
     pub frames: HeapCons<Input>,
+    /// Where each frame's buffer goes back to the source once taken, to carry a later frame.
+    pub spare: HeapProd<Vec<f64>>,
     pub controls: Receiver<StyleCommand>,
     pub events: Sender<Event>,
     /// What the pipeline gave for the frame being taken (reused).
@@ -96,7 +98,9 @@ impl Task {
             self.recorder = None;
         }
         let arrival = input.arrival;
-        self.pipeline.process(input, &mut self.outputs);
+        self.pipeline.process(&input, &mut self.outputs);
+        // Full only if the source has stopped taking them back; then the buffer is freed.
+        let _ = self.spare.try_push(input.values);
         deliver(&mut self.outputs, &self.events, &mut self.restyled);
         self.pipeline
             .note_latency(self.clock.elapsed().as_secs_f64() - arrival);

@@ -64,7 +64,7 @@ impl Pipeline {
         maps: CanonicalMaps,
     ) -> Result<Pipeline, PipelineError> {
         // Fail now, not at the first frame, if the model cannot run on this skeleton.
-        Segmenter::new(&recognizer, &skeleton, &maps, config)?;
+        Segmenter::check(&recognizer, &skeleton, &maps)?;
         Ok(Pipeline {
             name: Arc::from(name),
             recognizer,
@@ -155,17 +155,17 @@ impl Pipeline {
     }
 
     /// Takes one frame; appends what it gives to `out`.
-    pub fn process(&mut self, input: Input, out: &mut Vec<Output>) {
+    pub fn process(&mut self, input: &Input, out: &mut Vec<Output>) {
         self.counts.received += 1;
         if input.values.len() != self.skeleton.channel_count() {
             self.counts.wrong_length += 1;
             return;
         }
         if let Some(run) = &mut self.running {
-            run.frame(&input, &mut self.counts, out);
+            run.frame(input, &mut self.counts, out);
             return;
         }
-        self.pending.push(input);
+        self.pending.push(input.clone());
         let ready = match self.rate {
             Rate::Fixed(f) => Some(f),
             Rate::Auto => {
@@ -313,7 +313,7 @@ mod tests {
                     capture_time: None,
                     arrival: i as f64 / fps,
                 };
-                pipeline.process(input, &mut Vec::new());
+                pipeline.process(&input, &mut Vec::new());
             }
             let c = pipeline.counts();
             assert_eq!(

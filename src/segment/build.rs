@@ -9,6 +9,7 @@ use crate::recognizer::{PreprocessError, Recognizer};
 use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::transforms::features::FeatureExtractor;
+use crate::transforms::filter::ChannelFilter;
 use crate::transforms::gap::GapBridge;
 
 /// The background and each action's model, with what the segmenter keeps beside them.
@@ -93,13 +94,23 @@ impl Models {
 }
 
 impl Segmenter {
-    /// A segmenter for streams of `skeleton` at the model's rate.
-    pub fn new(
+    /// Whether a segmenter can be built for `recognizer` on `skeleton` (see [`Self::new`]'s
+    /// errors), without building one.
+    pub fn check(
         recognizer: &Recognizer,
         skeleton: &Skeleton,
         maps: &CanonicalMaps,
-        config: SegmenterConfig,
-    ) -> Result<Segmenter, SegmentError> {
+    ) -> Result<(), SegmentError> {
+        Self::parts(recognizer, skeleton, maps).map(|_| ())
+    }
+
+    /// The parts that depend on the skeleton, checked: the background model, the feature
+    /// extractor (its columns the model's) and the filter.
+    fn parts<'a>(
+        recognizer: &'a Recognizer,
+        skeleton: &Skeleton,
+        maps: &CanonicalMaps,
+    ) -> Result<(&'a Hmm, FeatureExtractor, ChannelFilter), SegmentError> {
         let background = recognizer
             .background
             .as_ref()
@@ -114,7 +125,19 @@ impl Segmenter {
             .filter
             .build(skeleton, pre.fps)
             .map_err(PreprocessError::from)?;
-        let m = Models::of(recognizer, &background.hmm, &config);
+        Ok((&background.hmm, features, filter))
+    }
+
+    /// A segmenter for streams of `skeleton` at the model's rate.
+    pub fn new(
+        recognizer: &Recognizer,
+        skeleton: &Skeleton,
+        maps: &CanonicalMaps,
+        config: SegmenterConfig,
+    ) -> Result<Segmenter, SegmentError> {
+        let (background, features, filter) = Self::parts(recognizer, skeleton, maps)?;
+        let pre = &recognizer.preprocess;
+        let m = Models::of(recognizer, background, &config);
         let (paths, decoder) = m.decoder(&config, pre.fps);
         let columns = features.columns().len();
         let dim = recognizer.encoder.dim(columns);

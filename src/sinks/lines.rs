@@ -8,17 +8,34 @@ use crossbeam_channel::Receiver;
 use super::{mqtt, osc_out, ws};
 use crate::pipeline::event::Event;
 
+/// The started sinks the thread writes to.
+#[derive(Default)]
+pub struct Targets {
+    /// JSON lines (none: the events are only fanned out).
+    pub lines: Option<Box<dyn Write + Send>>,
+    /// OSC out.
+    pub osc: Option<osc_out::OscOut>,
+    /// MQTT out.
+    pub mqtt: Option<mqtt::MqttOut>,
+    /// WebSocket subscribers.
+    pub hub: Option<Arc<ws::Hub>>,
+}
+
 /// Writes each event as one line, flushing after each so subscribers see it at once, sends it
 /// to the OSC targets (non-blocking: a dead target costs nothing), hands it to the MQTT client
 /// and queues it for the WebSocket subscribers (neither ever waits; see [`super::mqtt`], [`super::ws`]).
 pub fn write_lines(
     rx: Receiver<Event>,
-    mut out: Box<dyn Write + Send>,
-    mut osc: Option<osc_out::OscOut>,
-    mut mqtt: Option<mqtt::MqttOut>,
-    hub: Option<Arc<ws::Hub>>,
+    targets: Targets,
     metrics: Arc<ws::Metrics>,
 ) -> std::io::Result<u64> {
+    let Targets {
+        lines,
+        mut osc,
+        mut mqtt,
+        hub,
+    } = targets;
+    let mut out = lines.unwrap_or_else(|| Box::new(std::io::sink()));
     let mut n = 0;
     let mut line = Vec::new();
     for event in rx.iter() {

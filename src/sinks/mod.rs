@@ -3,7 +3,7 @@
 //! the others), OSC ([`osc_out`]), MQTT ([`mqtt`]), WebSocket subscribers with `/health`,
 //! `/metrics`, `/status` and the monitor page ([`ws`], [`metrics`], [`monitor`]), recordings of
 //! what performers sent ([`record`]) and their restyled frames ([`restyled`]). Their settings
-//! are [`config`].
+//! are [`config`]; [`start`] starts the ones a config chose.
 
 pub mod config;
 pub mod lines;
@@ -13,4 +13,5 @@ pub mod mqtt;
 pub mod osc_out;
 pub mod record;
 pub mod restyled;
+pub mod start;
 pub mod ws;

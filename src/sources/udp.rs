@@ -23,6 +23,10 @@ pub const PERSISTENT: u32 = 64;
 /// The pause between reads of a socket whose errors persist.
 pub const BACKOFF: Duration = Duration::from_millis(1);
 
+/// Datagrams read in one go when they are already waiting (a burst of performers' frames),
+/// before the loop looks at the other socket and at shutdown again.
+pub const BURST: usize = 64;
+
 /// A UDP socket bound to `bind` (non-blocking), with a large receive buffer (4 MiB asked; the
 /// system may give less) so bursts are not lost in the kernel while the engine is busy.
 pub fn bind(bind: &str) -> std::io::Result<std::net::UdpSocket> {
@@ -79,6 +83,23 @@ impl Reader {
         socket.recv_from(&mut self.buffer).await.map(|(n, _)| n)
     }
 
+    /// After a datagram: the ones already waiting, up to [`BURST`], without going back to the
+    /// runtime between them; stops at the first error (given to `take`, then read again the
+    /// usual way).
+    fn burst(&mut self, socket: &UdpSocket, mut take: impl FnMut(Result<&[u8], std::io::Error>)) {
+        for _ in 0..BURST {
+            match socket.try_recv_from(&mut self.buffer) {
+                Ok((n, _)) => take(Ok(&self.buffer[..n])),
+                Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => return,
+                Err(e) => {
+                    self.outcome(true);
+                    take(Err(e));
+                    return;
+                }
+            }
+        }
+    }
+
     /// Notes the outcome of [`Reader::next`].
     fn outcome(&mut self, failed: bool) {
         if failed {
@@ -103,14 +124,28 @@ pub async fn run(sockets: &Sockets, router: &mut impl Router, shutdown: impl Fut
             received = osc.next(Some(&sockets.osc)) => {
                 osc.outcome(received.is_err());
                 match received {
-                    Ok(n) => router.datagram(&osc.buffer[..n]),
+                    Ok(n) => {
+                        router.datagram(&osc.buffer[..n]);
+                        osc.burst(&sockets.osc, |r| match r {
+                            Ok(bytes) => router.datagram(bytes),
+                            Err(e) => router.source_error("osc", &e),
+                        });
+                    }
                     Err(e) => router.source_error("osc", &e),
                 }
             }
             received = vicon.next(sockets.vicon.as_ref()) => {
                 vicon.outcome(received.is_err());
                 match received {
-                    Ok(n) => router.vicon_datagram(&vicon.buffer[..n]),
+                    Ok(n) => {
+                        router.vicon_datagram(&vicon.buffer[..n]);
+                        if let Some(socket) = &sockets.vicon {
+                            vicon.burst(socket, |r| match r {
+                                Ok(bytes) => router.vicon_datagram(bytes),
+                                Err(e) => router.source_error("vicon", &e),
+                            });
+                        }
+                    }
                     Err(e) => router.source_error("vicon", &e),
                 }
             }

@@ -5,6 +5,7 @@
 //! address. [`EngineConfig::load`] reads, checks and resolves a file, listing every problem at
 //! once.
 
+use crate::sinks::start::Sink;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
@@ -224,6 +225,41 @@ impl EngineConfig {
         config.resolve(base);
         config.validate(&path.display().to_string())?;
         Ok(config)
+    }
+
+    /// The sinks this config chooses: JSON lines to `out`, then OSC out, MQTT and the
+    /// WebSocket (its classes those of `model`, the default model), each one configured. A
+    /// target that does not parse (only in a config that was not validated) is an error.
+    pub fn sinks(
+        &self,
+        out: Box<dyn std::io::Write + Send>,
+        model: &crate::recognizer::Recognizer,
+    ) -> Result<Vec<Sink>, String> {
+        let mut sinks = vec![Sink::Lines(out)];
+        let targets = self
+            .output
+            .osc
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                t.parse::<std::net::SocketAddr>()
+                    .map_err(|e| format!("output.osc[{i}] = {t:?}: {e}"))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        if !targets.is_empty() {
+            sinks.push(Sink::Osc(targets));
+        }
+        if let Some(m) = &self.mqtt {
+            sinks.push(Sink::Mqtt(m.clone()));
+        }
+        if let Some(w) = &self.websocket {
+            sinks.push(Sink::WebSocket {
+                config: w.clone(),
+                classes: crate::sinks::ws::classes(model),
+                restyle: self.restyle.is_some(),
+            });
+        }
+        Ok(sinks)
     }
 
     /// Makes relative paths relative to `base`.

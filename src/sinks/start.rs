@@ -1,0 +1,106 @@
+//! The sinks a config chose, started once: a closed list of [`Sink`]s, built from settings
+//! checked before (addresses already parsed), and one thread that writes every event to all
+//! of them ([`super::lines::write_lines`]).
+
+use std::io::Write;
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use crossbeam_channel::{Sender, bounded};
+use serde_json::Value;
+
+use super::config::{MqttConfig, WebSocketConfig};
+use super::lines::{Targets, write_lines};
+use super::ws::{Hub, Metrics, Requests};
+use super::{mqtt, osc_out};
+use crate::pipeline::event::Event;
+
+/// Events waiting for the sink thread before performers wait for it.
+pub const EVENT_QUEUE: usize = 4096;
+
+/// One place events go.
+pub enum Sink {
+    /// One JSON line per event (standard output or a file).
+    Lines(Box<dyn Write + Send>),
+    /// An OSC message per event to each target.
+    Osc(Vec<SocketAddr>),
+    /// A publish per event.
+    Mqtt(MqttConfig),
+    /// WebSocket subscribers, the HTTP endpoints and the monitor page, for a model's `classes`
+    /// (`restyle`: the monitor offers style requests).
+    WebSocket {
+        /// Its settings.
+        config: WebSocketConfig,
+        /// The model's classes, for the monitor.
+        classes: Value,
+        /// Whether style requests are taken.
+        restyle: bool,
+    },
+}
+
+/// The running sinks.
+pub struct Started {
+    /// Where performers send their events.
+    pub events: Sender<Event>,
+    /// The sink thread; gives the number of events written once every sender is gone.
+    pub thread: JoinHandle<std::io::Result<u64>>,
+    /// The WebSocket hub, if there is one.
+    pub hub: Option<Arc<Hub>>,
+    /// Counters the HTTP endpoints report.
+    pub metrics: Arc<Metrics>,
+}
+
+/// Starts `sinks`; WebSocket style requests go to `controls`.
+pub fn start(sinks: Vec<Sink>, controls: Arc<dyn Requests>) -> Result<Started, String> {
+    let mut metrics = Metrics::default();
+    let mut targets = Targets::default();
+    let mut hub_config = None;
+    for sink in sinks {
+        match sink {
+            Sink::Lines(out) => targets.lines = Some(out),
+            Sink::Osc(to) => {
+                let out = osc_out::OscOut::new(to).map_err(|e| format!("output.osc: {e}"))?;
+                targets.osc = Some(out);
+            }
+            Sink::Mqtt(config) => {
+                let stats = Arc::new(mqtt::MqttStats::default());
+                targets.mqtt = Some(mqtt::MqttOut::start(&config, stats.clone())?);
+                metrics.mqtt = Some(stats);
+            }
+            Sink::WebSocket {
+                config,
+                classes,
+                restyle,
+            } => hub_config = Some((config, classes, restyle)),
+        }
+    }
+    let metrics = Arc::new(metrics);
+    let hub = hub_config.map(|(config, classes, restyle)| {
+        Arc::new(
+            Hub::new(
+                config.queue,
+                config.max_subscribers,
+                classes,
+                metrics.clone(),
+            )
+            .with_send_timeout(Duration::from_secs_f64(config.send_timeout_s))
+            .with_controls(controls)
+            .with_restyle(restyle),
+        )
+    });
+    targets.hub = hub.clone();
+    let (events, rx) = bounded::<Event>(EVENT_QUEUE);
+    let sink_metrics = metrics.clone();
+    let thread = std::thread::Builder::new()
+        .name("motif-sink".into())
+        .spawn(move || write_lines(rx, targets, sink_metrics))
+        .map_err(|e| format!("cannot start the sink thread: {e}"))?;
+    Ok(Started {
+        events,
+        thread,
+        hub,
+        metrics,
+    })
+}
