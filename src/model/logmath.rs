@@ -8,6 +8,11 @@
 /// The lowest emission log-probability used: `ln(f64::MIN_POSITIVE)`, about −708.4.
 pub const LOG_FLOOR: f64 = -708.396_418_532_264_1;
 
+/// The softmax share of `scores[winner]` among `scores` (log-domain scores).
+pub fn softmax_share(scores: &[f64], winner: usize) -> f64 {
+    (scores[winner] - log_sum_exp(scores)).exp()
+}
+
 /// `ln Σ exp(x_i)`, stable; `-inf` when every term is `-inf` (or there are none).
 #[inline]
 pub fn log_sum_exp(values: &[f64]) -> f64 {

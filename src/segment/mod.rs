@@ -42,7 +42,7 @@ pub use config::{InputCounts, SegmenterConfig};
 pub use event::{Event, Segment};
 
 use crate::model::hmm::{Hmm, OnlineForward};
-use crate::model::logmath::log_sum_exp;
+use crate::model::logmath::softmax_share;
 use crate::recognizer;
 use crate::recognizer::params::Encoder;
 use crate::transforms::features::FeatureExtractor;
@@ -92,8 +92,7 @@ pub struct Segmenter {
     forwards: Vec<OnlineForward>,
     /// A forward pass per style model, per action.
     style_forwards: Vec<Vec<OnlineForward>>,
-    /// The same passes run as the segment under way arrives, so a decision only reads them
-    /// (`None`: every decision scores its segment at once).
+    /// The same passes, run as the segment arrives (`None`: each decision scores at once).
     online: Option<OnlineScores>,
     /// Decisions that read the online scores, and those that scored their segment at once.
     decisions: [u64; 2],
@@ -155,9 +154,8 @@ impl Segmenter {
         (self.decisions[0], self.decisions[1])
     }
 
-    /// The same stage, but every decision scores its segment at once, as before the scores
-    /// were run online: the same events, with all of a decision's work on its one frame. For
-    /// comparison in tests and benches.
+    /// The same stage with every decision scoring its segment at once: the same events, all
+    /// of a decision's work on its one frame. For comparison in tests and benches.
     pub fn scoring_at_once(mut self) -> Segmenter {
         self.online = None;
         self
@@ -192,7 +190,6 @@ impl Segmenter {
     /// Per-frame log-likelihood over observations `[start, end]` in the ring buffer of action
     /// model `action` (`style = None`) or of one of its style models. Allocates nothing.
     fn score(&mut self, action: usize, style: Option<usize>, start: u64, end: u64) -> f64 {
-        let first = start.max((end + 1).saturating_sub(self.capacity));
         let (hmm, forward) = match style {
             None => (&self.models[action], &mut self.forwards[action]),
             Some(s) => (
@@ -200,16 +197,8 @@ impl Segmenter {
                 &mut self.style_forwards[action][s],
             ),
         };
-        forward.reset();
-        for k in first..=end {
-            let at = (k % self.capacity) as usize * self.dim;
-            forward.step(hmm, &self.ring[at..at + self.dim]);
-        }
-        forward.log_likelihood() / (end - first + 1) as f64
-    }
-
-    fn softmax_share(scores: &[f64], winner: usize) -> f64 {
-        (scores[winner] - log_sum_exp(scores)).exp()
+        let ring = (self.ring.as_slice(), self.dim, self.capacity);
+        online::score_at_once(hmm, forward, ring, start, end)
     }
 
     fn decide(&mut self, span: Span) -> Segment {
@@ -228,7 +217,7 @@ impl Segmenter {
             }
         }
         self.scores[0] = f64::NEG_INFINITY;
-        let confidence = Self::softmax_share(&self.scores[1..], span.action - 1);
+        let confidence = softmax_share(&self.scores[1..], span.action - 1);
         let familiarity =
             recognizer::familiarity(&self.familiar[span.action], self.scores[span.action]);
         let (mut style, mut style_confidence, mut style_familiarity) = (None, None, None);
@@ -241,7 +230,7 @@ impl Segmenter {
                 }
             });
             style = Some(best);
-            style_confidence = Some(Self::softmax_share(&self.style_scores[..n], best));
+            style_confidence = Some(softmax_share(&self.style_scores[..n], best));
             style_familiarity = recognizer::familiarity(
                 &self.style_familiar[span.action][best],
                 self.style_scores[best],

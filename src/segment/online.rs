@@ -188,3 +188,23 @@ impl OnlineScores {
         true
     }
 }
+
+/// Per-frame log-likelihood of `hmm` over observations `[start, end]` of `ring` (its values,
+/// `dim` a row, `capacity` rows, slot `k % capacity`), scored at once with `forward`: the
+/// last `capacity` of them if the span is longer. What a decision does when the online passes
+/// do not hold its segment. Allocates nothing.
+pub fn score_at_once(
+    hmm: &Hmm,
+    forward: &mut OnlineForward,
+    (ring, dim, capacity): (&[f64], usize, u64),
+    start: u64,
+    end: u64,
+) -> f64 {
+    let first = start.max((end + 1).saturating_sub(capacity));
+    forward.reset();
+    for k in first..=end {
+        let at = (k % capacity) as usize * dim;
+        forward.step(hmm, &ring[at..at + dim]);
+    }
+    forward.log_likelihood() / (end - first + 1) as f64
+}
