@@ -329,27 +329,29 @@ impl Engine {
             self.reject(Rejection::WrongKind);
             return;
         }
-        if handle.frames.is_full() {
-            handle
-                .waker
-                .shared()
-                .dropped
-                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            return;
-        }
-        let mut values = handle.spare.try_pop().unwrap_or_default();
-        frame.values_into(&mut values);
-        let input = Input {
-            number: frame.number,
-            values,
-            capture_time: frame.capture_time,
-            arrival,
+        // A full queue drops the new frame (checked first, so its values are not copied).
+        let pushed = !handle.frames.is_full() && {
+            let mut values = handle.spare.try_pop().unwrap_or_default();
+            frame.values_into(&mut values);
+            let input = Input {
+                number: frame.number,
+                values,
+                capture_time: frame.capture_time,
+                arrival,
+            };
+            handle.frames.try_push(input).is_ok()
         };
-        if handle.frames.try_push(input).is_ok() {
+        if pushed {
             handle.waker.wake();
             self.report.frames += 1;
             self.metrics
                 .frames
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        } else {
+            handle
+                .waker
+                .shared()
+                .dropped
                 .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
     }

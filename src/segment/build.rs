@@ -151,12 +151,7 @@ impl Segmenter {
                 .iter()
                 .map(|list| list.iter().map(|(_, h)| OnlineForward::new(h)).collect())
                 .collect(),
-            online: Some(OnlineScores::new(
-                &m.models,
-                &m.styles,
-                capacity,
-                config.style_paths,
-            )),
+            online: Some(OnlineScores::new(&m.models, &m.styles, capacity, &decoder)),
             decisions: [0; 2],
             scores: vec![0.0; m.models.len()],
             style_scores: vec![0.0; most_styles],

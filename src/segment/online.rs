@@ -52,35 +52,28 @@ pub struct OnlineScores {
     /// The decoder's path of each action model (index as the models), and of each of its
     /// style models (`None`: no style paths), whose emissions are reused when the passes are
     /// at the decoder's observation.
-    action_paths: Vec<usize>,
+    action_paths: Vec<Option<usize>>,
     style_paths: Vec<Vec<Option<usize>>>,
 }
 
 impl OnlineScores {
     /// Passes for `models` (the background first, not scored) and each action's `styles`,
-    /// over a ring of `capacity` observations. The decoder's paths are the background, then
-    /// each action's model followed by its style models if `style_paths`.
+    /// over a ring of `capacity` observations, reusing the emissions of `decoder`'s paths.
     pub fn new(
         models: &[Hmm],
         styles: &[Vec<(String, Hmm)>],
         capacity: u64,
-        style_paths: bool,
+        decoder: &Decoder,
     ) -> OnlineScores {
         let most_styles = styles.iter().map(Vec::len).max().unwrap_or(0);
         let width = models.len() + most_styles;
-        let (mut action_paths, mut style_path) = (vec![0], vec![Vec::new()]);
-        let mut path = 1;
-        for list in styles.iter().skip(1) {
-            action_paths.push(path);
-            path += 1;
-            style_path.push(
-                (0..list.len())
-                    .map(|s| style_paths.then_some(path + s))
-                    .collect(),
-            );
-            if style_paths {
-                path += list.len();
-            }
+        let (mut action_paths, mut style_path) = (vec![None], vec![Vec::new()]);
+        for (a, list) in styles.iter().enumerate().skip(1) {
+            let mut paths = decoder.paths_of(a);
+            action_paths.push(paths.next());
+            let mut of_styles: Vec<Option<usize>> = paths.map(Some).collect();
+            of_styles.resize(list.len(), None);
+            style_path.push(of_styles);
         }
         OnlineScores {
             actions: models.iter().map(OnlineForward::new).collect(),
@@ -140,7 +133,7 @@ impl OnlineScores {
             let shared =
                 |path: Option<usize>| path.filter(|_| k == now).and_then(|p| decoder.emissions(p));
             for a in 1..models.len() {
-                row[a] = match shared(Some(self.action_paths[a])) {
+                row[a] = match shared(self.action_paths[a]) {
                     Some(e) => self.actions[a].step_emitted(&models[a], e),
                     None => self.actions[a].step(&models[a], obs),
                 };

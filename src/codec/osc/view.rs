@@ -1,8 +1,8 @@
 //! Frames read in place from their datagram: no allocation per datagram.
 //!
 //! `rosc` builds an owned packet per datagram (a `String` per address and string argument, a
-//! `Vec` of arguments per message, a `Vec` per bundle), which at 256 performers × 120 fps was
-//! a tenth of the engine's time and most of its receive thread's. [`decode_with`] reads the
+//! `Vec` of arguments per message, a `Vec` per bundle): at 64 performers × 120 fps, decoding
+//! and its allocations and frees were about 15% of the engine's profile samples (perf). [`decode_with`] reads the
 //! common datagram, a `/motif/frame` or `/motif/markers` message or a bundle of them, where it
 //! lies, and gives each frame as a [`FrameRef`] that borrows its performer name and values from
 //! the datagram; the caller copies the values where they go ([`FrameRef::values_into`]).

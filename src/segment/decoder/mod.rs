@@ -165,6 +165,12 @@ impl Decoder {
         self.emitted[m].then(|| &self.emission[self.states(m)])
     }
 
+    /// The paths of action `group` in order (the first its own model's, then its style models'
+    /// if it has style paths).
+    pub fn paths_of(&self, group: usize) -> impl Iterator<Item = usize> + '_ {
+        (0..self.group.len()).filter(move |&m| self.group[m] == group)
+    }
+
     /// Observation frames seen.
     pub fn frame(&self) -> u64 {
         self.frame
