@@ -17,6 +17,7 @@ pub mod params;
 mod preprocess;
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
@@ -35,8 +36,9 @@ pub use preprocess::{PreprocessConfig, PreprocessError, check_columns};
 pub struct ClassModel {
     /// The action (`walk`), or the style (`tired`) for a style model.
     pub name: String,
-    /// The model.
-    pub hmm: Hmm,
+    /// The model, shared by every pipeline that runs it: performers on one model read one
+    /// copy of its parameters, which stays in cache (a copy each did not at 256 performers).
+    pub hmm: Arc<Hmm>,
     /// Per-frame log-likelihood of each of the class's training clips under this model,
     /// ascending (empty for a model file older than format version 4, and the background).
     pub familiar: Vec<f64>,
@@ -47,7 +49,7 @@ impl ClassModel {
     pub fn new(name: impl Into<String>, hmm: Hmm) -> ClassModel {
         ClassModel {
             name: name.into(),
-            hmm,
+            hmm: Arc::new(hmm),
             familiar: Vec::new(),
         }
     }

@@ -1,6 +1,8 @@
 //! Building a [`Segmenter`] from a model: its action and style models with their training
 //! scores, the composite decoder over them, and the fixed buffers the per-frame path reuses.
 
+use std::sync::Arc;
+
 use super::decoder::Decoder;
 use super::online::OnlineScores;
 use super::{InputCounts, SegmentError, Segmenter, SegmenterConfig};
@@ -14,11 +16,11 @@ use crate::transforms::gap::GapBridge;
 
 /// The background and each action's model, with what the segmenter keeps beside them.
 struct Models {
-    models: Vec<Hmm>,
+    models: Vec<Arc<Hmm>>,
     names: Vec<String>,
     /// Shortest segment per model, in observation frames (0: background).
     min_frames: Vec<u64>,
-    styles: Vec<Vec<(String, Hmm)>>,
+    styles: Vec<Vec<(String, Arc<Hmm>)>>,
     familiar: Vec<Vec<f64>>,
     style_familiar: Vec<Vec<Vec<f64>>>,
     /// Mean training length of each model's samples, in observation frames (0: background).
@@ -26,7 +28,7 @@ struct Models {
 }
 
 impl Models {
-    fn of(recognizer: &Recognizer, background: &Hmm, config: &SegmenterConfig) -> Models {
+    fn of(recognizer: &Recognizer, background: &Arc<Hmm>, config: &SegmenterConfig) -> Models {
         let mut m = Models {
             models: vec![background.clone()],
             names: vec!["background".to_string()],
@@ -60,7 +62,7 @@ impl Models {
 
     /// The decoder's paths (the background, then each action's own model and, with
     /// `style_paths`, its style models, entered only from the action's) and the decoder.
-    fn decoder(&self, config: &SegmenterConfig, fps: f64) -> (Vec<Hmm>, Decoder) {
+    fn decoder(&self, config: &SegmenterConfig, fps: f64) -> (Vec<Arc<Hmm>>, Decoder) {
         let mut paths = vec![self.models[0].clone()];
         let (mut group, mut path_min, mut enterable) = (vec![0], vec![0], vec![true]);
         for a in 1..self.models.len() {
@@ -110,7 +112,7 @@ impl Segmenter {
         recognizer: &'a Recognizer,
         skeleton: &Skeleton,
         maps: &CanonicalMaps,
-    ) -> Result<(&'a Hmm, FeatureExtractor, ChannelFilter), SegmentError> {
+    ) -> Result<(&'a Arc<Hmm>, FeatureExtractor, ChannelFilter), SegmentError> {
         let background = recognizer
             .background
             .as_ref()
@@ -145,7 +147,7 @@ impl Segmenter {
         let most_styles = m.styles.iter().map(Vec::len).max().unwrap_or(0);
         let channels = skeleton.channel_count();
         Ok(Segmenter {
-            forwards: m.models.iter().map(OnlineForward::new).collect(),
+            forwards: m.models.iter().map(|h| OnlineForward::new(h)).collect(),
             style_forwards: m
                 .styles
                 .iter()
@@ -193,5 +195,44 @@ impl Segmenter {
             max_gap: (config.bridge_gap_s.max(0.0) * pre.fps).round() as u64,
             bridge: GapBridge::new(skeleton),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Performers on one model read one copy of its HMMs: a second segmenter built from the
+    /// same recognizer holds the same models, not copies (256 copies did not stay in cache).
+    #[test]
+    fn segmenters_of_one_recognizer_share_its_models() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let model = Recognizer::load(&root.join("models/default.motif")).unwrap();
+        let clip =
+            crate::clip::Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"))
+                .unwrap();
+        let maps = CanonicalMaps::builtin();
+        let build =
+            || Segmenter::new(&model, &clip.skeleton, &maps, SegmenterConfig::default()).unwrap();
+        let (a, b) = (build(), build());
+        assert_eq!(a.models.len(), 3, "background, run, walk");
+        assert!(
+            a.paths.len() > a.models.len(),
+            "style paths are on by default"
+        );
+        let same = |x: &[Arc<Hmm>], y: &[Arc<Hmm>]| {
+            x.len() == y.len() && x.iter().zip(y).all(|(x, y)| Arc::ptr_eq(x, y))
+        };
+        assert!(same(&a.models, &b.models));
+        assert!(same(&a.paths, &b.paths));
+        // Index 0 is the background, which has no styles.
+        for (x, y) in a.styles.iter().zip(&b.styles).skip(1) {
+            let hmms =
+                |l: &[(String, Arc<Hmm>)]| l.iter().map(|(_, h)| h.clone()).collect::<Vec<_>>();
+            assert!(!x.is_empty() && same(&hmms(x), &hmms(y)));
+        }
+        // The decoder's paths are the recognizer's models themselves.
+        let background = &model.background.as_ref().unwrap().hmm;
+        assert!(Arc::ptr_eq(&a.paths[0], background));
     }
 }

@@ -11,6 +11,8 @@
 //! Cost: `O(K · T² · N²)` for K actions of N states over T frames (the thesis's search is of
 //! the same order), against the decoder's `O(T · Σ N²)`.
 
+use std::borrow::Borrow;
+
 use crate::model::hmm::Hmm;
 use crate::model::logmath::LOG_FLOOR;
 
@@ -135,17 +137,18 @@ pub struct Window {
 ///
 /// One forward pass per (start, model) gives every length at once, so the cost is
 /// `O(T · L · K · N²)` per round for T frames, the longest window L and K models.
-pub fn thesis_search(
-    models: &[Hmm],
+pub fn thesis_search<M: Borrow<Hmm>>(
+    models: &[M],
     obs: &[f64],
     min_frames: &[u64],
     max_frames: &[u64],
 ) -> Vec<Window> {
     use crate::model::hmm::OnlineForward;
+    let models: Vec<&Hmm> = models.iter().map(Borrow::borrow).collect();
     let dim = models[0].emission.dim().max(1);
     let frames = obs.len() / dim;
     let mut taken = vec![false; frames];
-    let mut forwards: Vec<OnlineForward> = models.iter().map(OnlineForward::new).collect();
+    let mut forwards: Vec<OnlineForward> = models.iter().map(|h| OnlineForward::new(h)).collect();
     let mut accepted = Vec::new();
     let mut background = vec![0.0; 0];
     loop {
@@ -163,12 +166,12 @@ pub fn thesis_search(
                 if taken[t] {
                     break;
                 }
-                background.push(forwards[0].step(&models[0], &obs[t * dim..(t + 1) * dim]));
+                background.push(forwards[0].step(models[0], &obs[t * dim..(t + 1) * dim]));
             }
             for a in 1..models.len() {
                 forwards[a].reset();
                 for (len, t) in (start..start + background.len()).enumerate() {
-                    let ll = forwards[a].step(&models[a], &obs[t * dim..(t + 1) * dim]);
+                    let ll = forwards[a].step(models[a], &obs[t * dim..(t + 1) * dim]);
                     let n = (len + 1) as u64;
                     if n < min_frames[a] || n > max_frames[a] {
                         continue;

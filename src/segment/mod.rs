@@ -41,6 +41,8 @@ mod settle;
 pub use config::{InputCounts, SegmenterConfig};
 pub use event::{Event, Segment};
 
+use std::sync::Arc;
+
 use crate::model::hmm::{Hmm, OnlineForward};
 use crate::model::logmath::softmax_share;
 use crate::recognizer;
@@ -67,11 +69,12 @@ pub enum SegmentError {
 /// The online segmentation stage. Built once; [`Self::process`] allocates nothing.
 #[derive(Debug, Clone)]
 pub struct Segmenter {
-    models: Vec<Hmm>,
+    /// The models are the recognizer's, shared (not copied) by every performer's segmenter.
+    models: Vec<Arc<Hmm>>,
     /// The decoder's models: the background, then each action's paths.
-    paths: Vec<Hmm>,
+    paths: Vec<Arc<Hmm>>,
     names: Vec<String>,
-    styles: Vec<Vec<(String, Hmm)>>,
+    styles: Vec<Vec<(String, Arc<Hmm>)>>,
     /// Each model's training scores (index as `models`; see [`mod@crate::recognizer::familiarity`]).
     familiar: Vec<Vec<f64>>,
     /// The same per style model, per action.

@@ -14,6 +14,8 @@
 //! start or action late, or the segment is longer than the ring of observations), the
 //! decision scores it at once as before ([`OnlineScores::scores`] says so).
 
+use std::sync::Arc;
+
 use super::decoder::{Decoder, Span};
 use crate::model::hmm::{Hmm, OnlineForward};
 
@@ -60,8 +62,8 @@ impl OnlineScores {
     /// Passes for `models` (the background first, not scored) and each action's `styles`,
     /// over a ring of `capacity` observations, reusing the emissions of `decoder`'s paths.
     pub fn new(
-        models: &[Hmm],
-        styles: &[Vec<(String, Hmm)>],
+        models: &[Arc<Hmm>],
+        styles: &[Vec<(String, Arc<Hmm>)>],
         capacity: u64,
         decoder: &Decoder,
     ) -> OnlineScores {
@@ -76,7 +78,7 @@ impl OnlineScores {
             style_path.push(of_styles);
         }
         OnlineScores {
-            actions: models.iter().map(OnlineForward::new).collect(),
+            actions: models.iter().map(|h| OnlineForward::new(h)).collect(),
             styles: styles
                 .iter()
                 .map(|list| list.iter().map(|(_, h)| OnlineForward::new(h)).collect())
@@ -106,8 +108,8 @@ impl OnlineScores {
         now: u64,
         ring: &[f64],
         dim: usize,
-        models: &[Hmm],
-        styles: &[Vec<(String, Hmm)>],
+        models: &[Arc<Hmm>],
+        styles: &[Vec<(String, Arc<Hmm>)>],
         decoder: &Decoder,
     ) {
         let key = (target.action, target.start);

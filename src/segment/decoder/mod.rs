@@ -30,6 +30,8 @@
 
 mod step;
 
+use std::borrow::Borrow;
+
 use crate::model::hmm::Hmm;
 
 /// A completed action segment, in observation frames.
@@ -97,8 +99,8 @@ pub struct Decoder {
 impl Decoder {
     /// A decoder over `models` (background first) with per-model minimum stays, one path per
     /// action.
-    pub fn new(
-        models: &[Hmm],
+    pub fn new<M: Borrow<Hmm>>(
+        models: &[M],
         min_frames: &[u64],
         enter_log_prob: f64,
         exit_log_prob: f64,
@@ -120,8 +122,8 @@ impl Decoder {
     /// may move to another of its action's paths at `ln P = switch_log_prob` per frame without
     /// ending its segment, once the segment has lasted `switch.1` frames; paths not
     /// `enterable` are reached only that way.
-    pub fn grouped(
-        models: &[Hmm],
+    pub fn grouped<M: Borrow<Hmm>>(
+        models: &[M],
         group: &[usize],
         enterable: &[bool],
         min_frames: &[u64],
@@ -131,7 +133,7 @@ impl Decoder {
     ) -> Decoder {
         let mut offsets = vec![0];
         for m in models {
-            offsets.push(offsets.last().copied().unwrap_or(0) + m.states());
+            offsets.push(offsets.last().copied().unwrap_or(0) + m.borrow().states());
         }
         let total = *offsets.last().unwrap_or(&0);
         Decoder {

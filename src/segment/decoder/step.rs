@@ -2,11 +2,13 @@
 //! the parent module for the composite model it runs over).
 
 use super::{Decoder, NONE, SWITCH_BEAM, Span, Token};
+use std::borrow::Borrow;
+
 use crate::model::hmm::Hmm;
 
 impl Decoder {
-    /// Takes one observation.
-    pub fn step(&mut self, models: &[Hmm], obs: &[f64]) {
+    /// Takes one observation (`models` as given to [`Decoder::grouped`], owned or shared).
+    pub fn step<M: Borrow<Hmm>>(&mut self, models: &[M], obs: &[f64]) {
         let t = self.frame;
         if t == 0 {
             self.first_step(models, obs);
@@ -19,6 +21,7 @@ impl Decoder {
             .fold(NONE, |b, tok| if tok.score > b.score { tok } else { b });
         self.find_exits(models.len(), t);
         for (m, hmm) in models.iter().enumerate() {
+            let hmm: &Hmm = hmm.borrow();
             let n = hmm.states();
             let base = self.offsets[m];
             self.emitted[m] = self.reachable(m, t);
@@ -42,9 +45,10 @@ impl Decoder {
 
     /// The first observation: every path that may be entered starts in its model's start
     /// distribution.
-    fn first_step(&mut self, models: &[Hmm], obs: &[f64]) {
+    fn first_step<M: Borrow<Hmm>>(&mut self, models: &[M], obs: &[f64]) {
         self.emitted.fill(false);
         for (m, hmm) in models.iter().enumerate() {
+            let hmm: &Hmm = hmm.borrow();
             let entry = match m {
                 0 => 0.0,
                 _ if self.enterable[m] => self.enter,
