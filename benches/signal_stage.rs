@@ -30,6 +30,23 @@ fn stage(c: &mut Criterion) {
         })
     });
 
+    // The filter alone: the live resampler's anti-alias filter (Butterworth-4 on every
+    // channel at the sender's rate) is this loop.
+    let mut f = "butter4:6"
+        .parse::<FilterConfig>()
+        .unwrap()
+        .build(&clip.skeleton, 30.0)
+        .unwrap();
+    let mut filtered = vec![0.0; clip.skeleton.channel_count()];
+    group.bench_function("butter4_alone", |b| {
+        b.iter(|| {
+            for frame in clip.motion.frames() {
+                f.process(black_box(frame), &mut filtered);
+            }
+            black_box(&filtered);
+        })
+    });
+
     let cases = [
         (
             "butter4+thesis_lower7",

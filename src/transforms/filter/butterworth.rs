@@ -23,13 +23,13 @@ pub struct Section {
 
 impl Section {
     /// The section's state when its input has been `x` forever (unit DC gain: output `x`).
-    fn steady_state(&self, x: f64) -> [f64; 2] {
+    pub(super) fn steady_state(&self, x: f64) -> [f64; 2] {
         [x * (1.0 - self.b[0]), x * (self.b[2] - self.a[1])]
     }
 
     /// One sample through the section, updating `state` (transposed direct form II).
     #[inline]
-    fn tick(&self, x: f64, state: &mut [f64; 2]) -> f64 {
+    pub(super) fn tick(&self, x: f64, state: &mut [f64; 2]) -> f64 {
         let y = self.b[0] * x + state[0];
         state[0] = self.b[1] * x - self.a[0] * y + state[1];
         state[1] = self.b[2] * x - self.a[1] * y;

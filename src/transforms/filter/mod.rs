@@ -193,7 +193,7 @@ impl FilterConfig {
             kind,
             is_rotation,
             unwrapped: vec![0.0; channels],
-            state: vec![[0.0; 2]; channels * sections],
+            state: vec![0.0; 2 * channels * sections],
             one_euro,
             started: false,
         })
@@ -207,8 +207,9 @@ pub struct ChannelFilter {
     is_rotation: Vec<bool>,
     /// Last unwrapped value of each channel.
     unwrapped: Vec<f64>,
-    /// Butterworth section states, `sections` per channel.
-    state: Vec<[f64; 2]>,
+    /// Butterworth section states by section: every channel's first state value, then every
+    /// channel's second, for the first section, then the next section's.
+    state: Vec<f64>,
     one_euro: Vec<OneEuro>,
     started: bool,
 }
@@ -242,16 +243,23 @@ impl ChannelFilter {
         match &self.kind {
             Kind::None => out.copy_from_slice(x),
             Kind::Butterworth(b) => {
-                let s = b.sections.len();
-                for ((c, y), state) in out
-                    .iter_mut()
-                    .enumerate()
-                    .zip(self.state.chunks_exact_mut(s))
-                {
+                // Section by section over every channel (each channel's arithmetic is that of
+                // `Butterworth::tick`, in the same order): the channels are independent, so
+                // the loop runs them side by side instead of one dependent chain at a time.
+                out.copy_from_slice(x);
+                for (section, state) in b.sections.iter().zip(self.state.chunks_exact_mut(2 * n)) {
+                    let (s0, s1) = state.split_at_mut(n);
                     if first {
-                        b.steady_state(x[c], state);
+                        for ((v, s0), s1) in x.iter().zip(s0.iter_mut()).zip(s1.iter_mut()) {
+                            // Every section of a unit-DC-gain cascade sees the input's value.
+                            [*s0, *s1] = section.steady_state(*v);
+                        }
                     }
-                    *y = b.tick(x[c], state);
+                    for ((v, s0), s1) in out.iter_mut().zip(s0.iter_mut()).zip(s1.iter_mut()) {
+                        let mut pair = [*s0, *s1];
+                        *v = section.tick(*v, &mut pair);
+                        [*s0, *s1] = pair;
+                    }
                 }
             }
             Kind::OneEuro(_) => {
@@ -348,6 +356,45 @@ mod tests {
                 previous = Some(out[1]);
             }
             assert!(out[1] > 400.0, "{config}: kept unwrapped, {}", out[1]);
+        }
+    }
+
+    /// The frame filter runs section by section over all channels; each channel must come out
+    /// to the bit as the cascade run on that channel alone (`Butterworth::filter`, which
+    /// starts in the first value's steady state as the frame filter does after a reset).
+    #[test]
+    fn frame_filter_is_the_per_channel_cascade_to_the_bit() {
+        let text = "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\n\
+            JOINT j\n{\nOFFSET 0 1 0\nCHANNELS 2 Xposition Zposition\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\n}\n\
+            MOTION\nFrames: 0\nFrame Time: 0.01\n";
+        let skeleton = crate::codec::bvh::parse(text).unwrap().skeleton;
+        for config in ["butter2:5", "butter4:12", "butter8:30"] {
+            let config: FilterConfig = config.parse().unwrap();
+            let Ok(Kind::Butterworth(cascade)) = config.design(100.0) else {
+                panic!("{config} is a Butterworth");
+            };
+            let mut filter = config.build(&skeleton, 100.0).unwrap();
+            let signal = |c: usize, i: usize| ((i * (c + 3)) as f64 * 0.37).sin() * 50.0 + c as f64;
+            for round in 0..2 {
+                let mut out = vec![[0.0; 5]; 300];
+                for (i, row) in out.iter_mut().enumerate() {
+                    let frame: Vec<f64> = (0..5).map(|c| signal(c, i + round)).collect();
+                    filter.process(&frame, row);
+                }
+                for c in 0..5 {
+                    let alone: Vec<f64> = (0..300).map(|i| signal(c, i + round)).collect();
+                    let expected = cascade.filter(&alone);
+                    for (i, row) in out.iter().enumerate() {
+                        assert_eq!(
+                            row[c].to_bits(),
+                            expected[i].to_bits(),
+                            "{config} c{c} f{i}"
+                        );
+                    }
+                }
+                // After a reset the next frame starts the filter afresh.
+                filter.reset();
+            }
         }
     }
 
