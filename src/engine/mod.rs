@@ -7,7 +7,8 @@
 //!                   worker thread: its performers'        worker thread: ...
 //!                   Pipelines (crate::pipeline),          (a fixed pool: one per core
 //!                   one at a time; restyled frames         unless limits.workers says)
-//!                   out and recordings written here
+//!                   sent (non-blocking UDP)
+//!                          ├── frames to record ──► recorder thread (crate::sinks::recording)
 //!                          └────────────── typed events ────────────────┘
 //!                                               ▼ bounded queue
 //!                     sink thread (crate::sinks::lines): JSON lines, then OSC, MQTT, WebSocket
@@ -19,7 +20,8 @@
 //! network keeps going); the event queue blocks instead, so no event is ever lost (but poses,
 //! which the monitor can miss). [`Engine::finish`] closes the queues: every queued frame is
 //! still scored, open segments are emitted, each performer ends with a `counters` event, a
-//! `source` event gives the datagram and rejection counts, and the sink is flushed.
+//! `source` event gives the datagram and rejection counts, every recording is written, and the
+//! sink is flushed.
 
 pub mod config;
 pub mod controls;
@@ -42,6 +44,7 @@ use crate::pipeline::event::{Event, SourceReport};
 use crate::pipeline::input::Input;
 use crate::recognizer::Recognizer;
 use crate::segment::SegmenterConfig;
+use crate::sinks::recording::Recordings;
 use crate::sinks::{record, restyled, start, ws};
 use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMaps;
@@ -104,6 +107,8 @@ pub struct Engine {
     pool: Option<pool::Pool>,
     events: Option<Sender<Event>>,
     sink: Option<JoinHandle<std::io::Result<u64>>>,
+    /// The recorder thread, when `[record]` is set.
+    recordings: Option<Recordings>,
     clock: Instant,
     report: Report,
     /// Counters shared with the HTTP endpoints.
@@ -143,6 +148,7 @@ impl Engine {
             pool: Some(pool),
             events: Some(started.events),
             sink: Some(started.thread),
+            recordings: started.recordings,
             clock: Instant::now(),
             report: Report::default(),
             metrics: started.metrics,
@@ -230,8 +236,16 @@ impl Engine {
             .map_err(|e| failed(e.to_string()))?;
         let mut restyled = None;
         if let Some(r) = &self.config.restyle {
-            let dir = self.config.record.as_ref().map(|r| r.dir.clone());
-            restyled = Some(restyled::RestyledOut::new(r, name, &skeleton, dir).map_err(&failed)?);
+            let tap = match (&self.config.record, &mut self.recordings) {
+                (Some(record), Some(recordings)) if r.record => Some(recordings.open_later(
+                    name,
+                    record.dir.clone(),
+                    format!("{}.restyled", record::file_stem(name)),
+                    skeleton.clone(),
+                )),
+                _ => None,
+            };
+            restyled = Some(restyled::RestyledOut::new(r, name, tap).map_err(&failed)?);
             pipeline = pipeline.with_restyle(r.clone());
         }
         if let Some(w) = &self.config.websocket {
@@ -246,14 +260,17 @@ impl Engine {
             .clone()
             .ok_or_else(|| failed("the engine is stopping".into()))?;
         let shared = Arc::new(pool::Shared::default());
-        let recorder = match &self.config.record {
-            Some(r) => Some(record::Recorder::new(&r.dir, name, &skeleton).map_err(|e| {
-                EngineError::Record {
-                    performer: name.to_string(),
-                    message: e.to_string(),
-                }
-            })?),
-            None => None,
+        let recorder = match (&self.config.record, &mut self.recordings) {
+            (Some(r), Some(recordings)) => {
+                let opened = record::Recorder::new(&r.dir, name, &skeleton).map_err(|e| {
+                    EngineError::Record {
+                        performer: name.to_string(),
+                        message: e.to_string(),
+                    }
+                })?;
+                Some(recordings.open(name, opened))
+            }
+            _ => None,
         };
         let task = worker::Task {
             performer: name.to_string(),
@@ -440,6 +457,10 @@ impl Engine {
         }
         if let Some(pool) = self.pool.take() {
             pool.stop();
+        }
+        // Every performer's recordings were finished with it.
+        if let Some(recordings) = self.recordings.take() {
+            recordings.finish();
         }
         if let Some(events) = self.events.take() {
             let r = &self.report;

@@ -14,7 +14,8 @@ use crate::pipeline::event::Event;
 use crate::pipeline::input::Input;
 use crate::pipeline::{Output, Pipeline};
 use crate::sinks::metrics::Metrics;
-use crate::sinks::record::Recorder;
+use crate::sinks::record::Stamp;
+use crate::sinks::recording::Tap;
 use crate::sinks::restyled::RestyledOut;
 
 /// What the source and the worker share for one performer.
@@ -35,7 +36,8 @@ pub(super) struct Task {
     pub events: Sender<Event>,
     /// What the pipeline gave for the frame being taken (reused).
     pub outputs: Vec<Output>,
-    pub recorder: Option<Recorder>,
+    /// What the performer sent, to the recorder thread, when recording is on.
+    pub recorder: Option<Tap>,
     /// Where restyled frames go, when re-stylisation is on.
     pub restyled: Option<RestyledOut>,
     /// The frames dropped at the full ring (counted by the router).
@@ -91,11 +93,13 @@ impl Task {
 
     fn frame(&mut self, input: Input) {
         self.taken += 1;
-        if let Some(r) = &mut self.recorder
-            && let Err(e) = r.push(&input)
-        {
-            tracing::error!(performer = %self.performer, "recording stopped: {e}");
-            self.recorder = None;
+        if let Some(r) = &mut self.recorder {
+            let stamp = Stamp {
+                number: input.number,
+                capture_time: input.capture_time,
+                arrival: input.arrival,
+            };
+            r.push(stamp, &input.values);
         }
         let arrival = input.arrival;
         self.pipeline.process(&input, &mut self.outputs);
@@ -145,12 +149,7 @@ impl Task {
             r.finish(fps);
         }
         if let Some(r) = self.recorder.take() {
-            match r.finish(fps) {
-                Ok(path) => {
-                    tracing::info!(performer = %self.performer, "recorded {}", path.display())
-                }
-                Err(e) => tracing::error!(performer = %self.performer, "recording: {e}"),
-            }
+            r.finish(fps);
         }
     }
 }

@@ -12,7 +12,6 @@ use std::path::{Path, PathBuf};
 
 use crate::codec::bvh::{self, Precision, WriteOptions};
 use crate::frame::Motion;
-use crate::pipeline::input::Input;
 use crate::skeleton::Skeleton;
 
 /// The sidecar file next to a recorded BVH.
@@ -73,18 +72,6 @@ impl Recorder {
             count: 0,
             number: ryu::Buffer::new(),
         })
-    }
-
-    /// Appends one frame.
-    pub fn push(&mut self, input: &Input) -> io::Result<()> {
-        self.push_values(
-            Stamp {
-                number: input.number,
-                capture_time: input.capture_time,
-                arrival: input.arrival,
-            },
-            &input.values,
-        )
     }
 
     /// Appends one frame stamped with its number and times.

@@ -1,15 +1,15 @@
 //! Where a performer's restyled frames go: `/motif/frame` OSC to `restyle.target` (one
 //! non-blocking send per frame, from a datagram buffer reused frame to frame) and
-//! `{record.dir}/{performer}.restyled.bvh` when `restyle.record` is set (opened at the first
-//! restyled frame, so a performer that never starts leaves no file).
+//! `{record.dir}/{performer}.restyled.bvh` when `restyle.record` is set (a tap to the recorder
+//! thread, opened at the first restyled frame, so a performer that never starts leaves no
+//! file).
 
 use std::net::{SocketAddr, UdpSocket};
-use std::path::PathBuf;
 
-use super::record::{Recorder, Stamp, file_stem};
+use super::record::Stamp;
+use super::recording::Tap;
 use crate::pipeline::Restyled;
 use crate::pipeline::restyle::LiveRestyleConfig;
-use crate::skeleton::Skeleton;
 
 /// One performer's restyled-frame outputs.
 pub struct RestyledOut {
@@ -17,21 +17,19 @@ pub struct RestyledOut {
     socket: Option<(UdpSocket, SocketAddr)>,
     /// The datagram of the frame being sent.
     datagram: Vec<u8>,
-    /// Where to record, until the first frame opens the recorder.
-    to_record: Option<(PathBuf, Skeleton)>,
-    recorder: Option<Recorder>,
+    /// The recording, when `restyle.record` is set.
+    recording: Option<Tap>,
     /// Frames sent, and sends that failed.
     sent: u64,
     failed: u64,
 }
 
 impl RestyledOut {
-    /// The outputs `config` asks for (`record_dir`: the `[record]` folder, if any).
+    /// The outputs `config` asks for, recording to `recording` if given.
     pub fn new(
         config: &LiveRestyleConfig,
         performer: &str,
-        skeleton: &Skeleton,
-        record_dir: Option<PathBuf>,
+        recording: Option<Tap>,
     ) -> Result<RestyledOut, String> {
         let socket = match &config.target {
             Some(t) => {
@@ -53,10 +51,7 @@ impl RestyledOut {
             performer: performer.to_string(),
             socket,
             datagram: Vec::new(),
-            to_record: record_dir
-                .filter(|_| config.record)
-                .map(|dir| (dir, skeleton.clone())),
-            recorder: None,
+            recording,
             sent: 0,
             failed: 0,
         })
@@ -82,38 +77,20 @@ impl RestyledOut {
                 }
             }
         }
-        if let Some((dir, skeleton)) = self.to_record.take() {
-            let stem = format!("{}.restyled", file_stem(&self.performer));
-            match Recorder::named(&dir, &stem, &skeleton) {
-                Ok(r) => self.recorder = Some(r),
-                Err(e) => tracing::error!(
-                    performer = %self.performer,
-                    "recording the restyled frames: {e}"
-                ),
-            }
-        }
-        if let Some(r) = &mut self.recorder {
+        if let Some(r) = &mut self.recording {
             let stamp = Stamp {
                 number: frame.number,
                 capture_time: frame.capture_time,
                 arrival: frame.arrival,
             };
-            if let Err(e) = r.push_values(stamp, &frame.values) {
-                tracing::error!(performer = %self.performer, "restyled recording stopped: {e}");
-                self.recorder = None;
-            }
+            r.push(stamp, &frame.values);
         }
     }
 
     /// Writes the restyled recording at `fps`.
     pub fn finish(&mut self, fps: f64) {
-        if let Some(r) = self.recorder.take() {
-            match r.finish(fps) {
-                Ok(path) => {
-                    tracing::info!(performer = %self.performer, "recorded {}", path.display())
-                }
-                Err(e) => tracing::error!(performer = %self.performer, "restyled recording: {e}"),
-            }
+        if let Some(r) = self.recording.take() {
+            r.finish(fps);
         }
         if self.sent + self.failed > 0 {
             tracing::debug!(performer = %self.performer, sent = self.sent, failed = self.failed, "restyled frames");

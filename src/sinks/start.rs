@@ -1,6 +1,7 @@
 //! The sinks a config chose, started once: a closed list of [`Sink`]s, built from settings
-//! checked before (addresses already parsed), and one thread that writes every event to all
-//! of them ([`super::lines::write_lines`]).
+//! checked before (addresses already parsed), one thread that writes every event to all of
+//! them ([`super::lines::write_lines`]), and the recorder thread when recording is on
+//! ([`super::recording`]).
 
 use std::io::Write;
 use std::net::SocketAddr;
@@ -13,6 +14,7 @@ use serde_json::Value;
 
 use super::config::{MqttConfig, WebSocketConfig};
 use super::lines::{Targets, write_lines};
+use super::recording::Recordings;
 use super::ws::{Hub, Metrics, Requests};
 use super::{mqtt, osc_out};
 use crate::pipeline::event::Event;
@@ -28,6 +30,9 @@ pub enum Sink {
     Osc(Vec<SocketAddr>),
     /// A publish per event.
     Mqtt(MqttConfig),
+    /// The recorder thread, which writes the recordings that performers' taps feed
+    /// ([`super::recording`]).
+    Record,
     /// WebSocket subscribers, the HTTP endpoints and the monitor page, for a model's `classes`
     /// (`restyle`: the monitor offers style requests).
     WebSocket {
@@ -50,6 +55,8 @@ pub struct Started {
     pub hub: Option<Arc<Hub>>,
     /// Counters the HTTP endpoints report.
     pub metrics: Arc<Metrics>,
+    /// The recorder thread, if recording is on.
+    pub recordings: Option<Recordings>,
 }
 
 /// Starts `sinks`; WebSocket style requests go to `controls`.
@@ -57,8 +64,15 @@ pub fn start(sinks: Vec<Sink>, controls: Arc<dyn Requests>) -> Result<Started, S
     let mut metrics = Metrics::default();
     let mut targets = Targets::default();
     let mut hub_config = None;
+    let mut recordings = None;
     for sink in sinks {
         match sink {
+            Sink::Record => {
+                recordings = Some(
+                    Recordings::start()
+                        .map_err(|e| format!("cannot start the recorder thread: {e}"))?,
+                )
+            }
             Sink::Lines(out) => targets.lines = Some(out),
             Sink::Osc(to) => {
                 let out = osc_out::OscOut::new(to).map_err(|e| format!("output.osc: {e}"))?;
@@ -102,5 +116,6 @@ pub fn start(sinks: Vec<Sink>, controls: Arc<dyn Requests>) -> Result<Started, S
         thread,
         hub,
         metrics,
+        recordings,
     })
 }

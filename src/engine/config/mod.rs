@@ -252,6 +252,9 @@ impl EngineConfig {
         if let Some(m) = &self.mqtt {
             sinks.push(Sink::Mqtt(m.clone()));
         }
+        if self.record.is_some() {
+            sinks.push(Sink::Record);
+        }
         if let Some(w) = &self.websocket {
             sinks.push(Sink::WebSocket {
                 config: w.clone(),
