@@ -109,6 +109,8 @@ pub struct Engine {
     sink: Option<JoinHandle<std::io::Result<u64>>>,
     /// The recorder thread, when `[record]` is set.
     recordings: Option<Recordings>,
+    /// Where restyled frames are sent (`restyle.target`, parsed and bound once).
+    restyle_target: Option<Arc<restyled::Target>>,
     clock: Instant,
     report: Report,
     /// Counters shared with the HTTP endpoints.
@@ -136,6 +138,10 @@ impl Engine {
             likelihood_every: config.output.likelihoods_every,
             ..config.segmenter
         };
+        let restyle_target = match &config.restyle {
+            Some(r) => restyled::Target::of(r).map_err(EngineError::Sink)?,
+            None => None,
+        };
         let pool = pool::Pool::new(config.limits.workers)
             .map_err(|e| EngineError::Sink(format!("cannot start the worker threads: {e}")))?;
         let mut engine = Engine {
@@ -149,6 +155,7 @@ impl Engine {
             events: Some(started.events),
             sink: Some(started.thread),
             recordings: started.recordings,
+            restyle_target,
             clock: Instant::now(),
             report: Report::default(),
             metrics: started.metrics,
@@ -245,7 +252,11 @@ impl Engine {
                 )),
                 _ => None,
             };
-            restyled = Some(restyled::RestyledOut::new(r, name, tap).map_err(&failed)?);
+            restyled = Some(restyled::RestyledOut::new(
+                name,
+                self.restyle_target.clone(),
+                tap,
+            ));
             pipeline = pipeline.with_restyle(r.clone());
         }
         if let Some(w) = &self.config.websocket {

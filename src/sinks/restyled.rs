@@ -1,20 +1,50 @@
 //! Where a performer's restyled frames go: `/motif/frame` OSC to `restyle.target` (one
-//! non-blocking send per frame, from a datagram buffer reused frame to frame) and
+//! non-blocking send per frame, from a datagram buffer reused frame to frame, on one socket
+//! that every performer shares: [`Target`], built once from the config) and
 //! `{record.dir}/{performer}.restyled.bvh` when `restyle.record` is set (a tap to the recorder
 //! thread, opened at the first restyled frame, so a performer that never starts leaves no
 //! file).
 
 use std::net::{SocketAddr, UdpSocket};
+use std::sync::Arc;
 
 use super::record::Stamp;
 use super::recording::Tap;
 use crate::pipeline::Restyled;
 use crate::pipeline::restyle::LiveRestyleConfig;
 
+/// Where every performer's restyled frames are sent: `restyle.target`, parsed once, and a
+/// non-blocking socket bound to loopback's address family.
+#[derive(Debug)]
+pub struct Target {
+    socket: UdpSocket,
+    to: SocketAddr,
+}
+
+impl Target {
+    /// The target of `config`, if it has one.
+    pub fn of(config: &LiveRestyleConfig) -> Result<Option<Arc<Target>>, String> {
+        let Some(t) = &config.target else {
+            return Ok(None);
+        };
+        let to: SocketAddr = t.parse().map_err(|e| format!("restyle.target: {e}"))?;
+        let bind = if to.is_ipv4() {
+            "127.0.0.1:0"
+        } else {
+            "[::1]:0"
+        };
+        let socket = UdpSocket::bind(bind).map_err(|e| format!("restyle socket: {e}"))?;
+        socket
+            .set_nonblocking(true)
+            .map_err(|e| format!("restyle socket: {e}"))?;
+        Ok(Some(Arc::new(Target { socket, to })))
+    }
+}
+
 /// One performer's restyled-frame outputs.
 pub struct RestyledOut {
     performer: String,
-    socket: Option<(UdpSocket, SocketAddr)>,
+    target: Option<Arc<Target>>,
     /// The datagram of the frame being sent.
     datagram: Vec<u8>,
     /// The recording, when `restyle.record` is set.
@@ -25,41 +55,25 @@ pub struct RestyledOut {
 }
 
 impl RestyledOut {
-    /// The outputs `config` asks for, recording to `recording` if given.
+    /// Outputs for `performer`: sent to `target` and recorded to `recording`, where given.
     pub fn new(
-        config: &LiveRestyleConfig,
         performer: &str,
+        target: Option<Arc<Target>>,
         recording: Option<Tap>,
-    ) -> Result<RestyledOut, String> {
-        let socket = match &config.target {
-            Some(t) => {
-                let target: SocketAddr = t.parse().map_err(|e| format!("restyle.target: {e}"))?;
-                let bind = if target.is_ipv4() {
-                    "127.0.0.1:0"
-                } else {
-                    "[::1]:0"
-                };
-                let socket = UdpSocket::bind(bind).map_err(|e| format!("restyle socket: {e}"))?;
-                socket
-                    .set_nonblocking(true)
-                    .map_err(|e| format!("restyle socket: {e}"))?;
-                Some((socket, target))
-            }
-            None => None,
-        };
-        Ok(RestyledOut {
+    ) -> RestyledOut {
+        RestyledOut {
             performer: performer.to_string(),
-            socket,
+            target,
             datagram: Vec::new(),
             recording,
             sent: 0,
             failed: 0,
-        })
+        }
     }
 
     /// Sends and records one restyled frame.
     pub fn send(&mut self, frame: &Restyled) {
-        if let Some((socket, target)) = &self.socket {
+        if let Some(target) = &self.target {
             crate::codec::osc::encode_frame_into(
                 &mut self.datagram,
                 &self.performer,
@@ -67,7 +81,7 @@ impl RestyledOut {
                 &frame.values,
                 frame.capture_time,
             );
-            match socket.send_to(&self.datagram, target) {
+            match target.socket.send_to(&self.datagram, target.to) {
                 Ok(_) => self.sent += 1,
                 Err(e) => {
                     if self.failed == 0 {
