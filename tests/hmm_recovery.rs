@@ -33,7 +33,7 @@ fn fit(model: &mut Hmm, data: &[Vec<f64>]) {
         emission_pseudo_count: 0.0,
         ..Default::default()
     };
-    bw.fit(model, &refs);
+    bw.fit(model, &refs).unwrap();
 }
 
 #[test]

@@ -202,7 +202,7 @@ fn scores_and_35_baum_welch_iterations_match_hmmlearn_on_real_features() {
         let ours: Vec<f64> = seqs.iter().map(|s| hmm.log_likelihood(s)).collect();
         let score_error = worst_relative(&ours, &flat(&result["scores"]));
         let refs: Vec<&[f64]> = seqs.iter().map(|s| s.as_slice()).collect();
-        let report = exact.fit(&mut hmm, &refs);
+        let report = exact.fit(&mut hmm, &refs).unwrap();
         assert_eq!(report.log_likelihoods.len(), 35);
         let mut param_error = worst_relative(&hmm.start_probs(), &flat(&result["startprob"]));
         param_error = param_error.max(worst_relative(

@@ -27,7 +27,25 @@ pub enum TrainError {
         "model.action_joints needs gaussian or bins emissions (a codebook symbol covers every column)"
     )]
     ActionColumnsEmission,
-    /// A trained model could not be extended (a bug if it happens).
+    /// A trained model could not be extended, or Baum-Welch refused its settings or data.
     #[error(transparent)]
     Model(#[from] crate::model::hmm::HmmError),
+    /// A part's settings that cannot be fitted with (each `fit` checks its own before any
+    /// work), every problem listed.
+    #[error("{part}: {}", .problems.join("; "))]
+    Params {
+        /// `model`, `knn`, `forest` or `restyle`.
+        part: &'static str,
+        /// What is wrong.
+        problems: Vec<String>,
+    },
+}
+
+/// `Ok` when `problems` is empty, else the part's [`TrainError::Params`].
+pub(super) fn checked(part: &'static str, problems: Vec<String>) -> Result<(), TrainError> {
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(TrainError::Params { part, problems })
+    }
 }

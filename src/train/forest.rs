@@ -1,6 +1,7 @@
 //! The neural forest (`[forest]` in a training config; METHOD.md §3): one network per action
 //! and per (action, style), from the training clips' standardised rows.
 
+use super::error::{TrainError, checked};
 use crate::model::forest::{self, ClassData, Forest, ForestConfig};
 
 /// The forest from the training clips' standardised rows (`dim` wide): one network per action
@@ -11,7 +12,8 @@ pub fn fit(
     dim: usize,
     standardisation: (Vec<f64>, Vec<f64>),
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Forest {
+) -> Result<Forest, TrainError> {
+    checked("forest", config.problems())?;
     let mut classes: Vec<ClassData> = Vec::new();
     let actions: Vec<&String> = {
         let mut a: Vec<&String> = clips.iter().map(|c| &c.0).collect();
@@ -42,5 +44,11 @@ pub fn fit(
             });
         }
     }
-    forest::train(&classes, dim, config, standardisation, progress)
+    Ok(forest::train(
+        &classes,
+        dim,
+        config,
+        standardisation,
+        progress,
+    ))
 }

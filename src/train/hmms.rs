@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use super::action_columns::ActionColumns;
 use super::config::{EmissionConfig, ModelConfig};
-use super::error::TrainError;
+use super::error::{TrainError, checked};
 use super::initial::initial_hmm;
 use super::jitter;
 use crate::model::hmm::Hmm;
@@ -52,9 +52,25 @@ pub(super) type ClassModels = (
     Vec<ModelSummary>,
 );
 
-impl Fit<'_> {
+impl<'a> Fit<'a> {
+    /// The fit of `model`'s HMMs, its settings checked.
+    pub(super) fn new(
+        model: &'a ModelConfig,
+        dim: usize,
+        symbols: usize,
+        jitter: Option<&'a [f64]>,
+    ) -> Result<Fit<'a>, TrainError> {
+        checked("model", model.problems())?;
+        Ok(Fit {
+            model,
+            dim,
+            symbols,
+            jitter,
+        })
+    }
+
     /// One HMM from `sequences` of width `dim`: (the model, iterations, log-likelihood a frame).
-    fn one(&self, sequences: &[Vec<f64>], dim: usize) -> (Hmm, usize, f64) {
+    fn one(&self, sequences: &[Vec<f64>], dim: usize) -> Result<(Hmm, usize, f64), TrainError> {
         let config = self.model;
         let mut hmm = initial_hmm(config, sequences, dim, self.symbols);
         let (pseudo, floor) = match config.emission {
@@ -70,10 +86,10 @@ impl Fit<'_> {
             variance_floor: floor,
         };
         let refs: Vec<&[f64]> = sequences.iter().map(|s| s.as_slice()).collect();
-        let report = bw.fit(&mut hmm, &refs);
+        let report = bw.fit(&mut hmm, &refs)?;
         let frames: usize = sequences.iter().map(|s| s.len() / dim.max(1)).sum();
         let ll: f64 = refs.iter().map(|s| hmm.log_likelihood(s)).sum();
-        (hmm, report.log_likelihoods.len(), ll / frames.max(1) as f64)
+        Ok((hmm, report.log_likelihoods.len(), ll / frames.max(1) as f64))
     }
 
     fn add_jitter(&self, mut hmm: Hmm) -> Result<Hmm, TrainError> {
@@ -142,7 +158,7 @@ impl Fit<'_> {
         let name = style.map_or(action.to_string(), |s| format!("{action}/{s}"));
         let _span = tracing::debug_span!("train", model = %name).entered();
         (!data.is_empty()).then(|| {
-            let (hmm, iterations, ll) = self.one(&data, model_dim);
+            let (hmm, iterations, ll) = self.one(&data, model_dim)?;
             let hmm = match subset {
                 Some(n) => n.widen(&hmm),
                 None => Ok(hmm),
@@ -166,7 +182,7 @@ impl Fit<'_> {
         data: &[Vec<f64>],
     ) -> Result<(ClassModel, ModelSummary), TrainError> {
         let _span = tracing::debug_span!("train", model = "background").entered();
-        let (mut hmm, iterations, ll) = self.one(data, self.dim);
+        let (mut hmm, iterations, ll) = self.one(data, self.dim)?;
         if let Some(outlier) = self.model.outlier {
             hmm = hmm.with_outlier_from(data, self.dim, outlier.spread, outlier.enter)?;
         }

@@ -8,6 +8,7 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::error::{TrainError, checked};
 use crate::dataset::selection::Selected;
 use crate::model::knn::{self, Knn, Reference};
 use crate::skeleton::canonical::CanonicalJoint;
@@ -74,7 +75,8 @@ pub fn fit(
     clips: &[(Selected, Vec<f64>, Vec<String>)],
     names: &[String],
     std: &[f64],
-) -> Knn {
+) -> Result<Knn, TrainError> {
+    checked("knn", config.problems())?;
     let used: Vec<usize> = (0..names.len())
         .filter(|&i| match config.joints {
             KnnJoints::All => true,
@@ -137,5 +139,5 @@ pub fn fit(
         }
     }
     knn.calibrate();
-    knn
+    Ok(knn)
 }

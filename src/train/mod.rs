@@ -17,6 +17,8 @@
 //! ([`restyle`]) → the model file, with what it says of its training (`info`).
 
 mod action_columns;
+#[cfg(test)]
+mod checks;
 pub mod config;
 mod data;
 mod encoder;
@@ -79,12 +81,7 @@ pub fn train(
     // The action models' columns (model.action_joints), and what they emit in the others.
     let all: Vec<&[f64]> = sequences.iter().map(|(_, _, s)| s.as_slice()).collect();
     let narrow = ActionColumns::new(&config.model, &names, &all, symbols)?;
-    let fit = hmms::Fit {
-        model: &config.model,
-        dim,
-        symbols,
-        jitter: jitter_variance.as_deref(),
-    };
+    let fit = hmms::Fit::new(&config.model, dim, symbols, jitter_variance.as_deref())?;
     let (mut actions, mut styles, mut summaries) =
         fit.classes(&jobs, &sequences, narrow.as_ref(), progress)?;
     fit.familiarity(&sequences, &mut actions, &mut styles);
@@ -149,7 +146,8 @@ impl Others {
         let knn = config
             .knn
             .as_ref()
-            .map(|k| knn::fit(k, &set.rows, names, &z.std));
+            .map(|k| knn::fit(k, &set.rows, names, &z.std))
+            .transpose()?;
         let knn_seconds = started.elapsed().as_secs_f64();
         let started = std::time::Instant::now();
         let forest = config.forest.as_ref().map(|f| {
@@ -161,18 +159,14 @@ impl Others {
             let standardisation = (z.mean.clone(), z.std.clone());
             forest::fit(f, &standardised, set.columns, standardisation, progress)
         });
+        let forest = forest.transpose()?;
         let forest_seconds = started.elapsed().as_secs_f64();
         let started = std::time::Instant::now();
         let restyle = match &config.restyle {
             Some(r) => {
                 let clips: Vec<&Selected> = set.rows.iter().map(|r| &r.0).collect();
                 let settings = config.forest.clone().unwrap_or_default();
-                restyle::fit(r, &settings, &clips, maps, &|_, _| {}).map_err(|message| {
-                    TrainError::Clip {
-                        path: "restyle".into(),
-                        message,
-                    }
-                })?
+                restyle::fit(r, &settings, &clips, maps, &|_, _| {})?
             }
             None => restyle::Restyle::default(),
         };

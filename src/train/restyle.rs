@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::error::{TrainError, checked};
 use crate::dataset::selection::Selected;
 use crate::model::forest::ForestConfig;
 
@@ -138,7 +139,12 @@ pub fn fit(
     clips: &[&Selected],
     maps: &crate::skeleton::canonical::CanonicalMaps,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Restyle, String> {
+) -> Result<Restyle, TrainError> {
+    checked("restyle", config.problems())?;
+    // The transfer networks are trained with the forest's settings.
+    if config.forest {
+        checked("forest", forest.problems())?;
+    }
     use crate::clip::Clip;
     use crate::restyle::additive::{self, BuildSettings};
     let read: Vec<(&Selected, Clip)> = clips
@@ -149,7 +155,10 @@ pub fn fit(
         return Ok(Restyle::default());
     };
     let skeleton = first.skeleton.clone();
-    let map = maps.resolve(&skeleton).map_err(|e| e.to_string())?;
+    let map = maps.resolve(&skeleton).map_err(|e| TrainError::Clip {
+        path: "restyle".into(),
+        message: e.to_string(),
+    })?;
     let joints: Vec<usize> = config
         .joints
         .iter()

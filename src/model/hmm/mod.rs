@@ -52,6 +52,19 @@ pub enum HmmError {
     /// A variance to add is negative or not finite.
     #[error("a variance to add is negative or not finite")]
     AddedVariance,
+    /// Baum-Welch settings that cannot be fitted with, every problem listed.
+    #[error("Baum-Welch settings: {}", .0.join("; "))]
+    Settings(Vec<String>),
+    /// A training sequence is not a whole number of observations.
+    #[error("training sequence {sequence} has {values} values, not a multiple of {dim}")]
+    Ragged {
+        /// Its index.
+        sequence: usize,
+        /// Its values.
+        values: usize,
+        /// Values per observation.
+        dim: usize,
+    },
 }
 
 /// An HMM with `states` hidden states.

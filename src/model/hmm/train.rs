@@ -13,7 +13,7 @@
 //! floor this is exactly hmmlearn's update (`CategoricalHMM`, and `GaussianHMM` with
 //! `covars_prior = 0`), checked in `tests/hmm_reference.rs`.
 
-use super::{Emission, Hmm};
+use super::{Emission, Hmm, HmmError};
 use crate::model::logmath::LOG_FLOOR;
 
 /// Baum-Welch settings.
@@ -89,8 +89,49 @@ fn normalise_row(counts: &[f64], allowed: &[f64], pseudo: f64, out: &mut [f64]) 
 }
 
 impl BaumWelch {
-    /// Fits `hmm` to `sequences` (flat, `T × dim` each), in place.
-    pub fn fit(&self, hmm: &mut Hmm, sequences: &[&[f64]]) -> FitReport {
+    /// What is wrong with these settings (nothing: empty).
+    pub fn problems(&self) -> Vec<String> {
+        let mut p = Vec::new();
+        if self.iterations == 0 {
+            p.push("iterations must be at least 1".into());
+        }
+        if self.tolerance.is_some_and(|t| !(t >= 0.0 && t.is_finite())) {
+            p.push("tolerance must be a finite number ≥ 0".into());
+        }
+        for (name, v) in [
+            ("transition_pseudo_count", self.transition_pseudo_count),
+            ("emission_pseudo_count", self.emission_pseudo_count),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                p.push(format!("{name} must be a finite number ≥ 0"));
+            }
+        }
+        if !(self.variance_floor > 0.0 && self.variance_floor.is_finite()) {
+            p.push("variance_floor must be positive and finite".into());
+        }
+        p
+    }
+
+    /// Fits `hmm` to `sequences` (flat, `T × dim` each), in place, once the settings
+    /// ([`Self::problems`]) and the sequences' lengths are checked; on an error `hmm` is
+    /// unchanged.
+    pub fn fit(&self, hmm: &mut Hmm, sequences: &[&[f64]]) -> Result<FitReport, HmmError> {
+        let problems = self.problems();
+        if !problems.is_empty() {
+            return Err(HmmError::Settings(problems));
+        }
+        let dim = hmm.emission.dim().max(1);
+        if let Some((sequence, s)) = sequences
+            .iter()
+            .enumerate()
+            .find(|(_, s)| s.len() % dim != 0)
+        {
+            return Err(HmmError::Ragged {
+                sequence,
+                values: s.len(),
+                dim,
+            });
+        }
         let mut report = FitReport {
             log_likelihoods: Vec::new(),
             converged: false,
@@ -115,7 +156,7 @@ impl BaumWelch {
                 break;
             }
         }
-        report
+        Ok(report)
     }
 
     fn expect(&self, hmm: &Hmm, sequences: &[&[f64]]) -> (Stats, f64, usize) {
@@ -290,7 +331,7 @@ mod tests {
             iterations: 20,
             ..Default::default()
         };
-        let report = bw.fit(&mut hmm, &[&a, &b]);
+        let report = bw.fit(&mut hmm, &[&a, &b]).unwrap();
         assert_eq!(report.log_likelihoods.len(), 20);
         for w in report.log_likelihoods.windows(2) {
             assert!(w[1] >= w[0] - 1e-9, "{w:?}");
@@ -304,5 +345,42 @@ mod tests {
             (means[0] + 0.9).abs() < 0.2 && (means[1] - 3.0).abs() < 0.1,
             "{means:?}"
         );
+    }
+
+    /// Settings that cannot be fitted with, and sequences that are not whole observations,
+    /// are refused before any iteration, with every problem listed, and the model unchanged.
+    #[test]
+    fn bad_settings_and_ragged_sequences_are_refused_and_leave_the_model_unchanged() {
+        let mut hmm = Hmm::new(
+            &[0.5, 0.5],
+            &[0.5, 0.5, 0.5, 0.5],
+            Emission::gaussian(2, vec![0.0, 0.0, 1.0, 1.0], vec![1.0; 4]),
+        )
+        .unwrap();
+        let before = hmm.clone();
+        let data = [0.0, 0.1, 1.0, 0.9];
+        let bad = BaumWelch {
+            iterations: 0,
+            tolerance: Some(f64::NAN),
+            variance_floor: 0.0,
+            ..Default::default()
+        };
+        match bad.fit(&mut hmm, &[&data]) {
+            Err(HmmError::Settings(p)) => assert_eq!(p.len(), 3, "{p:?}"),
+            other => panic!("{other:?}"),
+        }
+        let ragged = [0.0, 0.1, 1.0];
+        match BaumWelch::default().fit(&mut hmm, &[&data, &ragged]) {
+            Err(HmmError::Ragged {
+                sequence,
+                values,
+                dim,
+            }) => {
+                assert_eq!((sequence, values, dim), (1, 3, 2))
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(hmm, before);
+        assert!(BaumWelch::default().fit(&mut hmm, &[&data]).is_ok());
     }
 }
