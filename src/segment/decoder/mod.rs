@@ -93,6 +93,10 @@ pub struct Decoder {
     emitted: Vec<bool>,
     /// Each action's best token that may leave now.
     exits: Vec<Token>,
+    /// The actions whose exit is possible this frame (scratch, as long as the paths).
+    live_exits: Vec<usize>,
+    /// The tokens the path being stepped may switch from (scratch, as long as the paths).
+    switchers: Vec<Token>,
     frame: u64,
 }
 
@@ -152,6 +156,8 @@ impl Decoder {
             emission: vec![0.0; total],
             emitted: vec![false; models.len()],
             exits: vec![NONE; models.len()],
+            live_exits: Vec::with_capacity(models.len()),
+            switchers: Vec::with_capacity(models.len()),
             frame: 0,
         }
     }

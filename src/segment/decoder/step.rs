@@ -20,6 +20,13 @@ impl Decoder {
             .copied()
             .fold(NONE, |b, tok| if tok.score > b.score { tok } else { b });
         self.find_exits(models.len(), t);
+        // The exits that can win anything (an impossible one never does), once a frame.
+        self.live_exits.clear();
+        for a in 1..models.len() {
+            if self.exits[a].score > f64::NEG_INFINITY {
+                self.live_exits.push(a);
+            }
+        }
         for (m, hmm) in models.iter().enumerate() {
             let hmm: &Hmm = hmm.borrow();
             let n = hmm.states();
@@ -32,8 +39,9 @@ impl Decoder {
             for (k, j) in self.states(m).enumerate() {
                 self.emission[j] = hmm.emission.log_prob(k, obs);
             }
+            self.find_switchers(models.len(), m, t);
             for j in 0..n {
-                let mut best = self.best_into(models.len(), m, hmm, j, t, from_background);
+                let mut best = self.best_into(m, hmm, j, t, from_background);
                 best.score += self.emission[base + j];
                 self.next[base + j] = best;
             }
@@ -94,15 +102,7 @@ impl Decoder {
     /// background), from the background's best (into an enterable action path), or by a switch
     /// from another path of the same action.
     #[inline]
-    fn best_into(
-        &self,
-        paths: usize,
-        m: usize,
-        hmm: &Hmm,
-        j: usize,
-        t: u64,
-        from_background: Token,
-    ) -> Token {
+    fn best_into(&self, m: usize, hmm: &Hmm, j: usize, t: u64, from_background: Token) -> Token {
         let n = hmm.states();
         let tokens = &self.tokens[self.offsets[m]..self.offsets[m] + n];
         // The best predecessor by score alone; its token is copied once.
@@ -122,7 +122,7 @@ impl Decoder {
             NONE
         };
         if m == 0 {
-            for a in 1..paths {
+            for &a in &self.live_exits {
                 let tok = self.exits[a];
                 let score = tok.score + self.exit + hmm.log_start()[j];
                 if score > best.score {
@@ -148,19 +148,33 @@ impl Decoder {
                 last: from_background.last,
             };
         }
-        if self.switch > f64::NEG_INFINITY {
-            for other in 1..paths {
-                if other == m || self.group[other] != self.group[m] {
-                    continue;
-                }
-                let tok = self.model_best[other];
-                let score = tok.score + self.switch + hmm.log_start()[j];
-                if score > best.score && t - tok.start >= self.switch_after {
-                    best = Token { score, ..tok };
-                }
+        for tok in &self.switchers {
+            let score = tok.score + self.switch + hmm.log_start()[j];
+            if score > best.score {
+                best = Token { score, ..*tok };
             }
         }
         best
+    }
+
+    /// The tokens path `m` may switch from at frame `t`, in path order: the best of each other
+    /// path of its action that has lasted `switch_after` (the same for every state of `m`, so
+    /// found once, not per state; an impossible one never wins and is left out).
+    fn find_switchers(&mut self, paths: usize, m: usize, t: u64) {
+        self.switchers.clear();
+        if m == 0 || self.switch == f64::NEG_INFINITY {
+            return;
+        }
+        for other in 1..paths {
+            let tok = self.model_best[other];
+            if other != m
+                && self.group[other] == self.group[m]
+                && tok.score > f64::NEG_INFINITY
+                && t - tok.start >= self.switch_after
+            {
+                self.switchers.push(tok);
+            }
+        }
     }
 
     /// Keeps scores near 0 so a long stream never underflows, and drops paths reached only
