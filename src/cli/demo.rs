@@ -121,9 +121,7 @@ fn check_args(args: &DemoArgs) -> anyhow::Result<()> {
             .into());
         }
     }
-    if !(args.speed > 0.0 && args.speed.is_finite()) {
-        return Err(Reported(format!("--speed {} must be positive", args.speed)).into());
-    }
+    motif::sources::replay::Pace::check_speed(args.speed).map_err(|e| Reported(e.to_string()))?;
     Ok(())
 }
 

@@ -201,9 +201,7 @@ pub(super) fn play(
 
 /// `motif replay`.
 pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
-    if !(args.speed > 0.0 && args.speed.is_finite()) {
-        return Err(Reported(format!("--speed {} must be positive", args.speed)).into());
-    }
+    motif::sources::replay::Pace::check_speed(args.speed).map_err(|e| Reported(e.to_string()))?;
     let sidecar = motif::sinks::record::sidecar_path(&args.file);
     if sidecar.is_file() {
         return replay_recording(args, &sidecar);

@@ -61,10 +61,18 @@ impl Pace {
         if !(fps > 0.0 && fps.is_finite()) {
             return Err(ReplayError::Rate(fps));
         }
-        if !(speed > 0.0 && speed.is_finite()) {
-            return Err(ReplayError::Speed(speed));
-        }
+        Pace::check_speed(speed)?;
         Ok(Pace { fps, speed, repeat })
+    }
+
+    /// Whether `speed` is one a replay can run at (positive and finite), before anything is
+    /// read.
+    pub fn check_speed(speed: f64) -> Result<(), ReplayError> {
+        if speed > 0.0 && speed.is_finite() {
+            Ok(())
+        } else {
+            Err(ReplayError::Speed(speed))
+        }
     }
 }
 
