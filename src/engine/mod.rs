@@ -27,13 +27,13 @@ pub mod config;
 pub mod controls;
 mod error;
 pub mod markers;
+mod plan;
 pub mod pool;
 pub mod run;
 mod worker;
 
 use std::collections::{BTreeMap, HashMap};
 use std::io::Write;
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::Instant;
@@ -42,14 +42,12 @@ use crate::codec::osc::{self, FrameRef, Part, Rejection};
 use crate::pipeline::Pipeline;
 use crate::pipeline::event::{Event, SourceReport};
 use crate::pipeline::input::Input;
-use crate::recognizer::Recognizer;
 use crate::segment::SegmenterConfig;
 use crate::sinks::recording::Recordings;
 use crate::sinks::{record, restyled, start, ws};
-use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::sources::vicon;
-use config::{EngineConfig, Rate};
+use config::EngineConfig;
 use crossbeam_channel::{Sender, bounded};
 pub use error::EngineError;
 use error::load_files;
@@ -94,12 +92,8 @@ pub struct Report {
 /// The engine: routes frames to performer pipelines and their events to the sink.
 pub struct Engine {
     config: EngineConfig,
-    segmenter: SegmenterConfig,
-    models: HashMap<PathBuf, Arc<Recognizer>>,
-    skeletons: HashMap<PathBuf, Skeleton>,
-    /// The built-in canonical joint maps (read once: a performer's first frame should not
-    /// parse them again).
-    maps: CanonicalMaps,
+    /// What each performer runs, built from the config at start.
+    plans: plan::Plans,
     /// By name (hashed with foldhash: every frame looks its performer up, and SipHash's
     /// defence against chosen keys is not needed once `limits.max_performers` bounds them).
     performers: HashMap<String, Handle, foldhash::fast::RandomState>,
@@ -138,6 +132,8 @@ impl Engine {
             likelihood_every: config.output.likelihoods_every,
             ..config.segmenter
         };
+        let maps = CanonicalMaps::builtin();
+        let plans = plan::Plans::build(&config, &models, &skeletons, &maps, segmenter)?;
         let restyle_target = match &config.restyle {
             Some(r) => restyled::Target::of(r).map_err(EngineError::Sink)?,
             None => None,
@@ -146,10 +142,7 @@ impl Engine {
             .map_err(|e| EngineError::Sink(format!("cannot start the worker threads: {e}")))?;
         let mut engine = Engine {
             config,
-            segmenter,
-            models,
-            skeletons,
-            maps: CanonicalMaps::builtin(),
+            plans,
             performers: HashMap::default(),
             pool: Some(pool),
             events: Some(started.events),
@@ -164,8 +157,9 @@ impl Engine {
             controls,
         };
         if let Some(v) = engine.config.vicon.clone() {
-            let (skeleton, maps, is_markers) = engine.body(&v.performer)?;
-            let mapper = vicon::ViconMapper::new(&skeleton, &v.objects, v.units_per_mm, &maps)
+            let plan = engine.plans.of(&v.performer);
+            let (skeleton, maps, is_markers) = (&plan.skeleton, &plan.maps, plan.markers);
+            let mapper = vicon::ViconMapper::new(skeleton, &v.objects, v.units_per_mm, maps)
                 .map_err(|message| EngineError::Pipeline {
                     performer: v.performer.clone(),
                     message,
@@ -194,53 +188,23 @@ impl Engine {
         self.clock.elapsed().as_secs_f64()
     }
 
-    /// A performer's skeleton, how its joints are found, and whether it sends marker positions
-    /// (a `markers` list in its entry) rather than joint channels.
-    fn body(&self, name: &str) -> Result<(Skeleton, CanonicalMaps, bool), EngineError> {
-        let entry = self.config.performer(name);
-        let failed = |message: String| EngineError::Pipeline {
-            performer: name.to_string(),
-            message,
-        };
-        match entry.and_then(|p| p.markers.as_ref()) {
-            Some(m) => {
-                let up = entry.map(|p| p.up).unwrap_or_default();
-                let maps = markers::maps(m, up).map_err(|e| failed(e.to_string()))?;
-                let skeleton = markers::skeleton(m).map_err(failed)?;
-                Ok((skeleton, maps, true))
-            }
-            None => {
-                let path = entry
-                    .and_then(|p| p.skeleton.as_ref())
-                    .unwrap_or(&self.config.defaults.skeleton);
-                Ok((self.skeletons[path].clone(), self.maps.clone(), false))
-            }
-        }
-    }
-
     fn add_performer(&mut self, name: &str) -> Result<(), EngineError> {
-        let entry = self.config.performer(name).cloned();
-        let d = &self.config.defaults;
-        let model_path = entry
-            .as_ref()
-            .and_then(|p| p.model.clone())
-            .unwrap_or(d.model.clone());
-        let rate: Rate = entry.as_ref().and_then(|p| p.fps).unwrap_or(d.fps);
-        let model = self.models[&model_path].clone();
         let failed = |message: String| EngineError::Pipeline {
             performer: name.to_string(),
             message,
         };
-        let (skeleton, maps, is_markers) = self.body(name)?;
-        let segmenter = SegmenterConfig {
-            likelihood_every: entry
-                .as_ref()
-                .and_then(|p| p.likelihoods_every)
-                .unwrap_or(self.segmenter.likelihood_every),
-            ..self.segmenter
-        };
-        let mut pipeline = Pipeline::new(name, model, skeleton.clone(), rate, segmenter, maps)
-            .map_err(|e| failed(e.to_string()))?;
+        let plan = self.plans.of(name).clone();
+        let (skeleton, is_markers) = (plan.skeleton.clone(), plan.markers);
+        let model_fps = plan.model.preprocess.fps;
+        let mut pipeline = Pipeline::new(
+            name,
+            plan.model,
+            plan.skeleton,
+            plan.rate,
+            plan.segmenter,
+            plan.maps,
+        )
+        .map_err(|e| failed(e.to_string()))?;
         let mut restyled = None;
         if let Some(r) = &self.config.restyle {
             let tap = match (&self.config.record, &mut self.recordings) {
@@ -297,7 +261,7 @@ impl Engine {
             metrics: self.metrics.clone(),
             clock: self.clock,
             report_every_s: self.config.limits.report_every_s,
-            model_fps: self.models[&model_path].preprocess.fps,
+            model_fps,
             last_report: Instant::now(),
             taken: 0,
             stale: false,

@@ -383,9 +383,4 @@ impl EngineConfig {
             }
         }
     }
-
-    /// The declared entry of `name`, if any.
-    pub fn performer(&self, name: &str) -> Option<&PerformerConfig> {
-        self.performers.iter().find(|p| p.name == name)
-    }
 }
