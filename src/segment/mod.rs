@@ -40,7 +40,6 @@ mod settle;
 
 pub use config::{InputCounts, SegmenterConfig};
 pub use event::{Event, Segment};
-
 use std::sync::Arc;
 
 use crate::model::hmm::{Hmm, OnlineForward};
@@ -69,7 +68,6 @@ pub enum SegmentError {
 /// The online segmentation stage. Built once; [`Self::process`] allocates nothing.
 #[derive(Debug, Clone)]
 pub struct Segmenter {
-    /// The models are the recognizer's, shared (not copied) by every performer's segmenter.
     models: Vec<Arc<Hmm>>,
     /// The decoder's models: the background, then each action's paths.
     paths: Vec<Arc<Hmm>>,
