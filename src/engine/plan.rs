@@ -7,8 +7,8 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use super::EngineError;
 use super::config::{EngineConfig, PerformerConfig, Rate};
+use super::error::EngineError;
 use super::markers;
 use crate::recognizer::Recognizer;
 use crate::segment::SegmenterConfig;
