@@ -13,7 +13,7 @@
 //! `MOTIF_ICOUNT_STAGE` is `fk` (one forward-kinematics solve per frame, the baseline),
 //! `segment` (the online segmenter, default settings), `rotation` or `euler` (live
 //! re-stylisation, masculine → feminine at full weight), or `pipeline` (a performer's whole
-//! pipeline as the soak drives it: the shipped session at 120 fps, 6,747 frames a pass). The same file, built against another
+//! pipeline as the soak drives it: the shipped session at 120 fps, 2,249 frames a pass). The same file, built against another
 //! commit (a worktree with this file and its `[[bench]]` entry added), gives that build's
 //! counts; `docs/PERFORMANCE.md` has both.
 
