@@ -67,3 +67,53 @@ fn online_decisions_give_the_same_segments_and_scores_as_scoring_at_once() {
     assert_eq!(online.decisions(), (segments as u64, 0));
     assert_eq!(at_once.decisions(), (0, segments as u64));
 }
+
+#[test]
+fn decisions_are_the_same_when_the_online_scores_run_in_spare_time() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let clip = Clip::read(root.join("replay/sessions/walk-run-dash-walk.bvh.gz")).unwrap();
+    let model = Recognizer::load(&root.join("models/default.motif")).unwrap();
+    let motion = resample::resample(&clip.skeleton, &clip.motion, model.preprocess.fps).unwrap();
+    let frames: Vec<Vec<f64>> = (0..2)
+        .flat_map(|_| motion.frames().map(<[f64]>::to_vec))
+        .collect();
+    let maps = CanonicalMaps::builtin();
+    let config = SegmenterConfig::default();
+    let mut plain = Segmenter::new(&model, &clip.skeleton, &maps, config).unwrap();
+    let expected = run(&mut plain, &frames);
+    // As a 120 fps stream into the 30 fps model calls it: three spare frames after each one.
+    let mut spared = Segmenter::new(&model, &clip.skeleton, &maps, config).unwrap();
+    let mut got = Vec::new();
+    for frame in &frames {
+        spared.process(frame, |s, e| {
+            let scores = match e {
+                Event::Segment(seg) => (
+                    s.segment_scores().to_vec(),
+                    s.style_scores(seg.action).to_vec(),
+                ),
+                _ => (Vec::new(), Vec::new()),
+            };
+            got.push((e, scores.0, scores.1));
+        });
+        (0..3).for_each(|_| spared.spare());
+    }
+    spared.flush(|s, e| {
+        if let Event::Segment(seg) = e {
+            let styles = s.style_scores(seg.action).to_vec();
+            got.push((e, s.segment_scores().to_vec(), styles));
+        }
+    });
+    let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+    assert_eq!(got.len(), expected.len());
+    for (x, y) in got.iter().zip(&expected) {
+        assert_eq!(x.0, y.0);
+        assert_eq!(bits(&x.1), bits(&y.1), "action scores at {:?}", x.0);
+        assert_eq!(bits(&x.2), bits(&y.2), "style scores at {:?}", x.0);
+    }
+    let segments = got
+        .iter()
+        .filter(|(e, ..)| matches!(e, Event::Segment(_)))
+        .count() as u64;
+    assert!(segments >= 5, "{segments} segments in two sessions");
+    assert_eq!(spared.decisions(), (segments, 0));
+}

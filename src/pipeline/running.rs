@@ -188,10 +188,15 @@ impl Running {
                 }
             }
         }
+        let before = *out_next;
         resampler.process(&input.values, |frame| {
             segmenter.process_numbered(*out_next, frame, &mut emit);
             *out_next += 1;
         });
+        if *out_next == before {
+            // A frame between two of the model's: the last one's deferred work runs now.
+            segmenter.spare();
+        }
         previous.copy_from_slice(&input.values);
         *last = Some(input.number);
     }

@@ -235,4 +235,32 @@ mod tests {
         let background = &model.background.as_ref().unwrap().hmm;
         assert!(Arc::ptr_eq(&a.paths[0], background));
     }
+
+    /// An observation inside an action leaves its online scores' step for later, and
+    /// `spare` runs it (the same results either way: `tests/segment_decisions.rs`).
+    #[test]
+    fn an_observations_online_step_waits_for_spare_time() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let model = Recognizer::load(&root.join("models/default.motif")).unwrap();
+        let clip =
+            crate::clip::Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"))
+                .unwrap();
+        let motion =
+            crate::transforms::resample::resample(&clip.skeleton, &clip.motion, 30.0).unwrap();
+        let maps = CanonicalMaps::builtin();
+        let mut s =
+            Segmenter::new(&model, &clip.skeleton, &maps, SegmenterConfig::default()).unwrap();
+        let due = |s: &Segmenter| s.online.as_ref().is_some_and(|o| o.is_due());
+        let mut waited = 0;
+        for frame in motion.frames() {
+            s.process(frame, |_, _| {});
+            if due(&s) {
+                waited += 1;
+                s.spare();
+                assert!(!due(&s), "spare ran the step");
+            }
+        }
+        // The walk is an action for most of the clip's observations.
+        assert!(waited > motion.len() / 2, "{waited} of {}", motion.len());
+    }
 }

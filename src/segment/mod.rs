@@ -203,6 +203,7 @@ impl Segmenter {
     }
 
     fn decide(&mut self, span: Span) -> Segment {
+        self.catch_up();
         let n = self.styles[span.action].len();
         let online = self
             .online
@@ -337,6 +338,7 @@ impl Segmenter {
 
     /// Runs a checked frame through the stage.
     fn take(&mut self, number: u64, frame: &[f64], emit: &mut impl FnMut(&Self, Event)) {
+        self.catch_up();
         if frame == self.previous.as_slice() {
             self.counts.repeated += 1;
         }
@@ -383,8 +385,9 @@ impl Segmenter {
         self.likelihoods_if_due(model, start, now, emit);
     }
 
-    /// Runs the online scores of the segment a decision will come for next: the best path's
-    /// last segment while it is not yet emitted, else the action it is in.
+    /// Asks for the online scores of the segment a decision will come for next (the best
+    /// path's last segment while it is not yet emitted, else the action it is in), run by
+    /// [`Self::catch_up`].
     fn follow(&mut self, model: usize, start: u64, last: Option<Span>, now: u64) {
         let target = match last {
             Some(span) if self.is_new(span) => Some(Target {
@@ -400,9 +403,14 @@ impl Segmenter {
             _ => None,
         };
         if let (Some(target), Some(online)) = (target, &mut self.online) {
-            online.advance(
-                target,
-                now,
+            online.want(target, now);
+        }
+    }
+
+    /// Runs the online scores' step that the last observation asked for, if it has not run.
+    fn catch_up(&mut self) {
+        if let Some(online) = &mut self.online {
+            online.run_due(
                 &self.ring,
                 self.dim,
                 &self.models,
@@ -412,52 +420,12 @@ impl Segmenter {
         }
     }
 
-    /// An `onset` once the best path has been inside action `model` (since observation
-    /// `start`) for `onset_s`.
-    fn onset_if_due(
-        &mut self,
-        model: usize,
-        start: u64,
-        now: u64,
-        emit: &mut impl FnMut(&Self, Event),
-    ) {
-        if model > 0
-            && now.saturating_sub(start) >= (self.config.onset_s * self.fps) as u64
-            && self.onset != Some((model, start))
-        {
-            // The same action still under way, from another start on the best path: only the
-            // estimate of where it began moved, so nothing is sent (the segment will say where);
-            // the onset now stands for this path.
-            self.onset = Some((model, start));
-            let moved = match self.pending.as_mut() {
-                Some(p) if p.action == model => {
-                    p.start = start;
-                    p.at = now;
-                    true
-                }
-                _ => false,
-            };
-            if !moved {
-                if self.pending.is_some() {
-                    self.cancel(emit);
-                }
-                let start_frame = self.first_frame(start, now).saturating_sub(self.lag);
-                self.pending = Some(Pending {
-                    action: model,
-                    start,
-                    at: now,
-                    start_frame,
-                });
-                emit(
-                    self,
-                    Event::Onset {
-                        action: model,
-                        start_frame,
-                        frame: self.frames - 1,
-                    },
-                );
-            }
-        }
+    /// Does now the part of the last observation's work that no event waits for (the online
+    /// scores' step, about a third of an observation's cost), else done at the next frame or
+    /// decision. A stream faster than the model calls it on the frames that give the
+    /// segmenter no frame, to spread the cost; the events are the same either way.
+    pub fn spare(&mut self) {
+        self.catch_up();
     }
 
     /// A `likelihoods` event every `likelihood_every` frames: each model's normalised

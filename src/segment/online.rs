@@ -8,6 +8,12 @@
 //! from the start of the action on the decoder's best path, at most [`STEPS`] observations a
 //! frame, so a decision only reads them.
 //!
+//! A step of the passes is asked for with each observation ([`OnlineScores::want`]) and run
+//! later ([`OnlineScores::run_due`]): before the next observation or decision, or in the spare
+//! time of a stream faster than the model (at 120 fps into a 30 fps model, the frames between
+//! observations), so the observation's own frame carries only the decoder's step. Performers
+//! whose observations fall on the same frames then do not pile the passes onto one frame.
+//!
 //! The result is the same to the bit: each pass starts afresh at the segment's first
 //! observation and takes the same observations in the same order as scoring the segment at
 //! once would. When the decided segment is not the one followed (the best path changed its
@@ -56,6 +62,8 @@ pub struct OnlineScores {
     /// at the decoder's observation.
     action_paths: Vec<Option<usize>>,
     style_paths: Vec<Vec<Option<usize>>>,
+    /// The passes asked for and not yet run: the target and the decoder's last observation.
+    due: Option<(Target, u64)>,
 }
 
 impl OnlineScores {
@@ -90,19 +98,49 @@ impl OnlineScores {
             capacity,
             action_paths,
             style_paths: style_path,
+            due: None,
         }
     }
 
     /// Follows nothing (after a restart of the stream).
     pub fn reset(&mut self) {
         self.followed = None;
+        self.due = None;
+    }
+
+    /// Asks for the passes of `target` up to observation `now`, the decoder's last, to run at
+    /// [`Self::run_due`]: before the next observation or decision, or earlier in spare time.
+    pub fn want(&mut self, target: Target, now: u64) {
+        self.due = Some((target, now));
+    }
+
+    /// Whether passes are asked for and not yet run.
+    #[cfg(test)]
+    pub(super) fn is_due(&self) -> bool {
+        self.due.is_some()
+    }
+
+    /// Runs the passes [`Self::want`] asked for, if they have not run yet (see
+    /// [`Self::advance`] for the arguments, which must be as they were then: the decoder and
+    /// the ring not yet given another observation).
+    pub fn run_due(
+        &mut self,
+        ring: &[f64],
+        dim: usize,
+        models: &[Arc<Hmm>],
+        styles: &[Vec<(String, Arc<Hmm>)>],
+        decoder: &Decoder,
+    ) {
+        if let Some((target, now)) = self.due.take() {
+            self.advance(target, now, ring, dim, models, styles, decoder);
+        }
     }
 
     /// Follows `target` and takes up to [`STEPS`] of its observations not yet taken (until
     /// `target.end`). `ring` holds the last `capacity` observations of `dim` values, slot
     /// `k % capacity`; `now` is the last one stored, the one `decoder` last took.
     #[allow(clippy::too_many_arguments)]
-    pub fn advance(
+    fn advance(
         &mut self,
         target: Target,
         now: u64,

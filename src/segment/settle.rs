@@ -1,7 +1,9 @@
-//! How decided segments and onsets are settled: a segment is emitted once, an onset it does not
-//! confirm is cancelled, and the end of the stream settles whatever is still open.
+//! How onsets and decided segments are sent and settled: an onset once the best path has been
+//! in an action long enough, a segment emitted once, an onset it does not confirm cancelled,
+//! and at the end of the stream whatever is still open settled.
 
 use super::decoder::Span;
+use super::event::Pending;
 use super::{Event, Segmenter};
 
 impl Segmenter {
@@ -64,5 +66,53 @@ impl Segmenter {
             );
         }
         self.cancel(&mut emit);
+    }
+
+    /// An `onset` once the best path has been inside action `model` (since observation
+    /// `start`) for `onset_s`.
+    pub(super) fn onset_if_due(
+        &mut self,
+        model: usize,
+        start: u64,
+        now: u64,
+        emit: &mut impl FnMut(&Self, Event),
+    ) {
+        if model > 0
+            && now.saturating_sub(start) >= (self.config.onset_s * self.fps) as u64
+            && self.onset != Some((model, start))
+        {
+            // The same action still under way, from another start on the best path: only the
+            // estimate of where it began moved, so nothing is sent (the segment will say where);
+            // the onset now stands for this path.
+            self.onset = Some((model, start));
+            let moved = match self.pending.as_mut() {
+                Some(p) if p.action == model => {
+                    p.start = start;
+                    p.at = now;
+                    true
+                }
+                _ => false,
+            };
+            if !moved {
+                if self.pending.is_some() {
+                    self.cancel(emit);
+                }
+                let start_frame = self.first_frame(start, now).saturating_sub(self.lag);
+                self.pending = Some(Pending {
+                    action: model,
+                    start,
+                    at: now,
+                    start_frame,
+                });
+                emit(
+                    self,
+                    Event::Onset {
+                        action: model,
+                        start_frame,
+                        frame: self.frames - 1,
+                    },
+                );
+            }
+        }
     }
 }
