@@ -6,8 +6,8 @@
 //! before any frame, every 10 s and at the end. Baseline in the same run: the one-way loopback
 //! UDP latency of a datagram of the same size (ping-pong / 2).
 //!
-//! `cargo bench --bench soak`; `MOTIF_SOAK_SECONDS` and `MOTIF_SOAK_PERFORMERS` change the
-//! defaults, and `MOTIF_SOAK_BIN` soaks another build's `motif` with the same senders. Not part
+//! `cargo bench --bench soak`; `MOTIF_SOAK_SECONDS`, `MOTIF_SOAK_PERFORMERS` and
+//! `MOTIF_SOAK_WORKERS` (the engine's `limits.workers`, 0: one per core) change the defaults, and `MOTIF_SOAK_BIN` soaks another build's `motif` with the same senders. Not part
 //! of the test suite (it takes ten minutes). Ends with a verdict: no frame
 //! dropped or lost, the worst performer's p99 within `MOTIF_SOAK_P99_MS` (default 2 ms up to 16
 //! performers, 5 ms above), the thread count the same at the end as before any frame, and
@@ -87,6 +87,8 @@ fn loopback_baseline(size: usize) -> (f64, f64) {
 fn main() {
     let seconds = env("MOTIF_SOAK_SECONDS", 600);
     let performers = env("MOTIF_SOAK_PERFORMERS", 16);
+    // The engine's worker threads (0, the engine's default: one per core).
+    let workers = env("MOTIF_SOAK_WORKERS", 0);
     let fps = 120.0;
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let clip = Clip::read(root.join("replay/sessions/walk-run-dash-walk.bvh.gz")).unwrap();
@@ -98,7 +100,8 @@ fn main() {
         &config,
         format!(
             "[osc]\nbind = \"127.0.0.1:0\"\n[defaults]\nmodel = {:?}\nskeleton = {:?}\nfps = 120\n\
-             [output]\njsonl = {:?}\n[limits]\nreport_every_s = 0\nmax_performers = {performers}\n",
+             [output]\njsonl = {:?}\n[limits]\nreport_every_s = 0\nmax_performers = {performers}\n\
+             workers = {workers}\n",
             root.join("models/default.motif"),
             root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"),
             events
