@@ -94,12 +94,7 @@ impl Task {
     fn frame(&mut self, input: Input) {
         self.taken += 1;
         if let Some(r) = &mut self.recorder {
-            let stamp = Stamp {
-                number: input.number,
-                capture_time: input.capture_time,
-                arrival: input.arrival,
-            };
-            r.push(stamp, &input.values);
+            r.push(Stamp::from(&input), &input.values);
         }
         let arrival = input.arrival;
         self.pipeline.process(&input, &mut self.outputs);

@@ -12,6 +12,8 @@ use std::path::{Path, PathBuf};
 
 use crate::codec::bvh::{self, Precision, WriteOptions};
 use crate::frame::Motion;
+use crate::pipeline::Restyled;
+use crate::pipeline::input::Input;
 use crate::skeleton::Skeleton;
 
 /// The sidecar file next to a recorded BVH.
@@ -130,6 +132,26 @@ pub struct Stamp {
     pub capture_time: Option<f64>,
     /// Arrival time (seconds on the engine's clock).
     pub arrival: f64,
+}
+
+impl From<&Input> for Stamp {
+    fn from(input: &Input) -> Stamp {
+        Stamp {
+            number: input.number,
+            capture_time: input.capture_time,
+            arrival: input.arrival,
+        }
+    }
+}
+
+impl From<&Restyled> for Stamp {
+    fn from(frame: &Restyled) -> Stamp {
+        Stamp {
+            number: frame.number,
+            capture_time: frame.capture_time,
+            arrival: frame.arrival,
+        }
+    }
 }
 
 /// Reads a sidecar written by [`Recorder`].

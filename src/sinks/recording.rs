@@ -111,6 +111,7 @@ impl Recordings {
             takes: self.takes.clone(),
             spare,
             start: Some(Take::Start(id, entry, later)),
+            lost: 0,
         };
         if opens_now {
             tap.begin();
@@ -135,6 +136,9 @@ pub struct Tap {
     spare: Receiver<Vec<f64>>,
     /// The start, until it is sent (at the first frame for a recording opened then).
     start: Option<Take>,
+    /// Frames the recorder thread could not take (it is gone: after a panic there, or for
+    /// frames pushed after [`Recordings::finish`]).
+    lost: u64,
 }
 
 impl Tap {
@@ -150,11 +154,23 @@ impl Tap {
         let mut buffer = self.spare.try_recv().unwrap_or_default();
         buffer.clear();
         buffer.extend_from_slice(values);
-        let _ = self.takes.send(Take::Frame(self.id, stamp, buffer));
+        if self
+            .takes
+            .send(Take::Frame(self.id, stamp, buffer))
+            .is_err()
+        {
+            self.lost += 1;
+            if self.lost == 1 {
+                tracing::error!("the recorder thread has stopped: this recording loses its frames");
+            }
+        }
     }
 
     /// Completes the recording at `fps` (nothing, if it never had a frame to open it).
     pub fn finish(self, fps: f64) {
+        if self.lost > 0 {
+            tracing::error!(lost = self.lost, "frames not recorded");
+        }
         if self.start.is_none() {
             let _ = self.takes.send(Take::Close(self.id, fps));
         }
@@ -265,5 +281,28 @@ mod tests {
             }
         }
         assert!(!dir.path().join("p2.restyled.bvh").exists());
+    }
+
+    /// A tap whose recorder thread has gone counts the frames it could not hand over.
+    #[test]
+    fn a_tap_counts_the_frames_a_stopped_recorder_thread_did_not_take() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let clip =
+            crate::clip::Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"))
+                .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let mut recordings = Recordings::start().unwrap();
+        let now = Recorder::new(dir.path(), "p1", &clip.skeleton).unwrap();
+        let mut tap = recordings.open("p1", now);
+        recordings.finish();
+        for i in 0..3 {
+            let stamp = Stamp {
+                number: i,
+                capture_time: None,
+                arrival: 0.0,
+            };
+            tap.push(stamp, clip.motion.frame(i as usize));
+        }
+        assert_eq!(tap.lost, 3);
     }
 }

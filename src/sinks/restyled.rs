@@ -92,12 +92,7 @@ impl RestyledOut {
             }
         }
         if let Some(r) = &mut self.recording {
-            let stamp = Stamp {
-                number: frame.number,
-                capture_time: frame.capture_time,
-                arrival: frame.arrival,
-            };
-            r.push(stamp, &frame.values);
+            r.push(Stamp::from(frame), &frame.values);
         }
     }
 
