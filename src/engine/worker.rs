@@ -123,7 +123,13 @@ impl Task {
         if let Ok(mut map) = self.metrics.performers.lock() {
             let mut c = self.pipeline.counts();
             c.dropped = self.shared.dropped.load(Ordering::Relaxed);
-            map.insert(self.performer.clone(), c);
+            // The name is copied once, when the performer first appears.
+            match map.get_mut(&self.performer) {
+                Some(entry) => *entry = c,
+                None => {
+                    map.insert(self.performer.clone(), c);
+                }
+            }
         }
     }
 
