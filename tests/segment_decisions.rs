@@ -7,8 +7,10 @@ use motif::segment::{Event, Segmenter, SegmenterConfig};
 use motif::skeleton::canonical::CanonicalMaps;
 use motif::transforms::resample;
 
-/// Every event of `segmenter` over `frames`, with each segment's action and style scores.
-fn run(segmenter: &mut Segmenter, frames: &[Vec<f64>]) -> Vec<(Event, Vec<f64>, Vec<f64>)> {
+/// Every event of `segmenter` over `frames`, with each segment's action and style scores;
+/// `spares` calls of [`Segmenter::spare`] after each frame (3: as a 120 fps stream into a 30
+/// fps model calls it).
+fn run(segmenter: &mut Segmenter, frames: &[Vec<f64>], spares: usize) -> Outcome {
     let mut out = Vec::new();
     for frame in frames {
         segmenter.process(frame, |s, e| {
@@ -21,6 +23,7 @@ fn run(segmenter: &mut Segmenter, frames: &[Vec<f64>]) -> Vec<(Event, Vec<f64>, 
             };
             out.push((e, scores, styles));
         });
+        (0..spares).for_each(|_| segmenter.spare());
     }
     segmenter.flush(|s, e| {
         if let Event::Segment(seg) = e {
@@ -31,89 +34,64 @@ fn run(segmenter: &mut Segmenter, frames: &[Vec<f64>]) -> Vec<(Event, Vec<f64>, 
     out
 }
 
-#[test]
-fn online_decisions_give_the_same_segments_and_scores_as_scoring_at_once() {
+/// The default model, the shipped session's clip, and its frames `times` over at the model's
+/// rate.
+fn session(times: usize) -> (Recognizer, Clip, Vec<Vec<f64>>) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let clip = Clip::read(root.join("replay/sessions/walk-run-dash-walk.bvh.gz")).unwrap();
     let model = Recognizer::load(&root.join("models/default.motif")).unwrap();
     let motion = resample::resample(&clip.skeleton, &clip.motion, model.preprocess.fps).unwrap();
-    // The session three times over, so later decisions follow earlier ones on one stream.
-    let frames: Vec<Vec<f64>> = (0..3)
+    let frames = (0..times)
         .flat_map(|_| motion.frames().map(<[f64]>::to_vec))
         .collect();
+    (model, clip, frames)
+}
+
+fn segmenter(model: &Recognizer, clip: &Clip) -> Segmenter {
     let maps = CanonicalMaps::builtin();
-    let config = SegmenterConfig::default();
-    let mut online = Segmenter::new(&model, &clip.skeleton, &maps, config).unwrap();
-    let mut at_once = Segmenter::new(&model, &clip.skeleton, &maps, config)
-        .unwrap()
-        .scoring_at_once();
-    let a = run(&mut online, &frames);
-    let b = run(&mut at_once, &frames);
-    let segments = a
-        .iter()
-        .filter(|(e, ..)| matches!(e, Event::Segment(_)))
-        .count();
-    // Walk, run, walk each time; a walk that ends one session runs on into the next.
-    assert!(segments >= 7, "{segments} segments in three sessions");
+    Segmenter::new(model, &clip.skeleton, &maps, SegmenterConfig::default()).unwrap()
+}
+
+type Outcome = Vec<(Event, Vec<f64>, Vec<f64>)>;
+
+/// The same events, and each segment's scores bit for bit (`==` on f64 would let -0.0 and
+/// 0.0 pass as one); returns the number of segments.
+fn assert_same(a: &Outcome, b: &Outcome) -> u64 {
     assert_eq!(a.len(), b.len());
-    for (x, y) in a.iter().zip(&b) {
+    let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+    for (x, y) in a.iter().zip(b) {
         assert_eq!(x.0, y.0);
-        // Bit for bit (`==` on f64 would let -0.0 and 0.0 pass as one).
-        let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&x.1), bits(&y.1), "action scores at {:?}", x.0);
         assert_eq!(bits(&x.2), bits(&y.2), "style scores at {:?}", x.0);
     }
+    a.iter()
+        .filter(|(e, ..)| matches!(e, Event::Segment(_)))
+        .count() as u64
+}
+
+#[test]
+fn online_decisions_give_the_same_segments_and_scores_as_scoring_at_once() {
+    // The session three times over, so later decisions follow earlier ones on one stream.
+    let (model, clip, frames) = session(3);
+    let mut online = segmenter(&model, &clip);
+    let mut at_once = segmenter(&model, &clip).scoring_at_once();
+    let a = run(&mut online, &frames, 0);
+    let b = run(&mut at_once, &frames, 0);
+    let segments = assert_same(&a, &b);
+    // Walk, run, walk each time; a walk that ends one session runs on into the next.
+    assert!(segments >= 7, "{segments} segments in three sessions");
     // Every decision of the session read the online scores; none scored at once.
-    assert_eq!(online.decisions(), (segments as u64, 0));
-    assert_eq!(at_once.decisions(), (0, segments as u64));
+    assert_eq!(online.decisions(), (segments, 0));
+    assert_eq!(at_once.decisions(), (0, segments));
 }
 
 #[test]
 fn decisions_are_the_same_when_the_online_scores_run_in_spare_time() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let clip = Clip::read(root.join("replay/sessions/walk-run-dash-walk.bvh.gz")).unwrap();
-    let model = Recognizer::load(&root.join("models/default.motif")).unwrap();
-    let motion = resample::resample(&clip.skeleton, &clip.motion, model.preprocess.fps).unwrap();
-    let frames: Vec<Vec<f64>> = (0..2)
-        .flat_map(|_| motion.frames().map(<[f64]>::to_vec))
-        .collect();
-    let maps = CanonicalMaps::builtin();
-    let config = SegmenterConfig::default();
-    let mut plain = Segmenter::new(&model, &clip.skeleton, &maps, config).unwrap();
-    let expected = run(&mut plain, &frames);
-    // As a 120 fps stream into the 30 fps model calls it: three spare frames after each one.
-    let mut spared = Segmenter::new(&model, &clip.skeleton, &maps, config).unwrap();
-    let mut got = Vec::new();
-    for frame in &frames {
-        spared.process(frame, |s, e| {
-            let scores = match e {
-                Event::Segment(seg) => (
-                    s.segment_scores().to_vec(),
-                    s.style_scores(seg.action).to_vec(),
-                ),
-                _ => (Vec::new(), Vec::new()),
-            };
-            got.push((e, scores.0, scores.1));
-        });
-        (0..3).for_each(|_| spared.spare());
-    }
-    spared.flush(|s, e| {
-        if let Event::Segment(seg) = e {
-            let styles = s.style_scores(seg.action).to_vec();
-            got.push((e, s.segment_scores().to_vec(), styles));
-        }
-    });
-    let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
-    assert_eq!(got.len(), expected.len());
-    for (x, y) in got.iter().zip(&expected) {
-        assert_eq!(x.0, y.0);
-        assert_eq!(bits(&x.1), bits(&y.1), "action scores at {:?}", x.0);
-        assert_eq!(bits(&x.2), bits(&y.2), "style scores at {:?}", x.0);
-    }
-    let segments = got
-        .iter()
-        .filter(|(e, ..)| matches!(e, Event::Segment(_)))
-        .count() as u64;
+    let (model, clip, frames) = session(2);
+    let expected = run(&mut segmenter(&model, &clip), &frames, 0);
+    let mut spared = segmenter(&model, &clip);
+    let got = run(&mut spared, &frames, 3);
+    let segments = assert_same(&got, &expected);
     assert!(segments >= 5, "{segments} segments in two sessions");
     assert_eq!(spared.decisions(), (segments, 0));
 }

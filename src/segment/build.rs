@@ -202,15 +202,21 @@ impl Segmenter {
 mod tests {
     use super::*;
 
-    /// Performers on one model read one copy of its HMMs: a second segmenter built from the
-    /// same recognizer holds the same models, not copies (256 copies did not stay in cache).
-    #[test]
-    fn segmenters_of_one_recognizer_share_its_models() {
+    /// The default model and a shipped walk.
+    fn default_model_and_walk() -> (Recognizer, crate::clip::Clip) {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         let model = Recognizer::load(&root.join("models/default.motif")).unwrap();
         let clip =
             crate::clip::Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"))
                 .unwrap();
+        (model, clip)
+    }
+
+    /// Performers on one model read one copy of its HMMs: a second segmenter built from the
+    /// same recognizer holds the same models, not copies (256 copies did not stay in cache).
+    #[test]
+    fn segmenters_of_one_recognizer_share_its_models() {
+        let (model, clip) = default_model_and_walk();
         let maps = CanonicalMaps::builtin();
         let build =
             || Segmenter::new(&model, &clip.skeleton, &maps, SegmenterConfig::default()).unwrap();
@@ -240,11 +246,7 @@ mod tests {
     /// `spare` runs it (the same results either way: `tests/segment_decisions.rs`).
     #[test]
     fn an_observations_online_step_waits_for_spare_time() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let model = Recognizer::load(&root.join("models/default.motif")).unwrap();
-        let clip =
-            crate::clip::Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"))
-                .unwrap();
+        let (model, clip) = default_model_and_walk();
         let motion =
             crate::transforms::resample::resample(&clip.skeleton, &clip.motion, 30.0).unwrap();
         let maps = CanonicalMaps::builtin();

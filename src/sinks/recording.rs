@@ -229,10 +229,8 @@ fn write(takes: Receiver<Take>) {
 mod tests {
     use super::*;
 
-    /// Frames pushed on two workers' taps land in their files in order, the lazy one only
-    /// once it has a frame, and `finish` returns with both BVHs written.
-    #[test]
-    fn taps_record_every_frame_in_order_and_finish_writes_the_files() {
+    /// A shipped clip, a folder, the recorder thread and a recording of performer `p1` open.
+    fn one_recording() -> (crate::clip::Clip, tempfile::TempDir, Recordings, Tap) {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         let clip =
             crate::clip::Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"))
@@ -240,7 +238,15 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let mut recordings = Recordings::start().unwrap();
         let now = Recorder::new(dir.path(), "p1", &clip.skeleton).unwrap();
-        let mut a = recordings.open("p1", now);
+        let tap = recordings.open("p1", now);
+        (clip, dir, recordings, tap)
+    }
+
+    /// Frames pushed on two workers' taps land in their files in order, the lazy one only
+    /// once it has a frame, and `finish` returns with both BVHs written.
+    #[test]
+    fn taps_record_every_frame_in_order_and_finish_writes_the_files() {
+        let (clip, dir, mut recordings, mut a) = one_recording();
         let mut b = recordings.open_later(
             "p1",
             dir.path().to_path_buf(),
@@ -286,14 +292,7 @@ mod tests {
     /// A tap whose recorder thread has gone counts the frames it could not hand over.
     #[test]
     fn a_tap_counts_the_frames_a_stopped_recorder_thread_did_not_take() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let clip =
-            crate::clip::Clip::read(root.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz"))
-                .unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        let mut recordings = Recordings::start().unwrap();
-        let now = Recorder::new(dir.path(), "p1", &clip.skeleton).unwrap();
-        let mut tap = recordings.open("p1", now);
+        let (clip, _dir, recordings, mut tap) = one_recording();
         recordings.finish();
         for i in 0..3 {
             let stamp = Stamp {
