@@ -69,6 +69,11 @@ fn weighted_squares(x: &[f64], mean: &[f64], precision: &[f64]) -> f64 {
         let d = x - m;
         rest += d * d * p;
     }
+    // The lanes leave the loop as they are (`black_box` returns its argument unchanged).
+    // Without it the compiler plans the final pairing (0 with 1, 2 with 3) into the loop and
+    // shuffles the lanes across registers at every step: 23 instructions per four values
+    // instead of 17, for the same sums.
+    let lanes = std::hint::black_box(lanes);
     (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + rest
 }
 
