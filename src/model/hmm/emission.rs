@@ -49,7 +49,13 @@ pub enum Emission {
 
 /// `Σ_d (x_d − μ_d)² · p_d`, summed in four interleaved lanes so the compiler can use SIMD
 /// (the order of the additions differs from a plain left-to-right sum by rounding only).
-#[inline]
+///
+/// Built twice, for plain x86-64 (two lanes a register) and with AVX (the four in one), and the
+/// AVX build taken where the CPU has it (`multiversion` checks once): the same operations on
+/// the same lanes in the same order, so the same bits (`tests/replay_golden.rs` passes byte
+/// for byte with either), for fewer instructions. FMA is left out: a fused multiply-add rounds
+/// once where this rounds twice.
+#[multiversion::multiversion(targets("x86_64+avx"))]
 fn weighted_squares(x: &[f64], mean: &[f64], precision: &[f64]) -> f64 {
     let mut lanes = [0.0; 4];
     let (xs, ms, ps) = (
