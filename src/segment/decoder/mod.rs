@@ -45,13 +45,22 @@ pub struct Span {
     pub end: u64,
 }
 
+/// Where a path has been: what a token carries beside its score.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Token {
-    score: f64,
+struct Trail {
     /// Start of the current action segment (action states only).
     start: u64,
     /// The last segment this path completed.
     last: Option<Span>,
+}
+
+/// The best path into a state: its score and its trail. The decoder keeps the two apart, one
+/// array each, so the search for a state's best predecessor reads scores alone; a token is
+/// put together only for the few that are carried further.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Token {
+    score: f64,
+    trail: Trail,
 }
 
 /// How far (ln) behind the best path a token of a path reached only by switching may fall
@@ -59,10 +68,14 @@ struct Token {
 /// still win is lost in practice.
 const SWITCH_BEAM: f64 = 1000.0;
 
-const NONE: Token = Token {
-    score: f64::NEG_INFINITY,
+const NO_TRAIL: Trail = Trail {
     start: 0,
     last: None,
+};
+
+const NONE: Token = Token {
+    score: f64::NEG_INFINITY,
+    trail: NO_TRAIL,
 };
 
 /// The composite decoder. Model 0 is the background; 1.. are the action paths, each
@@ -86,8 +99,20 @@ pub struct Decoder {
     min_frames: Vec<u64>,
     enter: f64,
     exit: f64,
-    tokens: Vec<Token>,
-    next: Vec<Token>,
+    /// Each model's `ln` transition matrix by column (`[j * n + i]` is `i → j`), from
+    /// `trans_offsets[m]`, so the search for a state's best predecessor reads one slice. Dense,
+    /// forbidden transitions included: a loop without gaps or bounds checks costs fewer
+    /// instructions here than one over the allowed transitions ([`Columns`], which the forward
+    /// sums use) by index.
+    ///
+    /// [`Columns`]: crate::model::hmm::Columns
+    trans_by_column: Vec<f64>,
+    trans_offsets: Vec<usize>,
+    /// Each state's token now, score and trail apart, and the next frame's.
+    scores: Vec<f64>,
+    trails: Vec<Trail>,
+    next_scores: Vec<f64>,
+    next_trails: Vec<Trail>,
     emission: Vec<f64>,
     /// Whether each path's emissions were computed for the last observation.
     emitted: Vec<bool>,
@@ -95,8 +120,12 @@ pub struct Decoder {
     exits: Vec<Token>,
     /// The actions whose exit is possible this frame (scratch, as long as the paths).
     live_exits: Vec<usize>,
-    /// The tokens the path being stepped may switch from (scratch, as long as the paths).
-    switchers: Vec<Token>,
+    /// The tokens a path of the action being stepped may switch from, with their paths
+    /// (scratch, as long as the paths).
+    switchers: Vec<(usize, Token)>,
+    /// For the path being stepped, each token it may switch from as `score + ln P(switch)`,
+    /// with its place in `switchers` (scratch, as long as the paths).
+    switch_entries: Vec<(f64, usize)>,
     frame: u64,
 }
 
@@ -140,6 +169,13 @@ impl Decoder {
             offsets.push(offsets.last().copied().unwrap_or(0) + m.borrow().states());
         }
         let total = *offsets.last().unwrap_or(&0);
+        let (mut trans_by_column, mut trans_offsets) = (Vec::new(), Vec::new());
+        for m in models {
+            let (hmm, start) = (m.borrow(), trans_by_column.len());
+            let n = hmm.states();
+            trans_offsets.push(start);
+            trans_by_column.extend((0..n * n).map(|k| hmm.log_trans()[(k % n) * n + k / n]));
+        }
         Decoder {
             offsets,
             group: group.to_vec(),
@@ -151,13 +187,18 @@ impl Decoder {
             min_frames: min_frames.to_vec(),
             enter: enter_log_prob,
             exit: exit_log_prob,
-            tokens: vec![NONE; total],
-            next: vec![NONE; total],
+            trans_by_column,
+            trans_offsets,
+            scores: vec![f64::NEG_INFINITY; total],
+            trails: vec![NO_TRAIL; total],
+            next_scores: vec![f64::NEG_INFINITY; total],
+            next_trails: vec![NO_TRAIL; total],
             emission: vec![0.0; total],
             emitted: vec![false; models.len()],
             exits: vec![NONE; models.len()],
             live_exits: Vec::with_capacity(models.len()),
             switchers: Vec::with_capacity(models.len()),
+            switch_entries: Vec::with_capacity(models.len()),
             frame: 0,
         }
     }
@@ -193,30 +234,26 @@ impl Decoder {
         self.groups
     }
 
-    /// Whether any path can be in model `m` after frame `t`: it is entered from the
-    /// background, holds a live token, or may be switched to from another path of its action.
-    fn reachable(&self, m: usize, t: u64) -> bool {
+    /// Whether any path can be in model `m` this frame: it is entered from the background,
+    /// holds a live token, or may be switched to from another path of its action (the
+    /// `switchers` found for `m`'s action).
+    fn reachable(&self, m: usize) -> bool {
         m == 0
             || self.enterable[m]
             || self.model_best[m].score > f64::NEG_INFINITY
-            || (self.switch > f64::NEG_INFINITY
-                && (1..self.group.len()).any(|o| {
-                    o != m
-                        && self.group[o] == self.group[m]
-                        && self.model_best[o].score > f64::NEG_INFINITY
-                        && t - self.model_best[o].start >= self.switch_after
-                }))
+            || self.switchers.iter().any(|&(other, _)| other != m)
     }
 
     /// The best token's state and model.
     fn best(&self) -> (usize, usize) {
         let (state, _) =
-            self.tokens
+            self.scores
                 .iter()
                 .enumerate()
-                .fold((0, f64::NEG_INFINITY), |b, (i, t)| {
-                    if t.score > b.1 { (i, t.score) } else { b }
-                });
+                .fold(
+                    (0, f64::NEG_INFINITY),
+                    |b, (i, &s)| if s > b.1 { (i, s) } else { b },
+                );
         let model = (0..self.offsets.len() - 1)
             .find(|&m| self.states(m).contains(&state))
             .unwrap_or(0);
@@ -233,12 +270,12 @@ impl Decoder {
     pub fn commit(&mut self, span: Span) {
         let agrees = |last: Option<Span>| last.is_some_and(|l| l == span || l.start > span.end);
         let background = self.states(0);
-        for (j, tok) in self.tokens.iter_mut().enumerate() {
+        for (j, (score, trail)) in self.scores.iter_mut().zip(&mut self.trails).enumerate() {
             let inside = !background.contains(&j);
-            if tok.score > f64::NEG_INFINITY
-                && !(agrees(tok.last) && (!inside || tok.start > span.end))
+            if *score > f64::NEG_INFINITY
+                && !(agrees(trail.last) && (!inside || trail.start > span.end))
             {
-                *tok = NONE;
+                (*score, *trail) = (f64::NEG_INFINITY, NO_TRAIL);
             }
         }
     }
@@ -247,8 +284,8 @@ impl Decoder {
     /// action), and the last completed segment.
     pub fn best_path(&self) -> (usize, u64, Option<Span>) {
         let (state, model) = self.best();
-        let tok = self.tokens[state];
-        (self.group[model], tok.start, tok.last)
+        let trail = self.trails[state];
+        (self.group[model], trail.start, trail.last)
     }
 
     /// Each action's best score (log, relative; index 0 the background), for normalised
@@ -256,9 +293,9 @@ impl Decoder {
     pub fn model_scores(&self, out: &mut [f64]) {
         out.fill(f64::NEG_INFINITY);
         for m in 0..self.offsets.len() - 1 {
-            let best = self.tokens[self.states(m)]
+            let best = self.scores[self.states(m)]
                 .iter()
-                .map(|t| t.score)
+                .copied()
                 .fold(f64::NEG_INFINITY, f64::max);
             let slot = &mut out[self.group[m]];
             *slot = slot.max(best);

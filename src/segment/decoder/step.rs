@@ -1,7 +1,7 @@
 //! One observation through the decoder: the token-passing recursion of [`Decoder::step`] (see
 //! the parent module for the composite model it runs over).
 
-use super::{Decoder, NONE, SWITCH_BEAM, Span, Token};
+use super::{Decoder, NO_TRAIL, NONE, SWITCH_BEAM, Span, Token, Trail};
 use std::borrow::Borrow;
 
 use crate::model::hmm::Hmm;
@@ -15,10 +15,7 @@ impl Decoder {
             return;
         }
         // The best background token (to enter an action) and each action's best exit.
-        let from_background = self.tokens[self.states(0)]
-            .iter()
-            .copied()
-            .fold(NONE, |b, tok| if tok.score > b.score { tok } else { b });
+        let from_background = self.best_token(self.states(0), |_| true);
         self.find_exits(models.len(), t);
         // The exits that can win anything (an impossible one never does), once a frame.
         self.live_exits.clear();
@@ -31,23 +28,29 @@ impl Decoder {
             let hmm: &Hmm = hmm.borrow();
             let n = hmm.states();
             let base = self.offsets[m];
-            self.emitted[m] = self.reachable(m, t);
+            if m == 0 || self.group[m] != self.group[m - 1] {
+                self.find_switchers(models.len(), self.group[m], t);
+            }
+            self.emitted[m] = self.reachable(m);
             if !self.emitted[m] {
-                self.next[base..base + n].fill(NONE);
+                self.next_scores[base..base + n].fill(f64::NEG_INFINITY);
+                self.next_trails[base..base + n].fill(NO_TRAIL);
                 continue;
             }
             for (k, j) in self.states(m).enumerate() {
                 self.emission[j] = hmm.emission.log_prob(k, obs);
             }
-            self.find_switchers(models.len(), m, t);
-            for j in 0..n {
-                let mut best = self.best_into(m, hmm, j, t, from_background);
-                best.score += self.emission[base + j];
-                self.next[base + j] = best;
+            self.switch_entries.clear();
+            for (k, &(path, tok)) in self.switchers.iter().enumerate() {
+                if path != m {
+                    self.switch_entries.push((tok.score + self.switch, k));
+                }
             }
+            self.step_path(m, hmm, t, from_background);
         }
         self.rescale_and_prune(models.len());
-        std::mem::swap(&mut self.tokens, &mut self.next);
+        std::mem::swap(&mut self.scores, &mut self.next_scores);
+        std::mem::swap(&mut self.trails, &mut self.next_trails);
         self.frame += 1;
     }
 
@@ -68,11 +71,7 @@ impl Decoder {
                 } else {
                     f64::NEG_INFINITY
                 };
-                self.tokens[j] = Token {
-                    score,
-                    start: 0,
-                    last: None,
-                };
+                (self.scores[j], self.trails[j]) = (score, NO_TRAIL);
             }
         }
         self.frame = 1;
@@ -82,97 +81,115 @@ impl Decoder {
     /// and its best token of all (for switching), at frame `t`.
     fn find_exits(&mut self, paths: usize, t: u64) {
         for a in 1..paths {
-            let (mut best, mut any) = (NONE, NONE);
-            for i in self.states(a) {
-                let tok = self.tokens[i];
-                if t - tok.start >= self.min_frames[a] && tok.score > best.score {
-                    best = tok;
-                }
-                if tok.score > any.score {
-                    any = tok;
-                }
-            }
-            self.exits[a] = best;
-            self.model_best[a] = any;
+            let min = self.min_frames[a];
+            self.exits[a] = self.best_token(self.states(a), |trail| t - trail.start >= min);
+            self.model_best[a] = self.best_token(self.states(a), |_| true);
         }
     }
 
-    /// The best token into state `j` of path `m` (model `hmm`) at frame `t`, before its
-    /// emission: from inside the path by its transitions, from an action's exit (into the
-    /// background), from the background's best (into an enterable action path), or by a switch
-    /// from another path of the same action.
-    #[inline]
-    fn best_into(&self, m: usize, hmm: &Hmm, j: usize, t: u64, from_background: Token) -> Token {
-        let n = hmm.states();
-        let tokens = &self.tokens[self.offsets[m]..self.offsets[m] + n];
-        // The best predecessor by score alone; its token is copied once.
-        let (mut from, mut score) = (0, f64::NEG_INFINITY);
-        for (i, tok) in tokens.iter().enumerate() {
-            let s = tok.score + hmm.log_trans()[i * n + j];
-            if s > score {
-                (from, score) = (i, s);
-            }
-        }
-        let mut best = if score > f64::NEG_INFINITY {
-            Token {
-                score,
-                ..tokens[from]
-            }
-        } else {
-            NONE
-        };
-        if m == 0 {
-            for &a in &self.live_exits {
-                let tok = self.exits[a];
-                let score = tok.score + self.exit + hmm.log_start()[j];
-                if score > best.score {
-                    let span = Span {
-                        action: self.group[a],
-                        start: tok.start,
-                        end: t - 1,
-                    };
-                    best = Token {
-                        score,
-                        start: 0,
-                        last: Some(span),
-                    };
-                }
-            }
-            return best;
-        }
-        let score = from_background.score + self.enter + hmm.log_start()[j];
-        if self.enterable[m] && score > best.score {
-            best = Token {
-                score,
-                start: t,
-                last: from_background.last,
-            };
-        }
-        for tok in &self.switchers {
-            let score = tok.score + self.switch + hmm.log_start()[j];
-            if score > best.score {
-                best = Token { score, ..*tok };
+    /// The best token among `states` whose trail passes `keep` (the first of equal scores;
+    /// `NONE` if none is possible).
+    fn best_token(&self, states: std::ops::Range<usize>, keep: impl Fn(&Trail) -> bool) -> Token {
+        let mut best = NONE;
+        for i in states {
+            if self.scores[i] > best.score && keep(&self.trails[i]) {
+                best = Token {
+                    score: self.scores[i],
+                    trail: self.trails[i],
+                };
             }
         }
         best
     }
 
-    /// The tokens path `m` may switch from at frame `t`, in path order: the best of each other
-    /// path of its action that has lasted `switch_after` (the same for every state of `m`, so
-    /// found once, not per state; an impossible one never wins and is left out).
-    fn find_switchers(&mut self, paths: usize, m: usize, t: u64) {
+    /// The next tokens of path `m` (model `hmm`) at frame `t`, its emissions computed: into
+    /// each state the best path from inside the model by its transitions, from an action's
+    /// exit (into the background), from the background's best (into an enterable action path),
+    /// or by a switch from another path of the same action; then the state's emission. The
+    /// path's slices are taken once, not per state.
+    fn step_path(&mut self, m: usize, hmm: &Hmm, t: u64, from_background: Token) {
+        let (n, base) = (hmm.states(), self.offsets[m]);
+        let states = base..base + n;
+        let (scores, trails) = (&self.scores[states.clone()], &self.trails[states.clone()]);
+        let trans = &self.trans_by_column[self.trans_offsets[m]..][..n * n];
+        let into = trans
+            .chunks_exact(n)
+            .zip(hmm.log_start())
+            .zip(&self.emission[states.clone()]);
+        let next = self.next_scores[states.clone()]
+            .iter_mut()
+            .zip(&mut self.next_trails[states]);
+        for (((column, &start), &emission), (next_score, next_trail)) in into.zip(next) {
+            // The best predecessor by score alone; its trail is copied once.
+            let (mut from, mut score) = (0, f64::NEG_INFINITY);
+            for (i, (s, into)) in scores.iter().zip(column).enumerate() {
+                let s = s + into;
+                if s > score {
+                    (from, score) = (i, s);
+                }
+            }
+            let mut best = if score > f64::NEG_INFINITY {
+                Token {
+                    score,
+                    trail: trails[from],
+                }
+            } else {
+                NONE
+            };
+            if m == 0 {
+                for &a in &self.live_exits {
+                    let tok = self.exits[a];
+                    let score = tok.score + self.exit + start;
+                    if score > best.score {
+                        let span = Span {
+                            action: self.group[a],
+                            start: tok.trail.start,
+                            end: t - 1,
+                        };
+                        let trail = Trail {
+                            start: 0,
+                            last: Some(span),
+                        };
+                        best = Token { score, trail };
+                    }
+                }
+            } else {
+                let score = from_background.score + self.enter + start;
+                if self.enterable[m] && score > best.score {
+                    let trail = Trail {
+                        start: t,
+                        last: from_background.trail.last,
+                    };
+                    best = Token { score, trail };
+                }
+                for &(entry, k) in &self.switch_entries {
+                    let score = entry + start;
+                    if score > best.score {
+                        let trail = self.switchers[k].1.trail;
+                        best = Token { score, trail };
+                    }
+                }
+            }
+            (*next_score, *next_trail) = (best.score + emission, best.trail);
+        }
+    }
+
+    /// The tokens a path of action `group` may switch from at frame `t`, in path order: the
+    /// best of each of the action's paths that has lasted `switch_after`, with its path (a path
+    /// never switches from itself). The same for every state of every path of the action, so
+    /// found once per action, not per state; an impossible one never wins and is left out.
+    fn find_switchers(&mut self, paths: usize, group: usize, t: u64) {
         self.switchers.clear();
-        if m == 0 || self.switch == f64::NEG_INFINITY {
+        if group == 0 || self.switch == f64::NEG_INFINITY {
             return;
         }
-        for other in 1..paths {
-            let tok = self.model_best[other];
-            if other != m
-                && self.group[other] == self.group[m]
+        for path in 1..paths {
+            let tok = self.model_best[path];
+            if self.group[path] == group
                 && tok.score > f64::NEG_INFINITY
-                && t - tok.start >= self.switch_after
+                && t - tok.trail.start >= self.switch_after
             {
-                self.switchers.push(tok);
+                self.switchers.push((path, tok));
             }
         }
     }
@@ -181,18 +198,21 @@ impl Decoder {
     /// by switching once they are far behind the best, so they cost nothing between segments.
     fn rescale_and_prune(&mut self, paths: usize) {
         let top = self
-            .next
+            .next_scores
             .iter()
-            .map(|t| t.score)
+            .copied()
             .fold(f64::NEG_INFINITY, f64::max);
         if top.is_finite() {
-            self.next.iter_mut().for_each(|t| t.score -= top);
+            self.next_scores.iter_mut().for_each(|s| *s -= top);
         }
         for m in 1..paths {
-            if !self.enterable[m] {
-                for tok in &mut self.next[self.offsets[m]..self.offsets[m + 1]] {
-                    if tok.score < -SWITCH_BEAM {
-                        *tok = NONE;
+            // A path not emitted this frame holds no token (`NONE` throughout) already.
+            if !self.enterable[m] && self.emitted[m] {
+                let states = self.offsets[m]..self.offsets[m + 1];
+                let trails = &mut self.next_trails[states.clone()];
+                for (score, trail) in self.next_scores[states].iter_mut().zip(trails) {
+                    if *score < -SWITCH_BEAM {
+                        (*score, *trail) = (f64::NEG_INFINITY, NO_TRAIL);
                     }
                 }
             }
