@@ -12,10 +12,12 @@
 //! [`OnlineForward`] is the live form: one frame in, the running `ln P(o_1..o_t)` out, in
 //! O(N²) and no allocation.
 
+mod columns;
 pub mod emission;
 mod outlier;
 pub mod train;
 
+pub use columns::Columns;
 pub use emission::Emission;
 
 use crate::model::logmath::{ln, log_sum_exp};
@@ -185,6 +187,11 @@ impl Hmm {
     /// `ln` transition probabilities, `N × N`, row = from state.
     pub fn log_trans(&self) -> &[f64] {
         &self.log_trans
+    }
+
+    /// The allowed transitions into each state, for live steps.
+    pub fn columns(&self) -> Columns {
+        Columns::new(self.states, &self.log_trans)
     }
 
     /// Start probabilities.
@@ -378,8 +385,10 @@ impl Hmm {
 
 /// The incremental forward pass for a live stream: normalised `α` plus the accumulated log
 /// scale, so it never underflows however long the stream runs.
+/// It sums over its model's allowed transitions only ([`Columns`]): the same result to the bit.
 #[derive(Debug, Clone)]
 pub struct OnlineForward {
+    columns: Columns,
     alpha: Vec<f64>,
     next: Vec<f64>,
     terms: Vec<f64>,
@@ -388,10 +397,11 @@ pub struct OnlineForward {
 }
 
 impl OnlineForward {
-    /// A forward pass for `hmm`, before any frame.
+    /// A forward pass for `hmm` (the model every step must be given), before any frame.
     pub fn new(hmm: &Hmm) -> OnlineForward {
         let n = hmm.states();
         OnlineForward {
+            columns: hmm.columns(),
             alpha: vec![0.0; n],
             next: vec![0.0; n],
             terms: vec![0.0; n],
@@ -428,15 +438,15 @@ impl OnlineForward {
     }
 
     fn step_by(&mut self, hmm: &Hmm, emission: impl Fn(usize) -> f64) -> f64 {
-        let n = hmm.states();
-        for j in 0..n {
+        for (j, column) in self.columns.iter().enumerate() {
             let prior = if self.frames == 0 {
                 hmm.log_start[j]
             } else {
-                for i in 0..n {
-                    self.terms[i] = self.alpha[i] + hmm.log_trans[i * n + j];
+                let terms = &mut self.terms[..column.len()];
+                for (term, &(i, into)) in terms.iter_mut().zip(column) {
+                    *term = self.alpha[i] + into;
                 }
-                log_sum_exp(&self.terms)
+                log_sum_exp(terms)
             };
             self.next[j] = prior + emission(j);
         }

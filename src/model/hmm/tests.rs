@@ -165,3 +165,56 @@ fn forbidden_transitions_and_unseen_symbols_never_give_nan() {
     );
     assert!(Hmm::new(&[1.0], &[1.0], Emission::gaussian(1, vec![0.0], vec![0.0])).is_err());
 }
+
+/// The forward step over every transition, forbidden ones included, as it was written before
+/// it summed over the allowed ones only: `ln P(o_1 … o_t)` after each frame.
+fn dense_online(hmm: &Hmm, seq: &[f64]) -> Vec<f64> {
+    let n = hmm.states();
+    let (mut alpha, mut total, mut out) = (vec![0.0; n], 0.0, Vec::new());
+    for (t, o) in seq.iter().enumerate() {
+        let next: Vec<f64> = (0..n)
+            .map(|j| {
+                let prior = if t == 0 {
+                    hmm.log_start()[j]
+                } else {
+                    let terms: Vec<f64> = (0..n)
+                        .map(|i| alpha[i] + hmm.log_trans()[i * n + j])
+                        .collect();
+                    log_sum_exp(&terms)
+                };
+                prior + hmm.emission.log_prob(j, &[*o])
+            })
+            .collect();
+        let scale = log_sum_exp(&next);
+        alpha = next.iter().map(|x| x - scale).collect();
+        total += scale;
+        out.push(total);
+    }
+    out
+}
+
+#[test]
+fn online_forward_over_allowed_transitions_gives_the_dense_sums_to_the_bit() {
+    let no = 0.0;
+    // Left-right with a skip: half the transitions are forbidden.
+    let trans = [
+        0.6, 0.3, 0.1, no, //
+        no, 0.7, 0.2, 0.1, //
+        no, no, 0.8, 0.2, //
+        no, no, no, 1.0,
+    ];
+    let emission = Emission::gaussian(1, vec![0.0, 1.0, 2.5, 4.0], vec![0.5, 0.3, 0.8, 0.4]);
+    let hmm = Hmm::new(&[0.7, 0.2, 0.1, 0.0], &trans, emission).unwrap();
+    let seq: Vec<f64> = (0..200)
+        .map(|t| 2.0 + 2.2 * (t as f64 * 0.173).sin())
+        .collect();
+    let mut online = OnlineForward::new(&hmm);
+    for (t, (o, dense)) in seq.iter().zip(dense_online(&hmm, &seq)).enumerate() {
+        let ll = online.step(&hmm, &[*o]);
+        assert_eq!(
+            ll.to_bits(),
+            dense.to_bits(),
+            "frame {t}: {ll} against {dense}"
+        );
+    }
+}
