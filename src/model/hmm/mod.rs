@@ -75,6 +75,8 @@ pub struct Hmm {
     states: usize,
     log_start: Vec<f64>,
     log_trans: Vec<f64>,
+    /// `log_trans` by column, for the live steps (rebuilt wherever `log_trans` changes).
+    columns: Columns,
     /// What each state emits.
     pub emission: Emission,
 }
@@ -142,10 +144,12 @@ impl Hmm {
             let probs: Vec<f64> = log_probs.iter().map(|l| l.exp()).collect();
             check_rows("emission", &probs, (*symbols).max(1))?;
         }
+        let log_trans: Vec<f64> = trans.iter().map(|&p| ln(p)).collect();
         Ok(Hmm {
             states: n,
             log_start: start.iter().map(|&p| ln(p)).collect(),
-            log_trans: trans.iter().map(|&p| ln(p)).collect(),
+            columns: Columns::new(n, &log_trans),
+            log_trans,
             emission,
         })
     }
@@ -189,9 +193,9 @@ impl Hmm {
         &self.log_trans
     }
 
-    /// The allowed transitions into each state, for live steps.
-    pub fn columns(&self) -> Columns {
-        Columns::new(self.states, &self.log_trans)
+    /// The transitions by column, for live steps.
+    pub fn columns(&self) -> &Columns {
+        &self.columns
     }
 
     /// Start probabilities.
@@ -385,10 +389,9 @@ impl Hmm {
 
 /// The incremental forward pass for a live stream: normalised `α` plus the accumulated log
 /// scale, so it never underflows however long the stream runs.
-/// It sums over its model's allowed transitions only ([`Columns`]): the same result to the bit.
+/// It sums over the model's allowed transitions only ([`Columns`]): the same result to the bit.
 #[derive(Debug, Clone)]
 pub struct OnlineForward {
-    columns: Columns,
     alpha: Vec<f64>,
     next: Vec<f64>,
     terms: Vec<f64>,
@@ -397,11 +400,10 @@ pub struct OnlineForward {
 }
 
 impl OnlineForward {
-    /// A forward pass for `hmm` (the model every step must be given), before any frame.
+    /// A forward pass for `hmm`, before any frame.
     pub fn new(hmm: &Hmm) -> OnlineForward {
         let n = hmm.states();
         OnlineForward {
-            columns: hmm.columns(),
             alpha: vec![0.0; n],
             next: vec![0.0; n],
             terms: vec![0.0; n],
@@ -438,7 +440,7 @@ impl OnlineForward {
     }
 
     fn step_by(&mut self, hmm: &Hmm, emission: impl Fn(usize) -> f64) -> f64 {
-        for (j, column) in self.columns.iter().enumerate() {
+        for (j, column) in hmm.columns.allowed().enumerate() {
             let prior = if self.frames == 0 {
                 hmm.log_start[j]
             } else {

@@ -13,7 +13,7 @@
 //! floor this is exactly hmmlearn's update (`CategoricalHMM`, and `GaussianHMM` with
 //! `covars_prior = 0`), checked in `tests/hmm_reference.rs`.
 
-use super::{Emission, Hmm, HmmError};
+use super::{Columns, Emission, Hmm, HmmError};
 use crate::model::logmath::LOG_FLOOR;
 
 /// Baum-Welch settings.
@@ -253,6 +253,7 @@ impl BaumWelch {
                 &mut hmm.log_trans[i * n..(i + 1) * n],
             );
         }
+        hmm.columns = Columns::new(n, &hmm.log_trans);
         match &mut hmm.emission {
             Emission::Categorical { symbols, log_probs } => {
                 let everything = vec![0.0; *symbols];
@@ -338,6 +339,8 @@ mod tests {
         }
         assert_eq!(hmm.log_trans()[2], f64::NEG_INFINITY);
         assert_eq!(hmm.log_start()[1], f64::NEG_INFINITY);
+        // The live steps' copy by column follows the re-estimated transitions.
+        assert_eq!(hmm.columns(), &Columns::new(2, hmm.log_trans()));
         let Emission::Gaussian { means, .. } = &hmm.emission else {
             unreachable!()
         };

@@ -99,15 +99,6 @@ pub struct Decoder {
     min_frames: Vec<u64>,
     enter: f64,
     exit: f64,
-    /// Each model's `ln` transition matrix by column (`[j * n + i]` is `i → j`), from
-    /// `trans_offsets[m]`, so the search for a state's best predecessor reads one slice. Dense,
-    /// forbidden transitions included: a loop without gaps or bounds checks costs fewer
-    /// instructions here than one over the allowed transitions ([`Columns`], which the forward
-    /// sums use) by index.
-    ///
-    /// [`Columns`]: crate::model::hmm::Columns
-    trans_by_column: Vec<f64>,
-    trans_offsets: Vec<usize>,
     /// Each state's token now, score and trail apart, and the next frame's.
     scores: Vec<f64>,
     trails: Vec<Trail>,
@@ -169,13 +160,6 @@ impl Decoder {
             offsets.push(offsets.last().copied().unwrap_or(0) + m.borrow().states());
         }
         let total = *offsets.last().unwrap_or(&0);
-        let (mut trans_by_column, mut trans_offsets) = (Vec::new(), Vec::new());
-        for m in models {
-            let (hmm, start) = (m.borrow(), trans_by_column.len());
-            let n = hmm.states();
-            trans_offsets.push(start);
-            trans_by_column.extend((0..n * n).map(|k| hmm.log_trans()[(k % n) * n + k / n]));
-        }
         Decoder {
             offsets,
             group: group.to_vec(),
@@ -187,8 +171,6 @@ impl Decoder {
             min_frames: min_frames.to_vec(),
             enter: enter_log_prob,
             exit: exit_log_prob,
-            trans_by_column,
-            trans_offsets,
             scores: vec![f64::NEG_INFINITY; total],
             trails: vec![NO_TRAIL; total],
             next_scores: vec![f64::NEG_INFINITY; total],

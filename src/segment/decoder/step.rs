@@ -111,9 +111,11 @@ impl Decoder {
         let (n, base) = (hmm.states(), self.offsets[m]);
         let states = base..base + n;
         let (scores, trails) = (&self.scores[states.clone()], &self.trails[states.clone()]);
-        let trans = &self.trans_by_column[self.trans_offsets[m]..][..n * n];
-        let into = trans
-            .chunks_exact(n)
+        // Each state's column of `ln a_ij`, dense: a loop without gaps or bounds checks costs
+        // fewer instructions here than one over the allowed transitions by index.
+        let into = hmm
+            .columns()
+            .dense()
             .zip(hmm.log_start())
             .zip(&self.emission[states.clone()]);
         let next = self.next_scores[states.clone()]
