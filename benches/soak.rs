@@ -2,16 +2,19 @@
 //! S seconds (default 600: ten minutes), sent by up to 8 sender threads (each sends its share
 //! of the performers' frames at every frame time). Reports frames sent and received, dropped
 //! frames, the time from a frame's arrival to the end of its processing (p50 / p99 / max, from
-//! the engine's own counters), the engine's CPU use, its threads, and its resident memory
-//! before any frame, every 10 s and at the end. Baseline in the same run: the one-way loopback
-//! UDP latency of a datagram of the same size (ping-pong / 2).
+//! the engine's own counters), the engine's CPU use, its threads, its resident memory before
+//! any frame, every 10 s and at the end, and the share of the machine's CPU time that the
+//! hypervisor gave other guests (`steal` in /proc/stat), overall and every 10 s: on a shared
+//! virtual machine the tail moves with it. Baseline in the same run: the one-way loopback UDP
+//! latency of a datagram of the same size (ping-pong / 2).
 //!
 //! `cargo bench --bench soak`; `MOTIF_SOAK_SECONDS`, `MOTIF_SOAK_PERFORMERS` and
-//! `MOTIF_SOAK_WORKERS` (the engine's `limits.workers`, 0: one per core) change the defaults, and `MOTIF_SOAK_BIN` soaks another build's `motif` with the same senders. Not part
-//! of the test suite (it takes ten minutes). Ends with a verdict: no frame
-//! dropped or lost, the worst performer's p99 within `MOTIF_SOAK_P99_MS` (default 2 ms up to 16
-//! performers, 5 ms above), the thread count the same at the end as before any frame, and
-//! resident memory flat after the first minute (exit status 1 if not).
+//! `MOTIF_SOAK_WORKERS` (the engine's `limits.workers`, 0: one per core) change the defaults,
+//! and `MOTIF_SOAK_BIN` soaks another build's `motif` with the same senders. Not part of the
+//! test suite (it takes ten minutes). Ends with a verdict: no frame dropped or lost, the worst
+//! performer's p99 within `MOTIF_SOAK_P99_MS` (default 2 ms up to 16 performers, 5 ms above),
+//! the thread count the same at the end as before any frame, and resident memory flat after
+//! the first minute (exit status 1 if not).
 
 use std::net::UdpSocket;
 use std::path::Path;
@@ -59,6 +62,25 @@ fn usage(pid: u32) -> (f64, u64) {
         .and_then(|v| v.parse().ok())
         .unwrap_or(0);
     (cpu, rss)
+}
+
+/// The machine's CPU time so far, from /proc/stat: (stolen by the hypervisor, all), in ticks.
+fn machine_ticks() -> (u64, u64) {
+    let stat = std::fs::read_to_string("/proc/stat").unwrap_or_default();
+    let line = stat.lines().find(|l| l.starts_with("cpu ")).unwrap_or("");
+    // user nice system idle iowait irq softirq steal (guest time is counted in user).
+    let ticks: Vec<u64> = line
+        .split_whitespace()
+        .skip(1)
+        .take(8)
+        .filter_map(|v| v.parse().ok())
+        .collect();
+    (ticks.get(7).copied().unwrap_or(0), ticks.iter().sum())
+}
+
+/// Percent of the machine's time stolen between two [`machine_ticks`] readings.
+fn steal_percent(from: (u64, u64), to: (u64, u64)) -> f64 {
+    100.0 * (to.0 - from.0) as f64 / (to.1 - from.1).max(1) as f64
 }
 
 fn percentile(v: &mut [f64], q: f64) -> f64 {
@@ -132,13 +154,14 @@ fn main() {
     let (base50, base99) = loopback_baseline(size);
     let (cpu0, rss0) = usage(child.id());
     let threads0 = threads(child.id());
+    let machine0 = machine_ticks();
     let start = Instant::now();
     let unix = SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .unwrap()
         .as_secs_f64();
     let total = (seconds as f64 * fps) as u64;
-    let mut rss_series: Vec<u64> = Vec::new();
+    let (mut rss_series, mut steal_series): (Vec<u64>, Vec<String>) = (Vec::new(), Vec::new());
     let senders = performers.min(8);
     let sent: u64 = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..senders)
@@ -172,14 +195,19 @@ fn main() {
                 })
             })
             .collect();
-        // Resident memory every 10 s while the senders run.
+        // Resident memory and the time stolen from the machine every 10 s while the senders run.
+        let mut machine = machine0;
         while start.elapsed().as_secs_f64() + 10.0 < seconds as f64 {
             std::thread::sleep(Duration::from_secs(10));
             rss_series.push(usage(child.id()).1);
+            let now = machine_ticks();
+            steal_series.push(format!("{:.0}", steal_percent(machine, now)));
+            machine = now;
         }
         handles.into_iter().map(|h| h.join().unwrap()).sum()
     });
     let wall = start.elapsed().as_secs_f64();
+    let steal = steal_percent(machine0, machine_ticks());
     let (cpu1, rss1) = usage(child.id());
     let threads1 = threads(child.id());
     Command::new("kill")
@@ -231,6 +259,10 @@ fn main() {
     println!(
         "  engine CPU {:.1}% of one core over {wall:.1} s",
         100.0 * (cpu1 - cpu0) / wall
+    );
+    println!(
+        "  machine: {steal:.1}% of its CPU time stolen by the hypervisor (every 10 s: {}%)",
+        steal_series.join(", ")
     );
     println!("  engine threads: {threads0} before any frame, {threads1} at the end");
     println!("  RSS (KiB): {rss0} before any frame, every 10 s {rss_series:?}, {rss1} at the end");
