@@ -155,6 +155,7 @@ fn main() {
     let (cpu0, rss0) = usage(child.id());
     let threads0 = threads(child.id());
     let machine0 = machine_ticks();
+    let (senders_cpu0, _) = usage(std::process::id());
     let start = Instant::now();
     let unix = SystemTime::now()
         .duration_since(UNIX_EPOCH)
@@ -208,6 +209,7 @@ fn main() {
     });
     let wall = start.elapsed().as_secs_f64();
     let steal = steal_percent(machine0, machine_ticks());
+    let senders_cpu = usage(std::process::id()).0 - senders_cpu0;
     let (cpu1, rss1) = usage(child.id());
     let threads1 = threads(child.id());
     Command::new("kill")
@@ -259,6 +261,10 @@ fn main() {
     println!(
         "  engine CPU {:.1}% of one core over {wall:.1} s",
         100.0 * (cpu1 - cpu0) / wall
+    );
+    println!(
+        "  senders' CPU (this process, on the same cores) {:.1}% of one core",
+        100.0 * senders_cpu / wall
     );
     println!(
         "  machine: {steal:.1}% of its CPU time stolen by the hypervisor (every 10 s: {}%)",
