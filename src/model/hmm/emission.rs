@@ -171,4 +171,63 @@ impl Emission {
         // `max` also turns a NaN into the floor.
         raw.max(LOG_FLOOR)
     }
+
+    /// [`Self::log_prob`] of every state, into `out` (one slot a state): the same values, with
+    /// the kind matched and the tables sliced once rather than once a state.
+    pub fn log_probs(&self, obs: &[f64], out: &mut [f64]) {
+        let Emission::Gaussian {
+            dim,
+            means,
+            log_norm,
+            precisions,
+            ..
+        } = self
+        else {
+            for (state, slot) in out.iter_mut().enumerate() {
+                *slot = self.log_prob(state, obs);
+            }
+            return;
+        };
+        let (width, n) = ((*dim).max(1), (*dim).min(obs.len()));
+        let states = means
+            .chunks_exact(width)
+            .zip(precisions.chunks_exact(width));
+        for (((m, p), norm), slot) in states.zip(log_norm).zip(out) {
+            let score = norm - 0.5 * weighted_squares(&obs[..n], &m[..n], &p[..n]);
+            *slot = if score.is_nan() { LOG_FLOOR } else { score };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_states_log_probs_at_once_are_each_states_log_prob_to_the_bit() {
+        let dim = 7; // one chunk of four and a remainder of three
+        let means: Vec<f64> = (0..3 * dim).map(|k| (k as f64 * 0.37).sin()).collect();
+        let variances: Vec<f64> = (0..3 * dim).map(|k| 0.2 + (k % 5) as f64 * 0.1).collect();
+        let gaussian = Emission::gaussian(dim, means, variances);
+        let categorical = Emission::Categorical {
+            symbols: 2,
+            log_probs: vec![-0.1, -2.4, -1.2, -0.4, -0.7, -0.7],
+        };
+        let frames: [&[f64]; 4] = [
+            &[0.3, -1.0, 2.0, 0.5, 0.0, 1.5, -0.2],
+            &[1e3, -1.0, 2.0, 0.5, 0.0, 1.5, -0.2],
+            &[0.3, f64::NAN, 2.0, 0.5, 0.0, 1.5, -0.2],
+            &[1.0, 0.0, 1.0],
+        ];
+        for emission in [&gaussian, &categorical] {
+            for obs in frames {
+                let mut all = [0.0; 3];
+                emission.log_probs(obs, &mut all);
+                for (state, got) in all.iter().enumerate() {
+                    let one = emission.log_prob(state, obs);
+                    assert_eq!(got.to_bits(), one.to_bits(), "state {state} of {obs:?}");
+                }
+            }
+        }
+    }
 }

@@ -37,9 +37,8 @@ impl Decoder {
                 self.next_trails[base..base + n].fill(NO_TRAIL);
                 continue;
             }
-            for (k, j) in self.states(m).enumerate() {
-                self.emission[j] = hmm.emission.log_prob(k, obs);
-            }
+            hmm.emission
+                .log_probs(obs, &mut self.emission[base..base + n]);
             self.switch_entries.clear();
             for (k, &(path, tok)) in self.switchers.iter().enumerate() {
                 if path != m {
