@@ -389,6 +389,7 @@ impl Hmm {
 
 /// The incremental forward pass for a live stream: normalised `α` plus the accumulated log
 /// scale, so it never underflows however long the stream runs.
+///
 /// It sums over the model's allowed transitions only ([`Columns`]): the same result to the bit.
 #[derive(Debug, Clone)]
 pub struct OnlineForward {
