@@ -5,8 +5,9 @@
 //! the engine's own counters), the engine's CPU use, its threads, its resident memory before
 //! any frame, every 10 s and at the end, and the share of the machine's CPU time that the
 //! hypervisor gave other guests (`steal` in /proc/stat), overall and every 10 s: on a shared
-//! virtual machine the tail moves with it. Baseline in the same run: the one-way loopback UDP
-//! latency of a datagram of the same size (ping-pong / 2).
+//! virtual machine the tail moves with it; and the senders' own CPU, on the same cores.
+//! Baseline in the same run: the one-way loopback UDP latency of a datagram of the same size
+//! (ping-pong / 2).
 //!
 //! `cargo bench --bench soak`; `MOTIF_SOAK_SECONDS`, `MOTIF_SOAK_PERFORMERS` and
 //! `MOTIF_SOAK_WORKERS` (the engine's `limits.workers`, 0: one per core) change the defaults,

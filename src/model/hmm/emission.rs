@@ -83,6 +83,15 @@ fn weighted_squares(x: &[f64], mean: &[f64], precision: &[f64]) -> f64 {
     (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + rest
 }
 
+/// One state's diagonal-Gaussian `ln` density of `x` (its mean, precisions and normalising
+/// term given). A density is never zero: far-off frames keep their (very negative) finite
+/// score, so models still rank; only a NaN observation falls to the floor.
+#[inline]
+fn gaussian_score(log_norm: f64, x: &[f64], mean: &[f64], precision: &[f64]) -> f64 {
+    let score = log_norm - 0.5 * weighted_squares(x, mean, precision);
+    if score.is_nan() { LOG_FLOOR } else { score }
+}
+
 /// A symbol index from an observation value (`None` when not a valid index below `limit`).
 #[inline]
 pub fn symbol(value: f64, limit: usize) -> Option<usize> {
@@ -161,11 +170,7 @@ impl Emission {
                 let n = (*dim).min(obs.len());
                 let m = &means[state * dim..state * dim + n];
                 let p = &precisions[state * dim..state * dim + n];
-                let quad = weighted_squares(&obs[..n], m, p);
-                // A density is never zero: far-off frames keep their (very negative) finite
-                // score, so models still rank; only a NaN observation falls to the floor.
-                let score = log_norm[state] - 0.5 * quad;
-                return if score.is_nan() { LOG_FLOOR } else { score };
+                return gaussian_score(log_norm[state], &obs[..n], m, p);
             }
         };
         // `max` also turns a NaN into the floor.
@@ -193,8 +198,7 @@ impl Emission {
             .chunks_exact(width)
             .zip(precisions.chunks_exact(width));
         for (((m, p), norm), slot) in states.zip(log_norm).zip(out) {
-            let score = norm - 0.5 * weighted_squares(&obs[..n], &m[..n], &p[..n]);
-            *slot = if score.is_nan() { LOG_FLOOR } else { score };
+            *slot = gaussian_score(*norm, &obs[..n], &m[..n], &p[..n]);
         }
     }
 }
