@@ -319,37 +319,17 @@ fn a_recorded_session_replays_to_the_same_events() {
 /// positions, packets built in Tracker's layout) comes out as the same walk segment.
 #[test]
 fn a_walk_from_vicon_tracker_packets_is_segmented() {
-    use motif::codec::vicon::{ViconObject, encode};
-    use motif::skeleton::Axis;
     let engine = start(
         "[vicon]\nbind = \"127.0.0.1:0\"\nperformer = \"tracker\"\n\n\
          [[performers]]\nname = \"tracker\"\nfps = 30\n",
     );
     let port = engine.vicon.expect("the engine reports its Vicon port");
-    let clip = motif::clip::Clip::read(common::repo().join(WALK)).unwrap();
-    let fk = motif::skeleton::kinematics::ForwardKinematics::new(&clip.skeleton);
-    let mut pose = fk.new_pose();
+    let mut walk = common::engine::ViconWalk::new();
+    let clip = walk.clip.clone();
     let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
-    for (t, frame) in clip.motion.frames().enumerate() {
-        fk.solve(frame, &mut pose);
-        let objects = clip
-            .skeleton
-            .joints()
-            .iter()
-            .enumerate()
-            .map(|(i, j)| ViconObject {
-                id: i as u8,
-                name: j.name.as_bytes(),
-                translation_mm: (pose.positions[i] * 10.0).into(),
-                rotation_rad: motif::skeleton::euler::from_matrix(
-                    &[Axis::X, Axis::Y, Axis::Z],
-                    &pose.rotations[i],
-                )
-                .map(f64::to_radians),
-            })
-            .collect::<Vec<_>>();
+    for t in 0..clip.motion.len() {
         socket
-            .send_to(&encode(5_000 + t as u32, &objects), ("127.0.0.1", port))
+            .send_to(&walk.packet(t, 5_000 + t as u32), ("127.0.0.1", port))
             .unwrap();
         if t % 3 == 0 {
             socket.send_to(b"\x01\x00", ("127.0.0.1", port)).unwrap(); // truncated

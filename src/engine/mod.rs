@@ -204,7 +204,8 @@ impl Engine {
             plan.segmenter,
             plan.maps,
         )
-        .map_err(|e| failed(e.to_string()))?;
+        .map_err(|e| failed(e.to_string()))?
+        .with_stream_limits(self.config.limits.stream());
         let mut restyled = None;
         if let Some(r) = &self.config.restyle {
             let tap = match (&self.config.record, &mut self.recordings) {

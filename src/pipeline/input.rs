@@ -68,19 +68,39 @@ pub fn snap_rate(fps: f64) -> f64 {
         .unwrap_or(120.0)
 }
 
-/// The rate of `frames` from their numbers and capture times (or arrival times), snapped.
+/// The rate of `frames` from their numbers and capture times (or arrival times), snapped:
+/// the median of the rates between each frame (in number order) and the frame half the run
+/// after it, so a few stale or misnumbered frames among them change nothing (the first and
+/// last frames alone gave no rate when a stale frame numbered 5,000 came first, and the
+/// engine fell back to the model's rate).
 pub fn estimate(frames: &[Input]) -> Option<f64> {
-    let (first, last) = (frames.first()?, frames.last()?);
-    let time = |f: &Input| {
-        if frames.iter().all(|f| f.capture_time.is_some()) {
-            f.capture_time.unwrap_or(f.arrival)
-        } else {
-            f.arrival
-        }
-    };
-    let span = time(last) - time(first);
-    let count = last.number.checked_sub(first.number)? as f64;
-    (span > 0.0 && count > 0.0).then(|| snap_rate(count / span))
+    let captured = frames.iter().all(|f| f.capture_time.is_some());
+    let mut points: Vec<(u64, f64)> = frames
+        .iter()
+        .map(|f| {
+            (
+                f.number,
+                f.capture_time.filter(|_| captured).unwrap_or(f.arrival),
+            )
+        })
+        .collect();
+    points.sort_by_key(|p| p.0);
+    points.dedup_by_key(|p| p.0);
+    let half = points.len() / 2;
+    let mut rates: Vec<f64> = points
+        .iter()
+        .zip(&points[half..])
+        .filter_map(|(a, b)| {
+            let span = b.1 - a.1;
+            (span > 0.0).then(|| (b.0 - a.0) as f64 / span)
+        })
+        .collect();
+    if rates.is_empty() {
+        return None;
+    }
+    let middle = rates.len() / 2;
+    let (_, median, _) = rates.select_nth_unstable_by(middle, f64::total_cmp);
+    Some(snap_rate(*median))
 }
 
 #[cfg(test)]
@@ -103,5 +123,22 @@ mod tests {
             })
             .collect();
         assert_eq!(estimate(&frames), Some(60.0));
+    }
+
+    /// A stale frame before a second of 120 fps frames, and a misnumbered one among them,
+    /// leave the rate alone (the first and last frames alone gave none).
+    #[test]
+    fn a_few_stray_frames_do_not_move_the_estimate() {
+        let frame = |number: u64, t: f64| Input {
+            number,
+            values: vec![],
+            capture_time: None,
+            arrival: t,
+        };
+        let mut frames: Vec<Input> = (0..121).map(|i| frame(i, i as f64 / 120.0)).collect();
+        frames.insert(60, frame(7_000, 0.5));
+        frames.insert(0, frame(5_000, 0.0));
+        assert_eq!(estimate(&frames), Some(120.0));
+        assert_eq!(estimate(&frames[..1]), None, "one frame has no rate");
     }
 }

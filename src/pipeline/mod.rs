@@ -17,6 +17,7 @@ pub mod pose;
 pub mod recycle;
 pub mod restyle;
 mod running;
+pub mod stream;
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicUsize;
@@ -31,6 +32,7 @@ use input::{AUTO_SECONDS, Input, Rate, estimate};
 pub use output::{Output, PipelineError, Restyled};
 use restyle::LiveRestyleConfig;
 use running::Running;
+use stream::{Newest, StreamLimits};
 
 /// One performer's pipeline.
 pub struct Pipeline {
@@ -42,12 +44,19 @@ pub struct Pipeline {
     config: SegmenterConfig,
     pending: Vec<Input>,
     running: Option<Running>,
+    /// The input rate of the stream before this one, once one has ended.
+    last_fps: Option<f64>,
+    /// When a frame starts a new stream, and the newest frame of this one.
+    limits: StreamLimits,
+    newest: Newest,
+    /// Counters of the streams that ended, and this pipeline's own.
     counts: InputCounts,
     /// From each frame's arrival to the end of its processing.
     latencies: latency::Latencies,
     /// `[restyle]`, when re-stylisation is on.
     restyle: Option<LiveRestyleConfig>,
-    /// The latest style request taken before the rate was known.
+    /// The latest style request applied (or taken before the rate was known): applied again
+    /// when a stream starts.
     style: Option<StyleCommand>,
     /// Poses a second for the monitor, and how many subscribers want them.
     poses: Option<(f64, Arc<AtomicUsize>)>,
@@ -74,6 +83,9 @@ impl Pipeline {
             config,
             pending: Vec::new(),
             running: None,
+            last_fps: None,
+            limits: StreamLimits::default(),
+            newest: Newest::default(),
             counts: InputCounts::default(),
             latencies: Default::default(),
             restyle: None,
@@ -96,6 +108,12 @@ impl Pipeline {
         self
     }
 
+    /// Uses these limits to tell a new stream from reordered or missing frames.
+    pub fn with_stream_limits(mut self, limits: StreamLimits) -> Self {
+        self.limits = limits;
+        self
+    }
+
     /// Gives `pose` events at about `fps` while `wanted` counts a subscriber for them.
     pub fn with_poses(mut self, fps: f64, wanted: Arc<AtomicUsize>) -> Self {
         if fps > 0.0 {
@@ -108,7 +126,13 @@ impl Pipeline {
     pub fn command(&mut self, command: StyleCommand, out: &mut Vec<Output>) {
         let stage = self.running.as_mut().and_then(|r| r.stage.as_mut());
         let answer = match (stage, &self.restyle) {
-            (Some(stage), _) => stage.command(&self.recognizer, &command),
+            (Some(stage), _) => {
+                let answer = stage.command(&self.recognizer, &command);
+                if matches!(&answer, Event::Style(a) if a.refused.is_none()) {
+                    self.style = Some(command);
+                }
+                answer
+            }
             (None, None) => restyle::answer(
                 &self.name,
                 &command,
@@ -149,9 +173,9 @@ impl Pipeline {
         self.latencies.p50_p99_max()
     }
 
-    /// The input rate, once known.
+    /// The input rate, once known (the last stream's while a new one's is being estimated).
     pub fn fps_in(&self) -> Option<f64> {
-        self.running.as_ref().map(|r| r.fps_in)
+        self.running.as_ref().map(|r| r.fps_in).or(self.last_fps)
     }
 
     /// Takes one frame; appends what it gives to `out`.
@@ -161,6 +185,21 @@ impl Pipeline {
             self.counts.wrong_length += 1;
             return;
         }
+        // Until the rate is known, numbers are counted at the fastest rate `auto` takes (the
+        // widest window in frames).
+        let fps = match (self.fps_in(), self.rate) {
+            (Some(f), _) | (None, Rate::Fixed(f)) => f,
+            (None, Rate::Auto) => input::SNAP_RATES[input::SNAP_RATES.len() - 1],
+        };
+        if self
+            .newest
+            .jumps(&self.limits, fps, input.number, input.capture_time)
+        {
+            tracing::info!(performer = %self.name, number = input.number, "frame numbering jumped: a new stream");
+            self.counts.restarts += 1;
+            self.end_stream(out);
+        }
+        self.newest.note(input.number, input.capture_time);
         if let Some(run) = &mut self.running {
             run.frame(input, &mut self.counts, out);
             return;
@@ -214,8 +253,8 @@ impl Pipeline {
                 });
             match made {
                 Ok(mut stage) => {
-                    if let Some(command) = self.style.take()
-                        && let Event::Style(a) = stage.command(&self.recognizer, &command)
+                    if let Some(command) = &self.style
+                        && let Event::Style(a) = stage.command(&self.recognizer, command)
                         && let Some(reason) = a.refused
                     {
                         tracing::warn!(performer = %self.name, "{reason}");
@@ -255,16 +294,7 @@ impl Pipeline {
     /// the model's), an open segment is emitted, and a `counters` event closes the performer
     /// (`dropped`: the frames its queue dropped).
     pub fn finish(&mut self, dropped: u64, out: &mut Vec<Output>) {
-        if self.running.is_none() && !self.pending.is_empty() {
-            let fps = match self.rate {
-                Rate::Fixed(f) => f,
-                Rate::Auto => estimate(&self.pending).unwrap_or(self.recognizer.preprocess.fps),
-            };
-            self.begin(fps, out);
-        }
-        if let Some(run) = self.running.as_mut() {
-            run.flush(out);
-        }
+        self.end_stream(out);
         let mut counts = self.counts();
         counts.dropped = dropped;
         out.push(Output::Event(Event::Counters(Counters {
@@ -273,6 +303,25 @@ impl Pipeline {
             counts,
             latency_us: self.latency_us(),
         })));
+    }
+
+    /// Ends the current stream (frames still waiting for a rate are run at the rate they
+    /// suggest, or the model's; the open segment is emitted); the next frame starts a new one,
+    /// its rate estimated anew under `auto`. Its counters are kept.
+    fn end_stream(&mut self, out: &mut Vec<Output>) {
+        if self.running.is_none() && !self.pending.is_empty() {
+            let fps = match self.rate {
+                Rate::Fixed(f) => f,
+                Rate::Auto => estimate(&self.pending).unwrap_or(self.recognizer.preprocess.fps),
+            };
+            self.begin(fps, out);
+        }
+        if let Some(mut run) = self.running.take() {
+            run.flush(out);
+            self.counts += run.segmenter.input_counts();
+            self.last_fps = Some(run.fps_in);
+        }
+        self.newest.clear();
     }
 }
 

@@ -140,6 +140,9 @@ pub struct InputCounts {
     pub duplicated: u64,
     /// Gaps too long to bridge: each ended the open segment and restarted the stage.
     pub gaps: u64,
+    /// Frames numbered (or timed) far before or after the newest, each of which started a new
+    /// stream: the open segment settled, the pipeline started over (`pipeline::stream`).
+    pub restarts: u64,
     /// Frames put in by interpolation where frame numbers (or dropped frames) left a short gap.
     pub bridged: u64,
     /// Frames with a NaN or infinite value: dropped (a gap, bridged like a missing frame).
@@ -158,6 +161,7 @@ impl std::ops::AddAssign for InputCounts {
         self.out_of_order += other.out_of_order;
         self.duplicated += other.duplicated;
         self.gaps += other.gaps;
+        self.restarts += other.restarts;
         self.bridged += other.bridged;
         self.non_finite += other.non_finite;
         self.repeated += other.repeated;

@@ -175,3 +175,45 @@ pub fn http_get(port: u16, path: &str) -> String {
     std::io::Read::read_to_string(&mut stream, &mut text).unwrap();
     text
 }
+
+/// The walk as Vicon Tracker packets: one object per joint, global rotations and positions
+/// from forward kinematics, in Tracker's layout.
+pub struct ViconWalk {
+    pub clip: motif::clip::Clip,
+    fk: motif::skeleton::kinematics::ForwardKinematics,
+    pose: motif::skeleton::kinematics::Pose,
+}
+
+impl ViconWalk {
+    pub fn new() -> ViconWalk {
+        let clip = motif::clip::Clip::read(super::repo().join(WALK)).unwrap();
+        let fk = motif::skeleton::kinematics::ForwardKinematics::new(&clip.skeleton);
+        let pose = fk.new_pose();
+        ViconWalk { clip, fk, pose }
+    }
+
+    /// The packet of the walk's frame `t`, numbered `number`.
+    pub fn packet(&mut self, t: usize, number: u32) -> Vec<u8> {
+        use motif::codec::vicon::{ViconObject, encode};
+        use motif::skeleton::Axis;
+        self.fk.solve(self.clip.motion.frame(t), &mut self.pose);
+        let objects = self
+            .clip
+            .skeleton
+            .joints()
+            .iter()
+            .enumerate()
+            .map(|(i, j)| ViconObject {
+                id: i as u8,
+                name: j.name.as_bytes(),
+                translation_mm: (self.pose.positions[i] * 10.0).into(),
+                rotation_rad: motif::skeleton::euler::from_matrix(
+                    &[Axis::X, Axis::Y, Axis::Z],
+                    &self.pose.rotations[i],
+                )
+                .map(f64::to_radians),
+            })
+            .collect::<Vec<_>>();
+        encode(number, &objects)
+    }
+}

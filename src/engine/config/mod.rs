@@ -5,6 +5,7 @@
 //! address. [`EngineConfig::load`] reads, checks and resolves a file, listing every problem at
 //! once.
 
+use crate::pipeline::stream::StreamLimits;
 use crate::sinks::start::Sink;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -114,6 +115,20 @@ pub struct Limits {
     /// Worker threads that run the performers' pipelines (0: one per core).
     #[serde(default)]
     pub workers: usize,
+    /// A frame more than this many seconds before the newest of its performer's stream starts
+    /// a new stream (the sender restarted its numbering); less late, it is a reordered frame.
+    #[serde(default = "reorder_window")]
+    pub reorder_window_s: f64,
+    /// A frame more than this many seconds after the newest starts a new stream.
+    #[serde(default = "max_jump")]
+    pub max_jump_s: f64,
+}
+
+fn reorder_window() -> f64 {
+    StreamLimits::default().reorder_window_s
+}
+fn max_jump() -> f64 {
+    StreamLimits::default().max_jump_s
 }
 
 fn max_datagram() -> usize {
@@ -162,7 +177,16 @@ impl Limits {
             .into_iter()
             .filter(|(ok, _)| !ok)
             .map(|(_, what)| what.to_string())
+            .chain(self.stream().problems("limits."))
             .collect()
+    }
+
+    /// When a performer's frame starts a new stream.
+    pub fn stream(&self) -> StreamLimits {
+        StreamLimits {
+            reorder_window_s: self.reorder_window_s,
+            max_jump_s: self.max_jump_s,
+        }
     }
 }
 
@@ -173,6 +197,8 @@ impl Default for Limits {
             max_performers: max_performers(),
             queue: queue(),
             report_every_s: report_every(),
+            reorder_window_s: reorder_window(),
+            max_jump_s: max_jump(),
             workers: 0,
         }
     }
