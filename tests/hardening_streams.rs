@@ -165,3 +165,107 @@ fn a_stale_frame_before_the_stream_does_not_fool_the_rate() {
     assert_eq!(segments.len(), 1, "{segments:?}");
     assert_eq!(segments[0]["style"], "masculine");
 }
+
+/// Six loops of the walk at `fps` (resampled from the clip's 30), numbered on, with every
+/// channel of frame `spike` (if any) at `value`, sent to performer `p` of an engine at that
+/// rate; the events.
+fn six_loops(fps: f64, spike: Option<(usize, f64)>) -> Vec<Value> {
+    let clip = Clip::read(common::repo().join(WALK)).unwrap();
+    let motion = motif::transforms::resample::resample(&clip.skeleton, &clip.motion, fps).unwrap();
+    let engine = start(&format!("[[performers]]\nname = \"p\"\nfps = {fps}\n"));
+    let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let n = motion.len();
+    for i in 0..6 * n {
+        let mut values = motion.frame(i % n).to_vec();
+        if spike.is_some_and(|(at, _)| at == i) {
+            values.fill(spike.map_or(0.0, |(_, v)| v));
+        }
+        let bytes = encode_frame("p", i as u64, &values, None);
+        socket.send_to(&bytes, ("127.0.0.1", engine.port)).unwrap();
+        std::thread::sleep(Duration::from_micros(if fps > 30.0 { 150 } else { 500 }));
+    }
+    engine.stop()
+}
+
+/// One frame with every channel at 1e33 (a valid f32) in the middle of six loops of the walk:
+/// before, the performer gave no segment after it (1 walk instead of 6) and `non_finite` stayed
+/// 0; now the frame is rejected as out of range, counted, bridged like a missing one, and the
+/// six walks are found, at the model's rate and through the resampler.
+#[test]
+fn one_frame_of_huge_values_is_rejected_and_the_walks_go_on() {
+    for fps in [30.0, 120.0] {
+        let clean = walks(&six_loops(fps, None)).len();
+        let n = (215.0 * fps / 30.0) as usize;
+        let events = six_loops(fps, Some((3 * n + n / 2, 1e33)));
+        let c = of(&events, "counters", "p")[0];
+        assert_eq!(clean, 6, "{fps} fps: one walk a loop");
+        assert_eq!(
+            walks(&events).len(),
+            clean,
+            "{fps} fps: as many walks as without it"
+        );
+        assert_eq!(count(c, "out_of_range"), 1, "{fps} fps: {c}");
+        assert_eq!(count(c, "bridged"), 1, "{fps} fps: {c}");
+    }
+}
+
+/// The segmenter alone, over six loops of the walk with every channel of the frame half-way
+/// through at `value` (`limits` its bounds): the walks found (start and end frames), the frame
+/// changed, and the counters.
+fn six_loops_offline(
+    value: f64,
+    limits: motif::transforms::bounds::ValueLimits,
+) -> (Vec<(u64, u64)>, u64, motif::segment::InputCounts) {
+    use motif::segment::{Event, Segmenter, SegmenterConfig};
+    let root = common::repo();
+    let model = motif::recognizer::Recognizer::load(&root.join("models/default.motif")).unwrap();
+    let clip = Clip::read(root.join(WALK)).unwrap();
+    let maps = motif::skeleton::canonical::CanonicalMaps::builtin();
+    let mut segmenter = Segmenter::new(&model, &clip.skeleton, &maps, SegmenterConfig::default())
+        .unwrap()
+        .with_value_limits(limits);
+    let mut walks = Vec::new();
+    let mut on_event = |s: &Segmenter, e: Event| {
+        if let Event::Segment(g) = e
+            && s.action_name(g.action) == "walk"
+        {
+            walks.push((g.start_frame, g.end_frame));
+        }
+    };
+    let n = clip.motion.len();
+    for i in 0..6 * n {
+        let mut frame = clip.motion.frame(i % n).to_vec();
+        if i == 3 * n + n / 2 {
+            frame.fill(value);
+        }
+        segmenter.process(&frame, &mut on_event);
+    }
+    segmenter.flush(&mut on_event);
+    (walks, (3 * n + n / 2) as u64, segmenter.input_counts())
+}
+
+/// The decoder never stays poisoned: a frame whose features would overflow the emissions (let
+/// through by bounds set beyond any body) resets the stage, counted, and the walks after it
+/// are found (each loop after the frame's gives one, the last reaching the stream's end);
+/// under the default bounds the same frame is dropped as out of range, nothing reset.
+#[test]
+fn an_observation_the_decoder_cannot_score_resets_it_and_the_walks_go_on() {
+    use motif::transforms::bounds::ValueLimits;
+    let open = ValueLimits {
+        max_angle_deg: f64::MAX,
+        max_position: f64::MAX,
+    };
+    let n = Clip::read(common::repo().join(WALK)).unwrap().motion.len() as u64;
+    for (limits, resets, out_of_range) in [(open, 1, 0), (ValueLimits::default(), 0, 1)] {
+        let (walks, at, counts) = six_loops_offline(1e300, limits);
+        assert_eq!(
+            (counts.decoder_resets, counts.out_of_range),
+            (resets, out_of_range),
+            "{counts:?}"
+        );
+        let after = walks.iter().filter(|w| w.0 > at).count();
+        assert!(after >= 2, "the two loops after the frame's: {walks:?}");
+        let last = walks.last().map_or(0, |w| w.1);
+        assert!(last + 30 >= 6 * n, "a walk to the end: {walks:?}");
+    }
+}

@@ -205,7 +205,8 @@ impl Engine {
             plan.maps,
         )
         .map_err(|e| failed(e.to_string()))?
-        .with_stream_limits(self.config.limits.stream());
+        .with_stream_limits(self.config.limits.stream())
+        .with_value_limits(self.config.limits.values());
         let mut restyled = None;
         if let Some(r) = &self.config.restyle {
             let tap = match (&self.config.record, &mut self.recordings) {

@@ -27,6 +27,7 @@ use crate::recognizer::Recognizer;
 use crate::segment::{InputCounts, Segmenter, SegmenterConfig};
 use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMaps;
+use crate::transforms::bounds::{Bounds, ValueLimits, Verdict};
 use event::{Counters, Event};
 use input::{AUTO_SECONDS, Input, Rate, estimate};
 pub use output::{Output, PipelineError, Restyled};
@@ -49,6 +50,9 @@ pub struct Pipeline {
     /// When a frame starts a new stream, and the newest frame of this one.
     limits: StreamLimits,
     newest: Newest,
+    /// The largest magnitudes a frame's values may have, and each channel's.
+    value_limits: ValueLimits,
+    bounds: Bounds,
     /// Counters of the streams that ended, and this pipeline's own.
     counts: InputCounts,
     /// From each frame's arrival to the end of its processing.
@@ -74,6 +78,7 @@ impl Pipeline {
     ) -> Result<Pipeline, PipelineError> {
         // Fail now, not at the first frame, if the model cannot run on this skeleton.
         Segmenter::check(&recognizer, &skeleton, &maps)?;
+        let bounds = Bounds::new(&skeleton, ValueLimits::default());
         Ok(Pipeline {
             name: Arc::from(name),
             recognizer,
@@ -86,6 +91,8 @@ impl Pipeline {
             last_fps: None,
             limits: StreamLimits::default(),
             newest: Newest::default(),
+            value_limits: ValueLimits::default(),
+            bounds,
             counts: InputCounts::default(),
             latencies: Default::default(),
             restyle: None,
@@ -111,6 +118,13 @@ impl Pipeline {
     /// Uses these limits to tell a new stream from reordered or missing frames.
     pub fn with_stream_limits(mut self, limits: StreamLimits) -> Self {
         self.limits = limits;
+        self
+    }
+
+    /// Drops (and counts) frames with a value beyond `limits`.
+    pub fn with_value_limits(mut self, limits: ValueLimits) -> Self {
+        self.value_limits = limits;
+        self.bounds.set(limits);
         self
     }
 
@@ -184,6 +198,18 @@ impl Pipeline {
         if input.values.len() != self.skeleton.channel_count() {
             self.counts.wrong_length += 1;
             return;
+        }
+        // Before any stage sees it (a gap, bridged like a missing frame).
+        match self.bounds.check(&input.values) {
+            Verdict::Fine => {}
+            Verdict::NonFinite => {
+                self.counts.non_finite += 1;
+                return;
+            }
+            Verdict::OutOfRange => {
+                self.counts.out_of_range += 1;
+                return;
+            }
         }
         // Until the rate is known, numbers are counted at the fastest rate `auto` takes (the
         // widest window in frames).
@@ -274,7 +300,8 @@ impl Pipeline {
         let poses = self.poses.as_ref().map(|(fps, wanted)| {
             pose::PoseStream::new(&self.skeleton, fps_in, *fps, wanted.clone())
         });
-        let segmenter = Segmenter::new(&self.recognizer, &self.skeleton, &self.maps, self.config)?;
+        let segmenter = Segmenter::new(&self.recognizer, &self.skeleton, &self.maps, self.config)?
+            .with_value_limits(self.value_limits);
         Running::new(
             &self.name,
             &self.skeleton,

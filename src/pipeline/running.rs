@@ -140,8 +140,8 @@ impl Running {
         }
     }
 
-    /// Gaps, resampling and segmentation; a frame taken becomes the last one (a non-finite
-    /// one dropped before the resampler does not).
+    /// Gaps, resampling and segmentation; a frame taken becomes the last one (frames with
+    /// values out of bounds never come here: the pipeline drops them first).
     fn segment(&mut self, input: &Input, counts: &mut InputCounts, out: &mut Vec<Output>) {
         let Running {
             resampler,
@@ -160,10 +160,6 @@ impl Running {
             *last = Some(input.number);
             return;
         };
-        if input.values.iter().any(|v| !v.is_finite()) {
-            counts.non_finite += 1;
-            return;
-        }
         let ratio = self.model_fps / self.fps_in;
         match *last {
             None => *out_next = (input.number as f64 * ratio).round() as u64,

@@ -10,6 +10,7 @@ use crate::model::hmm::{Hmm, OnlineForward};
 use crate::recognizer::{PreprocessError, Recognizer};
 use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMaps;
+use crate::transforms::bounds::{Bounds, ValueLimits};
 use crate::transforms::features::FeatureExtractor;
 use crate::transforms::filter::ChannelFilter;
 use crate::transforms::gap::GapBridge;
@@ -194,6 +195,7 @@ impl Segmenter {
             next_number: 0,
             max_gap: (config.bridge_gap_s.max(0.0) * pre.fps).round() as u64,
             bridge: GapBridge::new(skeleton),
+            bounds: Bounds::new(skeleton, ValueLimits::default()),
         })
     }
 }

@@ -147,6 +147,12 @@ pub struct InputCounts {
     pub bridged: u64,
     /// Frames with a NaN or infinite value: dropped (a gap, bridged like a missing frame).
     pub non_finite: u64,
+    /// Frames with a value beyond its physical bound (`transforms::bounds`): dropped as
+    /// `non_finite` ones are.
+    pub out_of_range: u64,
+    /// Observations the decoder could not score (a non-finite or overflowing feature or
+    /// score): each settled the open segment and restarted the stage, so it never stays stuck.
+    pub decoder_resets: u64,
     /// Frames identical to the one before (a frozen source): kept (their velocity is 0).
     #[serde(skip)]
     pub repeated: u64,
@@ -164,6 +170,8 @@ impl std::ops::AddAssign for InputCounts {
         self.restarts += other.restarts;
         self.bridged += other.bridged;
         self.non_finite += other.non_finite;
+        self.out_of_range += other.out_of_range;
+        self.decoder_resets += other.decoder_resets;
         self.repeated += other.repeated;
     }
 }

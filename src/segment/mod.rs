@@ -46,12 +46,17 @@ use crate::model::hmm::{Hmm, OnlineForward};
 use crate::model::logmath::softmax_share;
 use crate::recognizer;
 use crate::recognizer::params::Encoder;
+use crate::transforms::bounds::{Bounds, ValueLimits, Verdict};
 use crate::transforms::features::FeatureExtractor;
 use crate::transforms::filter::ChannelFilter;
 use crate::transforms::gap::GapBridge;
 use decoder::{Decoder, Span};
 use event::Pending;
 use online::{OnlineScores, Target};
+
+/// The largest observation value the decoder takes: far beyond any feature of a bounded
+/// frame, and far enough below `f64::MAX` that its weighted square is finite.
+const OBSERVATION_LIMIT: f64 = 1e100;
 
 /// Why a segmenter cannot be built.
 #[derive(Debug, thiserror::Error)]
@@ -125,9 +130,18 @@ pub struct Segmenter {
     max_gap: u64,
     /// Fills short gaps in the frame numbers.
     bridge: GapBridge,
+    /// Each channel's largest magnitude.
+    bounds: Bounds,
 }
 
 impl Segmenter {
+    /// Holds frames to `limits` (default [`ValueLimits::default`]): a frame with a value
+    /// beyond them is dropped and counted (`out_of_range`).
+    pub fn with_value_limits(mut self, limits: ValueLimits) -> Self {
+        self.bounds.set(limits);
+        self
+    }
+
     /// The action name of an event's index.
     pub fn action_name(&self, action: usize) -> &str {
         &self.names[action]
@@ -310,9 +324,16 @@ impl Segmenter {
             self.counts.wrong_length += 1;
             return;
         }
-        if frame.iter().any(|v| !v.is_finite()) {
-            self.counts.non_finite += 1;
-            return;
+        match self.bounds.check(frame) {
+            Verdict::Fine => {}
+            Verdict::NonFinite => {
+                self.counts.non_finite += 1;
+                return;
+            }
+            Verdict::OutOfRange => {
+                self.counts.out_of_range += 1;
+                return;
+            }
         }
         if let Some(last) = self.last_number {
             let gap = number - last - 1;
@@ -352,6 +373,11 @@ impl Segmenter {
         }
         self.obs.clear();
         self.encoder.encode(&self.row, &mut self.obs);
+        if self.obs.iter().any(|x| x.abs() > OBSERVATION_LIMIT) {
+            // Its squares would overflow the emissions (a NaN is scored as the floor).
+            self.start_over(emit);
+            return;
+        }
         let k = self.decoder.frame();
         let slot = (k % self.capacity) as usize;
         let at = slot * self.dim;
@@ -359,6 +385,10 @@ impl Segmenter {
         self.obs_first[slot] = before;
         self.obs_last[slot] = number;
         self.decoder.step(&self.paths, &self.obs);
+        if !self.decoder.scored() {
+            self.start_over(emit);
+            return;
+        }
         let now = self.decoder.frame() - 1;
         let (model, start, last) = self.decoder.best_path();
         self.follow(model, start, last, now);
@@ -383,6 +413,14 @@ impl Segmenter {
         }
         self.onset_if_due(model, start, now, emit);
         self.likelihoods_if_due(model, start, now, emit);
+    }
+
+    /// After an observation the decoder cannot score: the open segment is settled as far as
+    /// it was decided, the stage restarts from the next frame, and the reset is counted.
+    fn start_over(&mut self, emit: &mut impl FnMut(&Self, Event)) {
+        self.counts.decoder_resets += 1;
+        self.flush(&mut *emit);
+        self.reset();
     }
 
     /// Asks for the online scores of the segment a decision will come for next (the best

@@ -7,6 +7,7 @@
 
 use crate::pipeline::stream::StreamLimits;
 use crate::sinks::start::Sink;
+use crate::transforms::bounds::ValueLimits;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
@@ -122,6 +123,19 @@ pub struct Limits {
     /// A frame more than this many seconds after the newest starts a new stream.
     #[serde(default = "max_jump")]
     pub max_jump_s: f64,
+    /// A frame with a rotation beyond this many degrees is dropped (`out_of_range`).
+    #[serde(default = "max_angle")]
+    pub max_angle_deg: f64,
+    /// A frame with a position beyond this (the skeleton's length unit) is dropped.
+    #[serde(default = "max_position")]
+    pub max_position: f64,
+}
+
+fn max_angle() -> f64 {
+    ValueLimits::default().max_angle_deg
+}
+fn max_position() -> f64 {
+    ValueLimits::default().max_position
 }
 
 fn reorder_window() -> f64 {
@@ -178,7 +192,16 @@ impl Limits {
             .filter(|(ok, _)| !ok)
             .map(|(_, what)| what.to_string())
             .chain(self.stream().problems("limits."))
+            .chain(self.values().problems("limits."))
             .collect()
+    }
+
+    /// The largest values a frame may have.
+    pub fn values(&self) -> ValueLimits {
+        ValueLimits {
+            max_angle_deg: self.max_angle_deg,
+            max_position: self.max_position,
+        }
     }
 
     /// When a performer's frame starts a new stream.
@@ -199,6 +222,8 @@ impl Default for Limits {
             report_every_s: report_every(),
             reorder_window_s: reorder_window(),
             max_jump_s: max_jump(),
+            max_angle_deg: max_angle(),
+            max_position: max_position(),
             workers: 0,
         }
     }

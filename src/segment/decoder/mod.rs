@@ -118,6 +118,8 @@ pub struct Decoder {
     /// with its place in `switchers` (scratch, as long as the paths).
     switch_entries: Vec<(f64, usize)>,
     frame: u64,
+    /// Whether the last step left some state with a finite score.
+    scored: bool,
 }
 
 impl Decoder {
@@ -182,12 +184,21 @@ impl Decoder {
             switchers: Vec::with_capacity(models.len()),
             switch_entries: Vec::with_capacity(models.len()),
             frame: 0,
+            scored: true,
         }
     }
 
     /// Forgets the stream.
     pub fn reset(&mut self) {
         self.frame = 0;
+        self.scored = true;
+    }
+
+    /// Whether the last step left a path with a finite score. It cannot fail on finite,
+    /// bounded observations (every emission is finite and the background always reachable);
+    /// when it does, no later step can recover, and the segmenter starts over.
+    pub fn scored(&self) -> bool {
+        self.scored
     }
 
     /// The emission log-probabilities of path `m`'s states for the last observation, if the

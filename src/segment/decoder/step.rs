@@ -203,7 +203,8 @@ impl Decoder {
             .iter()
             .copied()
             .fold(f64::NEG_INFINITY, f64::max);
-        if top.is_finite() {
+        self.scored = top.is_finite();
+        if self.scored {
             self.next_scores.iter_mut().for_each(|s| *s -= top);
         }
         for m in 1..paths {
