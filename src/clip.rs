@@ -45,6 +45,18 @@ pub enum ClipError {
         /// The decompressor's error.
         source: std::io::Error,
     },
+    /// The file decompresses to more than the limit ([`max_decompressed`]).
+    #[error(
+        "{}: decompresses to more than {limit} bytes, the limit for a clip (a gzip bomb?); \
+         set MOTIF_MAX_INPUT_BYTES to take more",
+        path.display()
+    )]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The limit, in bytes.
+        limit: u64,
+    },
     /// The BVH text is malformed; displays as `file:line:col: message`.
     #[error("{}:{error}", path.display())]
     Bvh {
@@ -57,7 +69,21 @@ pub enum ClipError {
 
 const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
 
-/// Reads a file's bytes, decompressing gzip when the file starts with gzip's magic bytes.
+/// The most a gzipped clip may decompress to by default: 1 GiB (the longest capture session
+/// in `../shared/data` is under 100 MB of text).
+pub const MAX_DECOMPRESSED: u64 = 1 << 30;
+
+/// The most a gzipped clip may decompress to: `MOTIF_MAX_INPUT_BYTES` if set to a number of
+/// bytes, else [`MAX_DECOMPRESSED`]. Before the limit an 18 MB file reached 3.5 GB.
+pub fn max_decompressed() -> u64 {
+    std::env::var("MOTIF_MAX_INPUT_BYTES")
+        .ok()
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or(MAX_DECOMPRESSED)
+}
+
+/// Reads a file's bytes, decompressing gzip when the file starts with gzip's magic bytes (to
+/// at most [`max_decompressed`] bytes).
 pub fn read_maybe_gzipped(path: &Path) -> Result<Vec<u8>, ClipError> {
     let raw = std::fs::read(path).map_err(|source| ClipError::Io {
         path: path.into(),
@@ -66,13 +92,22 @@ pub fn read_maybe_gzipped(path: &Path) -> Result<Vec<u8>, ClipError> {
     if !raw.starts_with(&GZIP_MAGIC) {
         return Ok(raw);
     }
-    let mut text = Vec::with_capacity(raw.len() * 6);
+    let limit = max_decompressed();
+    let guess = (raw.len() as u64).saturating_mul(6).min(limit);
+    let mut text = Vec::with_capacity(usize::try_from(guess).unwrap_or(0));
     flate2::read::MultiGzDecoder::new(raw.as_slice())
+        .take(limit.saturating_add(1))
         .read_to_end(&mut text)
         .map_err(|source| ClipError::Gzip {
             path: path.into(),
             source,
         })?;
+    if text.len() as u64 > limit {
+        return Err(ClipError::TooLarge {
+            path: path.into(),
+            limit,
+        });
+    }
     Ok(text)
 }
 

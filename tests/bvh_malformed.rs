@@ -50,6 +50,9 @@ fn every_bad_file_gives_its_typed_error_at_its_line() {
         ("unknown_channel.bvh", ("UnknownChannel", 9)),
         ("utf16.bvh", ("Utf16", 1)),
         ("zero_frame_time.bvh", ("FrameTime", 18)),
+        ("frame_time_1e-9.bvh", ("FrameTimeRange", 18)),
+        ("frame_time_1e6.bvh", ("FrameTimeRange", 18)),
+        ("frame_time_100.bvh", ("FrameTimeRange", 18)),
     ]
     .into_iter()
     .collect();

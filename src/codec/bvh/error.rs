@@ -115,6 +115,13 @@ pub enum BvhErrorKind {
         /// The text (quoted, shortened).
         text: String,
     },
+    /// The `Frame Time:` value is a number, but no capture system's (outside
+    /// [`super::MIN_FRAME_TIME`] to [`super::MAX_FRAME_TIME`]: 2,000 to 1 frames a second).
+    #[error("frame time {seconds} s is outside 0.0005 to 1 s (2000 to 1 frames a second)")]
+    FrameTimeRange {
+        /// The value read.
+        seconds: f64,
+    },
     /// A motion row runs past a line end into the next row's values.
     #[error(
         "row {row} (from line {started_line}) should end after {channels} values, but this line \

@@ -74,6 +74,16 @@ pub(super) fn motion_header(cursor: &mut Cursor) -> Result<(u64, usize, f64), Bv
                 },
             )
         })?;
+    // Resampling such a clip (1e-9 s, or 1e6 s, a frame) asked for terabytes, or for hours
+    // of work on a few frames.
+    if !(super::MIN_FRAME_TIME..=super::MAX_FRAME_TIME).contains(&frame_time) {
+        return Err(word_error(
+            &value,
+            BvhErrorKind::FrameTimeRange {
+                seconds: frame_time,
+            },
+        ));
+    }
     Ok((frames, frames_line, frame_time))
 }
 

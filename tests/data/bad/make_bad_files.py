@@ -67,6 +67,10 @@ def main():
     write("zero_frame_time.bvh", good(frame_time="Frame Time: 0"))
     write("negative_frame_time.bvh", good(frame_time="Frame Time: -0.0333"))
     write("missing_frame_time.bvh", good(frame_time=""))
+    # Numbers, but no capture system's: they used to abort (1e-9, 1e6) or take 12 s and 1 GB (100).
+    write("frame_time_1e-9.bvh", good(frame_time="Frame Time: 1e-9"))
+    write("frame_time_1e6.bvh", good(frame_time="Frame Time: 1e6"))
+    write("frame_time_100.bvh", good(frame_time="Frame Time: 100"))
     # 10,000 joints each nested in the last, closed properly: only the depth limit is wrong.
     depth = 10_000
     deep = "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 0\n"
