@@ -18,7 +18,8 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use motif::pipeline::event::{Classes, Event, Segment};
-use motif::sinks::ws::{Hub, Metrics, listen, router};
+use motif::sinks::http::router;
+use motif::sinks::ws::{Hub, Metrics, listen};
 use serde_json::json;
 
 /// A segment of the default model's shape: two actions, seven styles.

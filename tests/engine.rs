@@ -518,8 +518,13 @@ fn python_websockets_subscribers_get_hello_and_the_segment() {
         (child, out)
     };
     let (mut filtered, mut filtered_out) = client("?performers=alice&types=segment", "segment");
-    let (mut everything, mut everything_out) = client("", "segment");
+    // Until the `counters` events at shutdown: bob's segment comes while alice still walks
+    // (settled once bob falls silent), and this subscriber must still be there to count.
+    let (mut everything, mut everything_out) = client("", "counters");
     let get = |path: &str| common::engine::http_get(port, path);
+    common::engine::wait_until("both subscribed", Duration::from_secs(30), || {
+        get("/metrics").contains("motif_subscribers 2")
+    });
     let walk = common::repo().join(WALK);
     // Another performer first: the filtered subscriber must not see it.
     replay(engine.port, &walk, &["--speed", "8", "--performer", "bob"]);
@@ -532,14 +537,14 @@ fn python_websockets_subscribers_get_hello_and_the_segment() {
     assert!(health.starts_with("HTTP/1.1 200"), "{health}");
     let metrics = get("/metrics");
     assert!(metrics.contains("motif_frames_total 1714"), "{metrics}");
-    assert!(metrics.contains("motif_subscribers 2"), "{metrics}");
     let read = |child: &mut Child, out: &mut std::io::BufReader<std::process::ChildStdout>| {
         let mut text = String::new();
         std::io::Read::read_to_string(out, &mut text).unwrap();
         assert!(child.wait().unwrap().success());
         serde_json::from_str::<Vec<Value>>(text.trim()).unwrap()
     };
-    // Each walk's segment is decided when the stream ends: at shutdown, which still sends it.
+    // Each walk's segment is settled when its performer falls silent (`limits.silence_s`), or
+    // at shutdown, which still sends what is open.
     let events = engine.stop();
     let got = read(&mut filtered, &mut filtered_out);
     assert_eq!(got[0]["event"], "hello", "{got:?}");

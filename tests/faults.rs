@@ -154,12 +154,16 @@ fn lossy_reordered_duplicated_bursty_streams_still_give_the_sessions_segments() 
 
 /// A performer that stops mid-walk and resumes later (its frame numbers two minutes on) gives
 /// the first part as a segment when the gap is seen, then the rest as its own segment; the
-/// gap is counted.
+/// gap is counted. (The pause is shorter than `limits.silence_s` here, so the gap, not the
+/// silence, ends the first part: `tests/hardening_performers.rs` has the silence.)
 #[test]
 fn a_performer_that_stops_mid_walk_and_resumes_later_gives_both_parts() {
     let clip = Clip::read(common::repo().join(WALK)).unwrap();
     let n = clip.motion.len() as u64;
-    let engine = start("[[performers]]\nname = \"p\"\nfps = 30\n");
+    let engine = start(
+        "[limits]\nsilence_s = 60.0\nperformer_idle_s = 120.0\n\n\
+         [[performers]]\nname = \"p\"\nfps = 30\n",
+    );
     let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
     let send = |number: u64, t: u64| {
         let bytes = encode_frame("p", number, clip.motion.frame(t as usize), None);

@@ -145,7 +145,7 @@ fn serve_monitor(
             .build()?;
         runtime.block_on(async move {
             let listener = tokio::net::TcpListener::from_std(listener)?;
-            axum::serve(listener, motif::sinks::ws::router(hub))
+            axum::serve(listener, motif::sinks::http::router(hub))
                 .with_graceful_shutdown(async move {
                     shutdown_signal().await;
                     stop.store(true, Ordering::Relaxed);

@@ -38,6 +38,13 @@ impl Controls {
         }
     }
 
+    /// Stops routing requests to `performer` (retired).
+    pub fn unregister(&self, performer: &str) {
+        if let Ok(mut map) = self.senders.lock() {
+            map.remove(performer);
+        }
+    }
+
     /// Passes `command` to its performer.
     pub fn send(&self, command: StyleCommand) -> Result<(), ControlError> {
         let map = self

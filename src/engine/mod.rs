@@ -29,6 +29,7 @@ mod error;
 pub mod markers;
 mod plan;
 pub mod pool;
+mod retire;
 pub mod run;
 mod worker;
 
@@ -62,6 +63,10 @@ struct Handle {
     /// Whether it takes `/motif/markers` (else `/motif/frame`).
     markers: bool,
     waker: pool::Waker,
+    /// Whether the config names it (then it is never retired).
+    declared: bool,
+    /// When its last frame arrived (seconds on the engine's clock).
+    last: f64,
 }
 
 /// The Vicon source as the engine reads it.
@@ -87,6 +92,8 @@ pub struct Report {
     pub events: u64,
     /// Receive errors of the source sockets (each read again after it).
     pub source_errors: u64,
+    /// Performers retired after `limits.performer_idle_s` without a frame.
+    pub retired: u64,
 }
 
 /// The engine: routes frames to performer pipelines and their events to the sink.
@@ -115,6 +122,8 @@ pub struct Engine {
     vicon: Option<ViconSource>,
     /// Where style requests go.
     controls: Arc<controls::Controls>,
+    /// The recordings' file stems given out so far.
+    stems: record::Stems,
 }
 
 impl Engine {
@@ -155,6 +164,7 @@ impl Engine {
             hub: started.hub,
             vicon: None,
             controls,
+            stems: record::Stems::default(),
         };
         if let Some(v) = engine.config.vicon.clone() {
             let plan = engine.plans.of(&v.performer);
@@ -207,15 +217,18 @@ impl Engine {
         .map_err(|e| failed(e.to_string()))?
         .with_stream_limits(self.config.limits.stream())
         .with_value_limits(self.config.limits.values());
+        let stem = self.config.record.is_some().then(|| self.stems.claim(name));
         let mut restyled = None;
         if let Some(r) = &self.config.restyle {
-            let tap = match (&self.config.record, &mut self.recordings) {
-                (Some(record), Some(recordings)) if r.record => Some(recordings.open_later(
-                    name,
-                    record.dir.clone(),
-                    format!("{}.restyled", record::file_stem(name)),
-                    skeleton.clone(),
-                )),
+            let tap = match (&self.config.record, &mut self.recordings, &stem) {
+                (Some(record), Some(recordings), Some(stem)) if r.record => {
+                    Some(recordings.open_later(
+                        name,
+                        record.dir.clone(),
+                        format!("{stem}.restyled"),
+                        skeleton.clone(),
+                    ))
+                }
                 _ => None,
             };
             restyled = Some(restyled::RestyledOut::new(
@@ -237,9 +250,9 @@ impl Engine {
             .clone()
             .ok_or_else(|| failed("the engine is stopping".into()))?;
         let shared = Arc::new(pool::Shared::default());
-        let recorder = match (&self.config.record, &mut self.recordings) {
-            (Some(r), Some(recordings)) => {
-                let opened = record::Recorder::new(&r.dir, name, &skeleton).map_err(|e| {
+        let recorder = match (&self.config.record, &mut self.recordings, &stem) {
+            (Some(r), Some(recordings), Some(stem)) => {
+                let opened = record::Recorder::named(&r.dir, stem, &skeleton).map_err(|e| {
                     EngineError::Record {
                         performer: name.to_string(),
                         message: e.to_string(),
@@ -267,6 +280,8 @@ impl Engine {
             last_report: Instant::now(),
             taken: 0,
             stale: false,
+            silence_s: self.config.limits.silence_s,
+            unsettled: None,
         };
         let pool = self
             .pool
@@ -274,6 +289,8 @@ impl Engine {
             .ok_or_else(|| failed("the engine is stopping".into()))?;
         let waker = pool.add(task, shared);
         self.controls.register(name, control_tx, waker.clone());
+        let declared = self.config.performers.iter().any(|p| p.name == name);
+        let last = self.now();
         self.performers.insert(
             name.to_string(),
             Handle {
@@ -281,6 +298,8 @@ impl Engine {
                 spare: spare_out,
                 markers: is_markers,
                 waker,
+                declared,
+                last,
             },
         );
         Ok(())
@@ -305,6 +324,10 @@ impl Engine {
     /// Takes one frame: routes it to its performer (created on its first frame).
     pub fn push(&mut self, frame: FrameRef<'_>) {
         if !self.performers.contains_key(frame.performer) {
+            if !config::valid_name(frame.performer) {
+                self.count_rejection("bad_performer_name");
+                return;
+            }
             if self.performers.len() >= self.config.limits.max_performers {
                 self.count_rejection("too_many_performers");
                 return;
@@ -335,6 +358,7 @@ impl Engine {
             };
             handle.frames.try_push(input).is_ok()
         };
+        handle.last = arrival;
         if pushed {
             handle.waker.wake();
             self.report.frames += 1;
@@ -446,6 +470,7 @@ impl Engine {
                 frames: r.frames,
                 rejected: r.rejected.clone(),
                 source_errors: r.source_errors,
+                retired: r.retired,
             }));
         }
         if let Some(sink) = self.sink.take() {

@@ -24,8 +24,9 @@ use super::worker::Task;
 /// Frames a worker takes from one performer before it turns to the next.
 pub const BATCH: usize = 64;
 
-/// How often a worker brings idle performers' counters up to date (`/metrics`).
-const SWEEP: Duration = Duration::from_millis(250);
+/// How often a worker settles the streams of performers gone silent and brings idle
+/// performers' counters up to date (`/metrics`).
+const SWEEP: Duration = Duration::from_millis(100);
 
 /// Nothing waiting.
 const IDLE: u8 = 0;
@@ -194,6 +195,10 @@ fn work(jobs: Receiver<Job>, ready: Sender<Job>, slots: Arc<Mutex<Vec<Arc<Slot>>
                 if let Some(mut task) = task {
                     while task.run(usize::MAX) {}
                     task.finish();
+                }
+                // A retired performer's slot is no longer swept.
+                if let Ok(mut all) = slots.lock() {
+                    all.retain(|s| !Arc::ptr_eq(s, &slot));
                 }
                 let _ = done.send(());
             }

@@ -8,7 +8,7 @@ use std::time::Duration;
 use super::config::EngineConfig;
 use super::error::EngineError;
 use super::{Engine, Report};
-use crate::sinks::ws;
+use crate::sinks::{http, ws};
 use crate::sources::{Router, udp};
 
 /// The engine's sockets, bound (non-blocking) before any runtime starts.
@@ -80,7 +80,7 @@ pub async fn run(
     if let (Some(listener), Some(hub)) = (sockets.web, hub.clone()) {
         let listener = tokio::net::TcpListener::from_std(listener)?;
         tokio::spawn(async move {
-            if let Err(e) = axum::serve(listener, ws::router(hub)).await {
+            if let Err(e) = axum::serve(listener, http::router(hub)).await {
                 tracing::error!("WebSocket server: {e}");
             }
         });
@@ -122,5 +122,9 @@ impl Router for Engine {
 
     fn max_datagram(&self) -> usize {
         self.config.limits.max_datagram
+    }
+
+    fn tick(&mut self) {
+        self.retire_idle();
     }
 }

@@ -51,6 +51,10 @@ pub(super) struct Task {
     pub taken: u64,
     /// Frames taken since `/metrics` was last brought up to date.
     pub stale: bool,
+    /// Seconds without a frame after which the open segment is settled.
+    pub silence_s: f64,
+    /// The last frame's arrival (seconds on `clock`), while its stream is not yet settled.
+    pub unsettled: Option<f64>,
 }
 
 /// Sends what the pipeline gave: restyled frames to their target and recording, events to the
@@ -97,6 +101,7 @@ impl Task {
             r.push(Stamp::from(&input), &input.values);
         }
         let arrival = input.arrival;
+        self.unsettled = Some(arrival);
         self.pipeline.process(&input, &mut self.outputs);
         // Full only if the source has stopped taking them back; then the buffer is freed.
         let _ = self.spare.try_push(input.values);
@@ -133,8 +138,19 @@ impl Task {
         }
     }
 
-    /// Brings `/metrics` up to date with the last frames, if any came since it last was.
+    /// Between frames: settles the stream once its performer has been silent for
+    /// `silence_s` (a game waiting for the walk's end hears it then, not at shutdown), and
+    /// brings `/metrics` up to date with the last frames, if any came since it last was.
     pub(super) fn idle(&mut self) {
+        if let Some(last) = self.unsettled
+            && self.frames.is_empty()
+            && self.clock.elapsed().as_secs_f64() - last >= self.silence_s
+        {
+            self.unsettled = None;
+            self.pipeline.settle(&mut self.outputs);
+            deliver(&mut self.outputs, &self.events, &mut self.restyled);
+            self.stale = true;
+        }
         if self.stale {
             self.refresh();
         }

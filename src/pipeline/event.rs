@@ -172,6 +172,8 @@ pub struct SourceReport {
     pub rejected: std::collections::BTreeMap<&'static str, u64>,
     /// Receive errors of the source sockets.
     pub source_errors: u64,
+    /// Performers retired after `limits.performer_idle_s` without a frame.
+    pub retired: u64,
 }
 
 /// One event.
@@ -342,7 +344,8 @@ impl Event {
                 map.serialize_entry("datagrams", &e.datagrams)?;
                 map.serialize_entry("frames", &e.frames)?;
                 map.serialize_entry("rejected", &e.rejected)?;
-                map.serialize_entry("source_errors", &e.source_errors)
+                map.serialize_entry("source_errors", &e.source_errors)?;
+                map.serialize_entry("retired", &e.retired)
             }
             Event::Counters(_) => Ok(()),
         }

@@ -223,7 +223,7 @@ impl Pipeline {
         {
             tracing::info!(performer = %self.name, number = input.number, "frame numbering jumped: a new stream");
             self.counts.restarts += 1;
-            self.end_stream(out);
+            self.settle(out);
         }
         self.newest.note(input.number, input.capture_time);
         if let Some(run) = &mut self.running {
@@ -321,7 +321,7 @@ impl Pipeline {
     /// the model's), an open segment is emitted, and a `counters` event closes the performer
     /// (`dropped`: the frames its queue dropped).
     pub fn finish(&mut self, dropped: u64, out: &mut Vec<Output>) {
-        self.end_stream(out);
+        self.settle(out);
         let mut counts = self.counts();
         counts.dropped = dropped;
         out.push(Output::Event(Event::Counters(Counters {
@@ -333,9 +333,11 @@ impl Pipeline {
     }
 
     /// Ends the current stream (frames still waiting for a rate are run at the rate they
-    /// suggest, or the model's; the open segment is emitted); the next frame starts a new one,
-    /// its rate estimated anew under `auto`. Its counters are kept.
-    fn end_stream(&mut self, out: &mut Vec<Output>) {
+    /// suggest, or the model's; the open segment is emitted, an open onset cancelled); the next
+    /// frame starts a new one, its rate estimated anew under `auto`. Counters are kept. Called
+    /// on a jump in the numbering, at the end, and by the engine when a performer falls
+    /// silent (`limits.silence_s`).
+    pub fn settle(&mut self, out: &mut Vec<Output>) {
         if self.running.is_none() && !self.pending.is_empty() {
             let fps = match self.rate {
                 Rate::Fixed(f) => f,

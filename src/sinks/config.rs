@@ -28,6 +28,10 @@ pub struct WebSocketConfig {
     /// page's figure); 0 sends none.
     #[serde(default = "ws_pose_fps")]
     pub pose_fps: f64,
+    /// The longest request a subscriber may send, in bytes; a longer one closes its
+    /// connection (WebSocket close code 1009).
+    #[serde(default = "ws_max_request")]
+    pub max_request: usize,
 }
 
 impl WebSocketConfig {
@@ -40,8 +44,13 @@ impl WebSocketConfig {
             send_timeout_s: ws_send_timeout(),
             send_buffer: ws_send_buffer(),
             pose_fps: ws_pose_fps(),
+            max_request: ws_max_request(),
         }
     }
+}
+
+fn ws_max_request() -> usize {
+    64 * 1024
 }
 
 fn ws_pose_fps() -> f64 {
@@ -196,6 +205,9 @@ impl WebSocketConfig {
         }
         if !(4096..=64 << 20).contains(&self.send_buffer) {
             problems.push("websocket.send_buffer must be in [4096, 67108864]".into());
+        }
+        if !(256..=16 << 20).contains(&self.max_request) {
+            problems.push("websocket.max_request must be in [256, 16777216] bytes".into());
         }
         if !(0.01..=3600.0).contains(&self.send_timeout_s) {
             problems.push("websocket.send_timeout_s must be in [0.01, 3600]".into());

@@ -5,6 +5,22 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
+/// A label value as the Prometheus text format writes it: a backslash, `"` and a newline escaped
+/// (names are checked at ingest, `engine::config::valid_name`, so no newline reaches here
+/// from the network; this keeps the page parseable whatever a name holds).
+pub fn label_value(value: &str) -> String {
+    let mut out = String::with_capacity(value.len());
+    for c in value.chars() {
+        match c {
+            '\\' => out.push_str("\\\\"),
+            '"' => out.push_str("\\\""),
+            '\n' => out.push_str("\\n"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
 /// Counters the HTTP endpoints report, shared with the engine.
 #[derive(Debug, Default)]
 pub struct Metrics {
@@ -113,7 +129,7 @@ impl Metrics {
         out += "# TYPE motif_performer_frames_total counter\n";
         if let Ok(p) = self.performers.lock() {
             for (name, c) in p.iter() {
-                let name = name.replace('\\', "\\\\").replace('"', "\\\"");
+                let name = label_value(name);
                 for (what, n) in [
                     ("received", c.received),
                     ("dropped", c.dropped),
@@ -131,5 +147,13 @@ impl Metrics {
         out += "# HELP motif_subscribers WebSocket subscribers connected.\n# TYPE motif_subscribers gauge\n";
         out += &format!("motif_subscribers {subscribers}\n");
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn label_values_escape_what_the_text_format_asks() {
+        assert_eq!(super::label_value("a\"b\\c\nd é"), r#"a\"b\\c\nd é"#);
     }
 }

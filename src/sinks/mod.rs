@@ -7,6 +7,7 @@
 //! config chose.
 
 pub mod config;
+pub mod http;
 pub mod lines;
 pub mod metrics;
 pub mod monitor;

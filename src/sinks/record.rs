@@ -40,6 +40,29 @@ pub fn file_stem(performer: &str) -> String {
         .collect()
 }
 
+/// The file stems a run has given out, so two performers never share a file: `a/b` and
+/// `a_b` both make the stem `a_b`, and a performer retired and back again records anew. A
+/// stem already given (compared without case, for file systems that ignore it) gets `-2`,
+/// `-3`, … after it.
+#[derive(Debug, Default)]
+pub struct Stems {
+    given: std::collections::HashSet<String>,
+}
+
+impl Stems {
+    /// A stem for `performer` that no earlier performer of this run has.
+    pub fn claim(&mut self, performer: &str) -> String {
+        let base = file_stem(performer);
+        let mut stem = base.clone();
+        let mut n = 1;
+        while !self.given.insert(stem.to_lowercase()) {
+            n += 1;
+            stem = format!("{base}-{n}");
+        }
+        stem
+    }
+}
+
 /// One performer's recording.
 pub struct Recorder {
     bvh: PathBuf,

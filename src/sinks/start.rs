@@ -100,6 +100,7 @@ pub fn start(sinks: Vec<Sink>, controls: Arc<dyn Requests>) -> Result<Started, S
                 metrics.clone(),
             )
             .with_send_timeout(Duration::from_secs_f64(config.send_timeout_s))
+            .with_max_request(config.max_request)
             .with_controls(controls)
             .with_restyle(restyle),
         )

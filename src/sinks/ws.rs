@@ -17,13 +17,12 @@
 //! holds at most its queue's events in memory.
 
 use std::collections::{BTreeSet, HashMap, VecDeque};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
 use axum::extract::{Query, State};
 use axum::response::{IntoResponse, Response};
-use axum::routing::get;
 use serde_json::Value;
 
 use crate::pipeline::event::Event;
@@ -120,6 +119,36 @@ pub struct Hub {
     controls: Option<Arc<dyn Requests>>,
     /// Whether live re-stylisation is on (said in `hello`).
     restyle: bool,
+    /// Connections admitted (counted before their upgrade completes, so a crowd of upgrades
+    /// at once cannot pass `max_subscribers`).
+    admitted: Arc<AtomicUsize>,
+    /// The longest request taken, in bytes.
+    max_request: usize,
+}
+
+/// The most of a refused request an `error` reply quotes, in bytes.
+pub const QUOTED: usize = 200;
+
+/// A connection's place under `max_subscribers`, given back when it ends (or when its
+/// upgrade never completes).
+struct Admission(Arc<AtomicUsize>);
+
+impl Drop for Admission {
+    fn drop(&mut self) {
+        self.0.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+/// `text` cut to at most [`QUOTED`] bytes (at a character boundary), `…` after it if cut.
+fn quoted(text: &str) -> String {
+    if text.len() <= QUOTED {
+        return text.to_string();
+    }
+    let end = (0..=QUOTED)
+        .rev()
+        .find(|&i| text.is_char_boundary(i))
+        .unwrap_or(0);
+    format!("{}…", &text[..end])
 }
 
 impl Hub {
@@ -135,7 +164,25 @@ impl Hub {
             metrics,
             controls: None,
             restyle: false,
+            admitted: Arc::new(AtomicUsize::new(0)),
+            max_request: 64 * 1024,
         }
+    }
+
+    /// Closes a connection whose request is longer than `bytes`.
+    pub fn with_max_request(mut self, bytes: usize) -> Hub {
+        self.max_request = bytes;
+        self
+    }
+
+    /// A place for one more connection, if `max_subscribers` leaves one.
+    fn admit(&self) -> Option<Admission> {
+        self.admitted
+            .fetch_update(Ordering::SeqCst, Ordering::SeqCst, |n| {
+                (n < self.max_subscribers).then_some(n + 1)
+            })
+            .ok()
+            .map(|_| Admission(self.admitted.clone()))
     }
 
     /// Takes style requests from subscribers and passes them to `controls`.
@@ -148,7 +195,9 @@ impl Hub {
     /// request is answered by the performer's `style` or `style_refused` event).
     fn request(&self, text: &str) -> Option<Value> {
         let refused = |message: String| {
-            Some(serde_json::json!({ "event": "error", "message": message, "request": text }))
+            Some(
+                serde_json::json!({ "event": "error", "message": message, "request": quoted(text) }),
+            )
         };
         let Some(controls) = &self.controls else {
             return refused("this engine takes no requests".into());
@@ -282,78 +331,28 @@ pub fn disconnect_notice(pending: usize) -> Value {
         "reason": format!("queue full: {pending} events not read")})
 }
 
-/// The axum app: `/events`, `/health`, `/metrics`, `/status` and the monitor page (`/`).
-pub fn router(hub: Arc<Hub>) -> axum::Router {
-    axum::Router::new()
-        .route("/", get(super::monitor::index))
-        .route("/monitor.js", get(super::monitor::script))
-        .route("/monitor.css", get(super::monitor::style))
-        .route("/favicon.ico", get(super::monitor::icon))
-        .route("/status", get(status))
-        .route("/events", get(events))
-        .route("/health", get(health))
-        .route("/metrics", get(metrics))
-        .with_state(hub)
-}
-
-async fn health(State(hub): State<Arc<Hub>>) -> Response {
-    let body = serde_json::json!({"status": "ok", "subscribers": hub.len(),
-        "datagrams": hub.metrics.datagrams.load(Ordering::Relaxed)});
-    ([("content-type", "application/json")], body.to_string()).into_response()
-}
-
-/// `GET /status`: the counters as JSON (what the monitor page shows).
-async fn status(State(hub): State<Arc<Hub>>) -> Response {
-    let m = &hub.metrics;
-    let performers: serde_json::Map<String, Value> = m.performers.lock().map_or_else(
-        |_| serde_json::Map::new(),
-        |p| {
-            p.iter()
-                .map(|(k, c)| (k.clone(), serde_json::to_value(c).unwrap_or(Value::Null)))
-                .collect()
-        },
-    );
-    let rejected = m
-        .rejected
-        .lock()
-        .map_or(Value::Null, |r| serde_json::json!(*r));
-    let body = serde_json::json!({
-        "datagrams": m.datagrams.load(Ordering::Relaxed),
-        "frames": m.frames.load(Ordering::Relaxed),
-        "events": m.events.load(Ordering::Relaxed),
-        "source_errors": m.source_errors.load(Ordering::Relaxed),
-        "rejected": rejected,
-        "subscribers": hub.len(),
-        "performers": performers,
-    });
-    ([("content-type", "application/json")], body.to_string()).into_response()
-}
-
-async fn metrics(State(hub): State<Arc<Hub>>) -> Response {
-    (
-        [("content-type", "text/plain; version=0.0.4")],
-        hub.metrics.prometheus(hub.len()),
-    )
-        .into_response()
-}
-
-async fn events(
+/// `GET /events`: a WebSocket subscriber (refused with 503 past `max_subscribers`).
+pub async fn events(
     State(hub): State<Arc<Hub>>,
     Query(query): Query<HashMap<String, String>>,
     upgrade: WebSocketUpgrade,
 ) -> Response {
-    if hub.len() >= hub.max_subscribers {
+    let Some(admission) = hub.admit() else {
         return (
             axum::http::StatusCode::SERVICE_UNAVAILABLE,
             "too many subscribers",
         )
             .into_response();
-    }
+    };
     let filter = Filter::from_query(&query);
-    upgrade.on_upgrade(move |socket| serve(hub, filter, socket))
+    let limit = hub.max_request;
+    upgrade
+        .max_message_size(limit)
+        .max_frame_size(limit)
+        .on_upgrade(move |socket| serve(hub, filter, socket, admission))
 }
 
-async fn serve(hub: Arc<Hub>, filter: Filter, mut socket: WebSocket) {
+async fn serve(hub: Arc<Hub>, filter: Filter, mut socket: WebSocket, _admission: Admission) {
     let me = Arc::new(Subscriber {
         filter,
         queue: Mutex::new(VecDeque::new()),

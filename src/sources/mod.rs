@@ -17,4 +17,6 @@ pub trait Router {
     fn source_error(&mut self, socket: &str, error: &std::io::Error);
     /// The longest OSC datagram taken (longer ones are rejected as oversize).
     fn max_datagram(&self) -> usize;
+    /// Called every [`udp::TICK`] between datagrams (the engine retires idle performers).
+    fn tick(&mut self) {}
 }

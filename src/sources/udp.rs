@@ -23,6 +23,9 @@ pub const PERSISTENT: u32 = 64;
 /// The pause between reads of a socket whose errors persist.
 pub const BACKOFF: Duration = Duration::from_millis(1);
 
+/// How often the loop calls [`Router::tick`].
+pub const TICK: Duration = Duration::from_millis(250);
+
 /// Datagrams read in one go when they are already waiting (a burst of performers' frames),
 /// before the loop looks at the other socket and at shutdown again.
 pub const BURST: usize = 64;
@@ -118,9 +121,12 @@ impl Reader {
 pub async fn run(sockets: &Sockets, router: &mut impl Router, shutdown: impl Future<Output = ()>) {
     let mut osc = Reader::new(router.max_datagram() + 1);
     let mut vicon = Reader::new(65_536);
+    let mut tick = tokio::time::interval(TICK);
+    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     tokio::pin!(shutdown);
     loop {
         tokio::select! {
+            _ = tick.tick() => router.tick(),
             received = osc.next(Some(&sockets.osc)) => {
                 osc.outcome(received.is_err());
                 match received {

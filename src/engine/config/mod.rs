@@ -129,7 +129,36 @@ pub struct Limits {
     /// A frame with a position beyond this (the skeleton's length unit) is dropped.
     #[serde(default = "max_position")]
     pub max_position: f64,
+    /// Seconds without a frame after which a performer's open segment is settled (an onset
+    /// cancelled); frames after that start a new stream.
+    #[serde(default = "silence")]
+    pub silence_s: f64,
+    /// Seconds without a frame after which a performer not named in the config is retired
+    /// (its last `counters` event written, its slot freed).
+    #[serde(default = "performer_idle")]
+    pub performer_idle_s: f64,
 }
+
+fn silence() -> f64 {
+    0.5
+}
+fn performer_idle() -> f64 {
+    30.0
+}
+/// The longest performer name taken, in bytes.
+pub const MAX_NAME: usize = 64;
+
+/// Whether `name` may name a performer: not empty, at most [`MAX_NAME`] bytes, and no control
+/// characters (a newline in a name used to inject lines into `/metrics`). Frames for any
+/// other name are rejected (`bad_performer_name`).
+pub fn valid_name(name: &str) -> bool {
+    !name.is_empty() && name.len() <= MAX_NAME && !name.chars().any(char::is_control)
+}
+
+/// The most performers a config may allow: each holds about 1.7 MB once its minute of
+/// observations has filled (256 performers: 435 MB resident, `docs/SOAK.md`), so 2,048 of
+/// them about 3.5 GB.
+pub const MAX_PERFORMERS: usize = 2_048;
 
 fn max_angle() -> f64 {
     ValueLimits::default().max_angle_deg
@@ -167,8 +196,17 @@ impl Limits {
                 "limits.max_datagram must be in [64, 65507]",
             ),
             (
-                (1..=10_000).contains(&self.max_performers),
-                "limits.max_performers must be in [1, 10000]",
+                (1..=MAX_PERFORMERS).contains(&self.max_performers),
+                "limits.max_performers must be in [1, 2048]",
+            ),
+            (
+                (0.05..=3_600.0).contains(&self.silence_s),
+                "limits.silence_s must be in [0.05, 3600] seconds",
+            ),
+            (
+                (1.0..=86_400.0).contains(&self.performer_idle_s)
+                    && self.performer_idle_s >= self.silence_s,
+                "limits.performer_idle_s must be in [1, 86400] seconds and at least limits.silence_s",
             ),
             (
                 (16..=1_000_000).contains(&self.queue),
@@ -224,6 +262,8 @@ impl Default for Limits {
             max_jump_s: max_jump(),
             max_angle_deg: max_angle(),
             max_position: max_position(),
+            silence_s: silence(),
+            performer_idle_s: performer_idle(),
             workers: 0,
         }
     }
@@ -409,6 +449,10 @@ impl EngineConfig {
         for (i, p) in self.performers.iter().enumerate() {
             let key = format!("performers[{i}]");
             check(!p.name.trim().is_empty(), format!("{key}.name is empty"));
+            check(
+                p.name.is_empty() || valid_name(&p.name),
+                format!("{key}.name is longer than {MAX_NAME} bytes or has a control character"),
+            );
             check(
                 names.insert(p.name.clone()),
                 format!("{key}.name {:?} is declared twice", p.name),
