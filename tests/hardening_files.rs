@@ -67,7 +67,11 @@ fn absurd_frame_times_are_an_error_at_their_line() {
         ] {
             let out = motif(&command, &[]);
             let stderr = String::from_utf8_lossy(&out.stderr);
-            assert_eq!(out.status.code(), Some(2), "bad input, {command:?}: {stderr}");
+            assert_eq!(
+                out.status.code(),
+                Some(2),
+                "bad input, {command:?}: {stderr}"
+            );
             assert!(
                 stderr.contains(&format!("{name}:18:")) && stderr.contains("outside 0.0005 to 1 s"),
                 "{command:?}: {stderr}"

@@ -119,3 +119,31 @@ fn a_crowd_of_upgrades_at_once_cannot_pass_max_subscribers() {
     });
     engine.stop();
 }
+
+/// At shutdown a subscriber gets the last events and then a close frame (1001, going away).
+/// Before, the socket closed without one, which clients report as an abnormal closure (1006).
+#[test]
+fn subscribers_get_a_close_frame_at_shutdown() {
+    let engine = start("[websocket]\nbind = \"127.0.0.1:0\"\n");
+    let port = engine.websocket.unwrap();
+    let mut ws = connect(port).unwrap();
+    assert!(next_text(&mut ws).unwrap().contains("hello"));
+    let walk = common::repo().join(common::engine::WALK);
+    common::engine::replay(engine.port, &walk, &["--speed", "8", "--performer", "p"]);
+    engine.stop();
+    let mut events = Vec::new();
+    let close = loop {
+        match ws.read() {
+            Ok(Message::Text(t)) => events.push(serde_json::from_str::<Value>(&t).unwrap()),
+            Ok(Message::Close(frame)) => break frame,
+            Ok(_) => {}
+            Err(e) => panic!("no close frame: {e} (after {} events)", events.len()),
+        }
+    };
+    let close = close.expect("a close frame with a code");
+    assert_eq!(u16::from(close.code), 1001, "{close:?}");
+    assert!(
+        events.iter().any(|e| e["event"] == "counters"),
+        "{events:?}"
+    );
+}

@@ -103,6 +103,12 @@ pub async fn run(
         while hub.pending() > 0 && tokio::time::Instant::now() < deadline {
             tokio::time::sleep(Duration::from_millis(10)).await;
         }
+        // Then each connection ends with a close frame, not a reset.
+        hub.close_all();
+        let deadline = tokio::time::Instant::now() + Duration::from_secs(1);
+        while !hub.is_empty() && tokio::time::Instant::now() < deadline {
+            tokio::time::sleep(Duration::from_millis(10)).await;
+        }
     }
     Ok(report)
 }

@@ -103,6 +103,9 @@ struct Subscriber {
     queue: Mutex<VecDeque<(bool, Arc<str>)>>,
     notify: tokio::sync::Notify,
     overflowed: AtomicBool,
+    /// The engine is stopping: once its queue is sent, the connection closes with a close
+    /// frame (1001, going away).
+    closing: AtomicBool,
 }
 
 /// Every subscriber, and what `hello` says.
@@ -235,6 +238,17 @@ impl Hub {
         })
     }
 
+    /// Asks every subscriber to close once what is queued for it is sent: a close frame
+    /// (1001, "engine stopping"), so clients see an orderly end rather than a reset.
+    pub fn close_all(&self) {
+        if let Ok(list) = self.subscribers.lock() {
+            for s in list.iter() {
+                s.closing.store(true, Ordering::SeqCst);
+                s.notify.notify_one();
+            }
+        }
+    }
+
     /// Whether nobody is connected.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
@@ -358,6 +372,7 @@ async fn serve(hub: Arc<Hub>, filter: Filter, mut socket: WebSocket, _admission:
         queue: Mutex::new(VecDeque::new()),
         notify: tokio::sync::Notify::new(),
         overflowed: AtomicBool::new(false),
+        closing: AtomicBool::new(false),
     });
     if socket
         .send(Message::Text(hub.hello().into()))
@@ -419,6 +434,24 @@ async fn serve(hub: Arc<Hub>, filter: Filter, mut socket: WebSocket, _admission:
                     break 'connection;
                 }
             }
+        }
+        if me.closing.load(Ordering::SeqCst) {
+            let frame = axum::extract::ws::CloseFrame {
+                code: axum::extract::ws::close_code::AWAY,
+                reason: "engine stopping".into(),
+            };
+            let _ = tokio::time::timeout(hub.send_timeout, async {
+                socket.send(Message::Close(Some(frame))).await?;
+                // The client's answering close (or its end of the stream) completes it.
+                while let Some(Ok(m)) = socket.recv().await {
+                    if matches!(m, Message::Close(_)) {
+                        break;
+                    }
+                }
+                Ok::<(), axum::Error>(())
+            })
+            .await;
+            break;
         }
     }
     if let Ok(mut list) = hub.subscribers.lock() {
