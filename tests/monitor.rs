@@ -95,6 +95,9 @@ impl Drop for Demo {
 
 /// The demo's engine config in `dir`: the default model and skeleton, likelihoods every 12
 /// frames, the WebSocket on a free port, JSON lines in `dir`, then `extra`.
+/// The demo's engine config, `extra` appended. Silence is 5 s here, not 0.5: the demo
+/// replays in real time on a machine shared with the browser, and a stall of its sender must
+/// not settle a segment the page is waiting for.
 fn demo_config(dir: &Path, extra: &str) -> PathBuf {
     let root = common::repo();
     let config = dir.join("demo.toml");
@@ -103,7 +106,8 @@ fn demo_config(dir: &Path, extra: &str) -> PathBuf {
         format!(
             "[osc]\nbind = \"127.0.0.1:0\"\n\n[defaults]\nmodel = {:?}\nskeleton = {:?}\n\
              fps = \"auto\"\n\n[output]\njsonl = {:?}\nlikelihoods_every = 12\n\n\
-             [websocket]\nbind = \"127.0.0.1:0\"\n\n{extra}",
+             [websocket]\nbind = \"127.0.0.1:0\"\n\n\
+             [limits]\nsilence_s = 5.0\nperformer_idle_s = 60.0\n\n{extra}",
             root.join("models/default.motif"),
             root.join(common::engine::WALK),
             dir.join("events.jsonl"),

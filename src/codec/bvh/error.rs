@@ -116,7 +116,7 @@ pub enum BvhErrorKind {
         text: String,
     },
     /// The `Frame Time:` value is a number, but no capture system's (outside
-    /// [`super::MIN_FRAME_TIME`] to [`super::MAX_FRAME_TIME`]: 2,000 to 1 frames a second).
+    /// `MIN_FRAME_TIME` to `MAX_FRAME_TIME`: 2,000 to 1 frames a second).
     #[error("frame time {seconds} s is outside 0.0005 to 1 s (2000 to 1 frames a second)")]
     FrameTimeRange {
         /// The value read.

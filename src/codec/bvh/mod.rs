@@ -27,12 +27,8 @@ mod write;
 
 pub use document::{Bvh, FrameCountPolicy, ParseOptions};
 pub use error::{BvhError, BvhErrorKind, BvhWarning};
+pub use motion::{MAX_FRAME_TIME, MIN_FRAME_TIME};
 pub use write::{Precision, WriteOptions, to_string, write};
-
-/// The shortest `Frame Time:` taken, in seconds (2,000 frames a second).
-pub const MIN_FRAME_TIME: f64 = 1.0 / 2000.0;
-/// The longest `Frame Time:` taken, in seconds (one frame a second).
-pub const MAX_FRAME_TIME: f64 = 1.0;
 
 /// Parses BVH text with the default options.
 pub fn parse(text: &str) -> Result<Bvh, BvhError> {

@@ -46,6 +46,11 @@ fn header_value<'a>(
     })
 }
 
+/// The shortest `Frame Time:` taken, in seconds (2,000 frames a second).
+pub const MIN_FRAME_TIME: f64 = 1.0 / 2000.0;
+/// The longest `Frame Time:` taken, in seconds (one frame a second).
+pub const MAX_FRAME_TIME: f64 = 1.0;
+
 /// Reads `Frames: N` and `Frame Time: T`.
 pub(super) fn motion_header(cursor: &mut Cursor) -> Result<(u64, usize, f64), BvhError> {
     let value = header_value(cursor, &["Frames"], "Frames:")?;
@@ -76,7 +81,7 @@ pub(super) fn motion_header(cursor: &mut Cursor) -> Result<(u64, usize, f64), Bv
         })?;
     // Resampling such a clip (1e-9 s, or 1e6 s, a frame) asked for terabytes, or for hours
     // of work on a few frames.
-    if !(super::MIN_FRAME_TIME..=super::MAX_FRAME_TIME).contains(&frame_time) {
+    if !(MIN_FRAME_TIME..=MAX_FRAME_TIME).contains(&frame_time) {
         return Err(word_error(
             &value,
             BvhErrorKind::FrameTimeRange {
