@@ -250,18 +250,7 @@ impl Engine {
             .clone()
             .ok_or_else(|| failed("the engine is stopping".into()))?;
         let shared = Arc::new(pool::Shared::default());
-        let recorder = match (&self.config.record, &mut self.recordings, &stem) {
-            (Some(r), Some(recordings), Some(stem)) => {
-                let opened = record::Recorder::named(&r.dir, stem, &skeleton).map_err(|e| {
-                    EngineError::Record {
-                        performer: name.to_string(),
-                        message: e.to_string(),
-                    }
-                })?;
-                Some(recordings.open(name, opened))
-            }
-            _ => None,
-        };
+        let recorder = self.recorder(name, stem.as_deref(), &skeleton)?;
         let task = worker::Task {
             performer: name.to_string(),
             pipeline,
@@ -303,6 +292,26 @@ impl Engine {
             },
         );
         Ok(())
+    }
+
+    /// The recording of `name`'s frames into `{stem}.bvh`, when `[record]` is set.
+    fn recorder(
+        &mut self,
+        name: &str,
+        stem: Option<&str>,
+        skeleton: &crate::skeleton::Skeleton,
+    ) -> Result<Option<crate::sinks::recording::Tap>, EngineError> {
+        let (Some(r), Some(recordings), Some(stem)) =
+            (&self.config.record, &mut self.recordings, stem)
+        else {
+            return Ok(None);
+        };
+        let opened =
+            record::Recorder::named(&r.dir, stem, skeleton).map_err(|e| EngineError::Record {
+                performer: name.to_string(),
+                message: e.to_string(),
+            })?;
+        Ok(Some(recordings.open(name, opened)))
     }
 
     fn reject(&mut self, r: Rejection) {

@@ -97,6 +97,13 @@ impl Models {
 }
 
 impl Segmenter {
+    /// Holds frames to `limits` (default [`ValueLimits::default`]): a frame with a value
+    /// beyond them is dropped and counted (`out_of_range`).
+    pub fn with_value_limits(mut self, limits: ValueLimits) -> Self {
+        self.bounds.set(limits);
+        self
+    }
+
     /// Whether a segmenter can be built for `recognizer` on `skeleton` (see [`Self::new`]'s
     /// errors), without building one.
     pub fn check(

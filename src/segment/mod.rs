@@ -46,7 +46,7 @@ use crate::model::hmm::{Hmm, OnlineForward};
 use crate::model::logmath::softmax_share;
 use crate::recognizer;
 use crate::recognizer::params::Encoder;
-use crate::transforms::bounds::{Bounds, ValueLimits, Verdict};
+use crate::transforms::bounds::{Bounds, Verdict};
 use crate::transforms::features::FeatureExtractor;
 use crate::transforms::filter::ChannelFilter;
 use crate::transforms::gap::GapBridge;
@@ -135,13 +135,6 @@ pub struct Segmenter {
 }
 
 impl Segmenter {
-    /// Holds frames to `limits` (default [`ValueLimits::default`]): a frame with a value
-    /// beyond them is dropped and counted (`out_of_range`).
-    pub fn with_value_limits(mut self, limits: ValueLimits) -> Self {
-        self.bounds.set(limits);
-        self
-    }
-
     /// The action name of an event's index.
     pub fn action_name(&self, action: usize) -> &str {
         &self.names[action]
@@ -413,14 +406,6 @@ impl Segmenter {
         }
         self.onset_if_due(model, start, now, emit);
         self.likelihoods_if_due(model, start, now, emit);
-    }
-
-    /// After an observation the decoder cannot score: the open segment is settled as far as
-    /// it was decided, the stage restarts from the next frame, and the reset is counted.
-    fn start_over(&mut self, emit: &mut impl FnMut(&Self, Event)) {
-        self.counts.decoder_resets += 1;
-        self.flush(&mut *emit);
-        self.reset();
     }
 
     /// Asks for the online scores of the segment a decision will come for next (the best

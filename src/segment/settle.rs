@@ -44,6 +44,14 @@ impl Segmenter {
         }
     }
 
+    /// After an observation the decoder cannot score: the open segment is settled as far as
+    /// it was decided, the stage restarts from the next frame, and the reset is counted.
+    pub(super) fn start_over(&mut self, emit: &mut impl FnMut(&Self, Event)) {
+        self.counts.decoder_resets += 1;
+        self.flush(&mut *emit);
+        self.reset();
+    }
+
     /// Ends the stream: a segment still open (or decided but not yet emitted) is emitted now,
     /// and an onset that none of them confirms is cancelled.
     pub fn flush(&mut self, mut emit: impl FnMut(&Self, Event)) {

@@ -146,7 +146,7 @@ pub fn fit(
         checked("forest", forest.problems())?;
     }
     use crate::clip::Clip;
-    use crate::restyle::additive::{self, BuildSettings};
+    use crate::restyle::additive::BuildSettings;
     let read: Vec<(&Selected, Clip)> = clips
         .iter()
         .filter_map(|s| Clip::read(&s.path).ok().map(|c| (*s, c)))
@@ -187,35 +187,13 @@ pub fn fit(
                     .map(|(_, c)| &c.motion)
                     .collect()
             };
-            let built = match config.alignment {
-                Alignment::Piecewise => additive::build(
-                    &skeleton,
-                    &joints,
-                    &of(from),
-                    &of(to),
-                    (action, from, to),
-                    &settings,
-                ),
-                Alignment::Dtw => additive::build_dtw(
-                    &skeleton,
-                    &joints,
-                    &of(from),
-                    &of(to),
-                    (action, from, to),
-                    &settings,
-                    config.dtw_band,
-                ),
-                Alignment::Cycle => crate::restyle::cycle::build_cycle(
-                    &skeleton,
-                    &map,
-                    &joints,
-                    &of(from),
-                    &of(to),
-                    (action, from, to),
-                    config.bins,
-                    config.cutoff_hz,
-                ),
-            };
+            let built = build_pair(
+                config,
+                (&skeleton, &map, &joints),
+                (&of(from), &of(to)),
+                (action, from, to),
+                &settings,
+            );
             if let Some(d) = built {
                 out.push(d);
             }
@@ -249,4 +227,43 @@ pub struct Restyle {
 
 fn yes() -> bool {
     true
+}
+
+/// Γ for one action and pair of styles, by the configured alignment.
+fn build_pair(
+    config: &RestyleConfig,
+    (skeleton, map, joints): (
+        &crate::skeleton::Skeleton,
+        &crate::skeleton::canonical::CanonicalMap,
+        &[usize],
+    ),
+    (from_takes, to_takes): (&[&crate::frame::Motion], &[&crate::frame::Motion]),
+    key: (&str, &str, &str),
+    settings: &crate::restyle::additive::BuildSettings,
+) -> Option<crate::restyle::additive::StyleDelta> {
+    use crate::restyle::additive;
+    match config.alignment {
+        Alignment::Piecewise => {
+            additive::build(skeleton, joints, from_takes, to_takes, key, settings)
+        }
+        Alignment::Dtw => additive::build_dtw(
+            skeleton,
+            joints,
+            from_takes,
+            to_takes,
+            key,
+            settings,
+            config.dtw_band,
+        ),
+        Alignment::Cycle => crate::restyle::cycle::build_cycle(
+            skeleton,
+            map,
+            joints,
+            from_takes,
+            to_takes,
+            key,
+            config.bins,
+            config.cutoff_hz,
+        ),
+    }
 }
