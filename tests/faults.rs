@@ -230,17 +230,7 @@ fn sigterm_during_a_busy_stream_loses_no_event_and_recordings_replay() {
         }
         std::thread::sleep(Duration::from_micros(300));
     }
-    let out = engine.child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let events: Vec<Value> = std::fs::read_to_string(&engine.events)
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let (events, _) = engine.finish();
     for p in performers {
         let c = of(&events, "counters", p)[0];
         let received = count(c, "received");

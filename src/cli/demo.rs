@@ -135,6 +135,7 @@ fn serve_monitor(
     let listener = motif::sinks::ws::listen(&web.bind, web.send_buffer)
         .map_err(|e| Reported(format!("--monitor {}: {e}", web.bind)))?;
     let address = listener.local_addr()?;
+    let limits = motif::sinks::serve::HttpLimits::of(web);
     eprintln!("motif: the monitor is at http://{address}/");
     if let Some(path) = &args.port_file {
         std::fs::write(path, format!("{}\n", address.port()))?;
@@ -145,12 +146,13 @@ fn serve_monitor(
             .build()?;
         runtime.block_on(async move {
             let listener = tokio::net::TcpListener::from_std(listener)?;
-            axum::serve(listener, motif::sinks::http::router(hub))
-                .with_graceful_shutdown(async move {
-                    shutdown_signal().await;
-                    stop.store(true, Ordering::Relaxed);
-                })
-                .await?;
+            let metrics = hub.metrics.clone();
+            let app = motif::sinks::http::router(hub);
+            let shutdown = async move {
+                shutdown_signal().await;
+                stop.store(true, Ordering::Relaxed);
+            };
+            motif::sinks::serve::serve(listener, app, limits, metrics, shutdown).await;
             Ok(())
         })
     }))

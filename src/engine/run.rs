@@ -8,7 +8,7 @@ use std::time::Duration;
 use super::config::EngineConfig;
 use super::error::EngineError;
 use super::{Engine, Report};
-use crate::sinks::{http, ws};
+use crate::sinks::{http, serve, ws};
 use crate::sources::{Router, udp};
 
 /// The engine's sockets, bound (non-blocking) before any runtime starts.
@@ -77,13 +77,18 @@ pub async fn run(
     shutdown: impl Future<Output = ()>,
 ) -> std::io::Result<Report> {
     let hub = engine.hub();
-    if let (Some(listener), Some(hub)) = (sockets.web, hub.clone()) {
+    let web = engine.config.websocket.as_ref().map(serve::HttpLimits::of);
+    if let (Some(listener), Some(hub), Some(limits)) = (sockets.web, hub.clone(), web) {
         let listener = tokio::net::TcpListener::from_std(listener)?;
-        tokio::spawn(async move {
-            if let Err(e) = axum::serve(listener, http::router(hub)).await {
-                tracing::error!("WebSocket server: {e}");
-            }
-        });
+        let metrics = hub.metrics.clone();
+        let app = http::router(hub);
+        tokio::spawn(serve::serve(
+            listener,
+            app,
+            limits,
+            metrics,
+            std::future::pending(),
+        ));
     }
     let sources = udp::Sockets {
         osc: tokio::net::UdpSocket::from_std(sockets.osc)?,

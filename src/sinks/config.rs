@@ -32,6 +32,14 @@ pub struct WebSocketConfig {
     /// connection (WebSocket close code 1009).
     #[serde(default = "ws_max_request")]
     pub max_request: usize,
+    /// Seconds a connection may take to send its request head (and, kept alive, the next
+    /// one) before it is closed.
+    #[serde(default = "ws_header_timeout")]
+    pub header_timeout_s: f64,
+    /// Most HTTP connections open at once; one more is answered 503 (subscribers count
+    /// under `max_subscribers` once upgraded).
+    #[serde(default = "ws_max_connections")]
+    pub max_connections: usize,
 }
 
 impl WebSocketConfig {
@@ -45,8 +53,18 @@ impl WebSocketConfig {
             send_buffer: ws_send_buffer(),
             pose_fps: ws_pose_fps(),
             max_request: ws_max_request(),
+            header_timeout_s: ws_header_timeout(),
+            max_connections: ws_max_connections(),
         }
     }
+}
+
+fn ws_header_timeout() -> f64 {
+    10.0
+}
+
+fn ws_max_connections() -> usize {
+    256
 }
 
 fn ws_max_request() -> usize {
@@ -208,6 +226,12 @@ impl WebSocketConfig {
         }
         if !(256..=16 << 20).contains(&self.max_request) {
             problems.push("websocket.max_request must be in [256, 16777216] bytes".into());
+        }
+        if !(0.1..=3600.0).contains(&self.header_timeout_s) {
+            problems.push("websocket.header_timeout_s must be in [0.1, 3600]".into());
+        }
+        if !(1..=100_000).contains(&self.max_connections) {
+            problems.push("websocket.max_connections must be in [1, 100000]".into());
         }
         if !(0.01..=3600.0).contains(&self.send_timeout_s) {
             problems.push("websocket.send_timeout_s must be in [0.01, 3600]".into());

@@ -44,6 +44,12 @@ pub struct Metrics {
     pub disconnected_slow: AtomicU64,
     /// Subscribers closed because their socket took nothing for the send timeout.
     pub stalled: AtomicU64,
+    /// HTTP connections answered 503: `websocket.max_connections` were open.
+    pub http_refused: AtomicU64,
+    /// HTTP connections closed for not sending a request head within `websocket.header_timeout_s`.
+    pub http_timeouts: AtomicU64,
+    /// Failed accepts on the HTTP listener (out of file descriptors, most often).
+    pub accept_errors: AtomicU64,
     /// The MQTT sink's counters, when it is configured.
     pub mqtt: Option<Arc<super::mqtt::MqttStats>>,
 }
@@ -89,6 +95,21 @@ impl Metrics {
             "motif_subscriber_stalled_total",
             "Subscribers closed because their socket took nothing for the send timeout.",
             self.stalled.load(Ordering::Relaxed),
+        );
+        counter(
+            "motif_http_refused_total",
+            "HTTP connections answered 503 because websocket.max_connections were open.",
+            self.http_refused.load(Ordering::Relaxed),
+        );
+        counter(
+            "motif_http_header_timeouts_total",
+            "HTTP connections closed for not sending a request head in time.",
+            self.http_timeouts.load(Ordering::Relaxed),
+        );
+        counter(
+            "motif_http_accept_errors_total",
+            "Failed accepts on the HTTP listener (out of file descriptors, most often).",
+            self.accept_errors.load(Ordering::Relaxed),
         );
         if let Some(m) = &self.mqtt {
             for (name, help, value) in [

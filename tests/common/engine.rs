@@ -43,6 +43,15 @@ pub fn start(extra: &str) -> Running {
 
 /// [`start`] with `output` lines added to the `[output]` table.
 pub fn start_with(output: &str, extra: &str) -> Running {
+    launch(output, extra, None)
+}
+
+/// [`start`] in a process that may hold at most `open_files` file descriptors.
+pub fn start_limited(extra: &str, open_files: u32) -> Running {
+    launch("", extra, Some(open_files))
+}
+
+fn launch(output: &str, extra: &str, open_files: Option<u32>) -> Running {
     let dir = tempfile::tempdir().unwrap();
     let root = repo();
     let events = dir.path().join("events.jsonl");
@@ -56,7 +65,16 @@ pub fn start_with(output: &str, extra: &str) -> Running {
     let path = dir.path().join("engine.toml");
     std::fs::write(&path, config).unwrap();
     let port_file = dir.path().join("port");
-    let child = Command::new(env!("CARGO_BIN_EXE_motif"))
+    let mut command = match open_files {
+        None => Command::new(env!("CARGO_BIN_EXE_motif")),
+        Some(n) => {
+            let mut c = Command::new("sh");
+            c.args(["-c", &format!("ulimit -n {n} && exec \"$0\" \"$@\"")])
+                .arg(env!("CARGO_BIN_EXE_motif"));
+            c
+        }
+    };
+    let child = command
         .args(["run", "--config"])
         .arg(&path)
         .arg("--port-file")
@@ -93,12 +111,23 @@ pub fn start_with(output: &str, extra: &str) -> Running {
 impl Running {
     /// SIGTERM, wait, and the events written. Fails (after killing it) if the engine has not
     /// exited within [`STOP_DEADLINE`]: a generous bound that catches a hang, not a speed.
-    pub fn stop(mut self) -> Vec<Value> {
+    pub fn stop(self) -> Vec<Value> {
+        self.stop_logged().0
+    }
+
+    /// [`Running::stop`], with what the engine wrote on stderr.
+    pub fn stop_logged(self) -> (Vec<Value>, String) {
         let status = Command::new("kill")
             .args(["-TERM", &self.child.id().to_string()])
             .status()
             .unwrap();
         assert!(status.success());
+        self.finish()
+    }
+
+    /// Waits for the engine, stopped by other means, to exit; what [`Running::stop_logged`]
+    /// gives.
+    pub fn finish(mut self) -> (Vec<Value>, String) {
         let deadline = Instant::now() + STOP_DEADLINE;
         while self.child.try_wait().unwrap().is_none() {
             if Instant::now() >= deadline {
@@ -107,17 +136,29 @@ impl Running {
             }
             std::thread::sleep(Duration::from_millis(20));
         }
-        let out = self.child.wait_with_output().unwrap();
-        assert!(
-            out.status.success(),
-            "motif run: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        std::fs::read_to_string(&self.events)
+        let mut log = String::new();
+        if let Some(mut stderr) = self.child.stderr.take() {
+            std::io::Read::read_to_string(&mut stderr, &mut log).unwrap();
+        }
+        let status = self.child.wait().unwrap();
+        assert!(status.success(), "motif run: {log}");
+        let events = std::fs::read_to_string(&self.events)
             .unwrap()
             .lines()
             .map(|l| serde_json::from_str(l).unwrap())
-            .collect()
+            .collect();
+        (events, log)
+    }
+}
+
+/// A test that fails before [`Running::stop`] leaves no engine behind (it would hold the
+/// test runner's output open).
+impl Drop for Running {
+    fn drop(&mut self) {
+        if let Ok(None) = self.child.try_wait() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
     }
 }
 
