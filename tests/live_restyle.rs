@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::target::{Target, lock_step};
+
 use motif::clip::Clip;
 use motif::recognizer::Recognizer;
 use motif::restyle::additive::{Space, StyleDelta};
@@ -154,8 +156,8 @@ fn weight_changes_switches_and_the_end_of_the_walk_do_not_pop() {
 
     // The same changes with a ramp of one frame (no ramp) pop; the ramp takes most of it away.
     let changes = |t: usize, l: &mut LiveRestyler| match t {
-        110 => l.set_weight(0.0),
-        125 => l.set_weight(1.5),
+        110 => l.set_weight(0.0).unwrap(),
+        125 => l.set_weight(1.5).unwrap(),
         140 => l.set_style(&yo, 1.0).unwrap(),
         170 => l.observe_action(Some("run")),
         _ => l.observe_action(Some("walk")),
@@ -197,15 +199,18 @@ fn weight_changes_switches_and_the_end_of_the_walk_do_not_pop() {
     }
 }
 
-/// Bad requests are refused with a reason: a weight that is not a number, a Γ that is not by
+/// Bad requests are refused with a reason: a weight outside [-2, 2], a Γ that is not by
 /// gait phase, a skeleton without the changed joints.
 #[test]
 fn bad_live_requests_are_refused() {
     let (model, clip, map) = setup();
     let mut live = LiveRestyler::new(&clip.skeleton, &map, 30.0, Space::Euler, 0.25).unwrap();
     let mf = pair(&model, "masculine", "feminine");
-    let e = live.set_style(&mf, f64::NAN).unwrap_err();
-    assert!(e.to_string().contains("not a finite number"), "{e}");
+    for weight in [f64::NAN, 1e6, -1e308, 3e38, 2.01] {
+        let e = live.set_style(&mf, weight).unwrap_err();
+        assert!(e.to_string().contains("is outside [-2, 2]"), "{e}");
+        assert!(live.set_weight(weight).is_err());
+    }
     let mut piecewise = mf[0].clone();
     piecewise.cycle_bins = None;
     let e = live.set_style(&[piecewise], 1.0).unwrap_err();
@@ -219,55 +224,6 @@ fn bad_live_requests_are_refused() {
     let mut out = vec![0.0; f.len()];
     live.process(&f, &mut out);
     assert_eq!(out, f);
-}
-
-/// Where the engine sends restyled frames: a UDP socket on loopback.
-struct Target {
-    socket: std::net::UdpSocket,
-}
-
-impl Target {
-    fn bind() -> Target {
-        let socket = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
-        socket
-            .set_read_timeout(Some(std::time::Duration::from_secs(5)))
-            .unwrap();
-        Target { socket }
-    }
-
-    fn port(&self) -> u16 {
-        self.socket.local_addr().unwrap().port()
-    }
-
-    /// The next restyled frame: (performer, number, values).
-    fn next(&self) -> (String, u64, Vec<f64>) {
-        let mut buf = vec![0u8; 65_536];
-        let n = self
-            .socket
-            .recv(&mut buf)
-            .expect("no restyled frame within 5 s");
-        let mut d = motif::codec::osc::decode(&buf[..n], 65_536);
-        assert_eq!(d.frames.len(), 1, "{:?}", d.rejected);
-        let f = d.frames.remove(0);
-        (f.performer, f.number, f.values)
-    }
-}
-
-/// Sends frame `number` of `values` for `performer` and waits for its restyled frame: a stage
-/// that held a frame back for a later one would stall here.
-fn lock_step(
-    engine: &std::net::UdpSocket,
-    port: u16,
-    target: &Target,
-    performer: &str,
-    number: u64,
-    values: &[f64],
-) -> Vec<f64> {
-    let bytes = motif::codec::osc::encode_frame(performer, number, values, None);
-    engine.send_to(&bytes, ("127.0.0.1", port)).unwrap();
-    let (who, got, out) = target.next();
-    assert_eq!((who.as_str(), got), (performer, number));
-    out
 }
 
 /// The engine restyles each frame before the next one arrives (lock-step over real sockets),

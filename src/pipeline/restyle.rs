@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use super::event::{Event, StyleAnswer};
 use crate::codec::osc::StyleCommand;
 use crate::recognizer::Recognizer;
-use crate::restyle::additive::{Space, StyleDelta};
+use crate::restyle::additive::{LIVE_WEIGHTS, RestyleError, Space, StyleDelta};
 use crate::restyle::live::LiveRestyler;
 use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMap;
@@ -79,8 +79,12 @@ impl LiveRestyleConfig {
         if !(0.0..=10.0).contains(&self.ramp_s) {
             problems.push("restyle.ramp_s must be in [0, 10]".into());
         }
-        if !self.weight.is_finite() {
-            problems.push("restyle.weight must be a number".into());
+        if !LIVE_WEIGHTS.contains(&self.weight) {
+            problems.push(format!(
+                "restyle.weight must be in [{}, {}]",
+                LIVE_WEIGHTS.start(),
+                LIVE_WEIGHTS.end()
+            ));
         }
         if self.from.is_some() != self.to.is_some() {
             problems.push("restyle.from and restyle.to go together".into());
@@ -115,6 +119,15 @@ pub fn deltas_for(model: &Recognizer, from: &str, to: &str) -> Result<Vec<StyleD
         });
     }
     Ok(found)
+}
+
+/// Whether a request may ask for `weight` (the stage checks it again as it applies it).
+pub fn weight_in_range(weight: f64) -> Result<(), String> {
+    if LIVE_WEIGHTS.contains(&weight) {
+        Ok(())
+    } else {
+        Err(RestyleError::LiveWeight(weight).to_string())
+    }
 }
 
 /// The stage in one performer's pipeline.

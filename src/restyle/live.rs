@@ -24,7 +24,7 @@ use std::collections::VecDeque;
 
 use nalgebra::{UnitQuaternion, Vector3};
 
-use super::additive::{RestyleError, Space, StyleDelta};
+use super::additive::{LIVE_WEIGHTS, RestyleError, Space, StyleDelta};
 use super::align::ContactRule;
 use crate::skeleton::canonical::{CanonicalJoint, CanonicalMap};
 use crate::skeleton::euler::{from_matrix_near, quaternion, to_matrix};
@@ -276,8 +276,8 @@ impl LiveRestyler {
     /// `weight`. The same pair only moves the weight; another pair fades the current one out
     /// first.
     pub fn set_style(&mut self, deltas: &[StyleDelta], weight: f64) -> Result<(), RestyleError> {
-        if !weight.is_finite() {
-            return Err(RestyleError::Weight(weight));
+        if !LIVE_WEIGHTS.contains(&weight) {
+            return Err(RestyleError::LiveWeight(weight));
         }
         let pair = |d: &StyleDelta| (d.from.clone(), d.to.clone());
         let same = !self.styles.is_empty()
@@ -329,11 +329,14 @@ impl LiveRestyler {
         Ok(())
     }
 
-    /// Sets the weight to move to (ramped).
-    pub fn set_weight(&mut self, weight: f64) {
-        if weight.is_finite() {
-            self.target = weight;
+    /// Sets the weight to move to (ramped from the next frame on); it must be in
+    /// [`LIVE_WEIGHTS`].
+    pub fn set_weight(&mut self, weight: f64) -> Result<(), RestyleError> {
+        if !LIVE_WEIGHTS.contains(&weight) {
+            return Err(RestyleError::LiveWeight(weight));
         }
+        self.target = weight;
+        Ok(())
     }
 
     /// The action under way, as the segmenter sees it: `None` (background, or not known)

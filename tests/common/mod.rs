@@ -10,6 +10,7 @@
 pub mod broker;
 pub mod engine;
 pub mod figures;
+pub mod target;
 
 use std::path::{Path, PathBuf};
 

@@ -89,6 +89,10 @@ impl DeltaJoint {
     }
 }
 
+/// The weights a live style request may ask for: 0 is the input, 1 the target style, beyond 1
+/// exaggerates it and below 0 goes the other way. Past these the output is no longer a body.
+pub const LIVE_WEIGHTS: std::ops::RangeInclusive<f64> = -2.0..=2.0;
+
 /// Why a take cannot be restyled.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RestyleError {
@@ -104,6 +108,13 @@ pub enum RestyleError {
     /// A weight that is not a number.
     #[error("the weight {0} is not a finite number")]
     Weight(f64),
+    /// A live weight outside [`LIVE_WEIGHTS`].
+    #[error(
+        "the weight {0} is outside [{low}, {high}] (0 is the input, 1 the target style)",
+        low = LIVE_WEIGHTS.start(),
+        high = LIVE_WEIGHTS.end()
+    )]
+    LiveWeight(f64),
     /// Not enough frames to cut.
     #[error("the take has {0} frames; too short to align")]
     TooShort(usize),

@@ -26,7 +26,9 @@ mod dtw;
 mod interpolate;
 mod piecewise;
 
-pub use delta::{DEFAULT_JOINTS, DeltaJoint, DtwReference, RestyleError, Space, StyleDelta};
+pub use delta::{
+    DEFAULT_JOINTS, DeltaJoint, DtwReference, LIVE_WEIGHTS, RestyleError, Space, StyleDelta,
+};
 pub use dtw::build_dtw;
 pub use interpolate::interpolate;
 pub use piecewise::{BuildSettings, build};
