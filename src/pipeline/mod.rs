@@ -27,7 +27,7 @@ use crate::recognizer::Recognizer;
 use crate::segment::{InputCounts, Segmenter, SegmenterConfig};
 use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMaps;
-use crate::transforms::bounds::{Bounds, ValueLimits, Verdict};
+use crate::transforms::bounds::{Bounds, ValueLimits};
 use event::{Counters, Event};
 use input::{AUTO_SECONDS, Input, Rate, estimate};
 pub use output::{Output, PipelineError, Restyled};
@@ -154,9 +154,10 @@ impl Pipeline {
             ),
             (None, Some(_)) => {
                 // Checked now, applied once the rate is known.
-                let found = restyle::deltas_for(&self.recognizer, &command.from, &command.to);
+                let found = restyle::deltas_for(&self.recognizer, &command.from, &command.to)
+                    .and_then(|_| restyle::weight_in_range(command.weight));
                 let applied = found.is_ok();
-                let answer = restyle::answer(&self.name, &command, found.map(|_| ()));
+                let answer = restyle::answer(&self.name, &command, found);
                 if applied {
                     self.style = Some(command);
                 }
@@ -200,16 +201,8 @@ impl Pipeline {
             return;
         }
         // Before any stage sees it (a gap, bridged like a missing frame).
-        match self.bounds.check(&input.values) {
-            Verdict::Fine => {}
-            Verdict::NonFinite => {
-                self.counts.non_finite += 1;
-                return;
-            }
-            Verdict::OutOfRange => {
-                self.counts.out_of_range += 1;
-                return;
-            }
+        if self.counts.refuses(self.bounds.check(&input.values)) {
+            return;
         }
         // Until the rate is known, numbers are counted at the fastest rate `auto` takes (the
         // widest window in frames).

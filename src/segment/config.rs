@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::transforms::bounds::Verdict;
+
 /// Segmentation settings (any left out of a TOML table take their default).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -156,6 +158,18 @@ pub struct InputCounts {
     /// Frames identical to the one before (a frozen source): kept (their velocity is 0).
     #[serde(skip)]
     pub repeated: u64,
+}
+
+impl InputCounts {
+    /// Whether a frame with `verdict` is dropped; counts it if so.
+    pub fn refuses(&mut self, verdict: Verdict) -> bool {
+        match verdict {
+            Verdict::Fine => return false,
+            Verdict::NonFinite => self.non_finite += 1,
+            Verdict::OutOfRange => self.out_of_range += 1,
+        }
+        true
+    }
 }
 
 impl std::ops::AddAssign for InputCounts {

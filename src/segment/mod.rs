@@ -46,7 +46,7 @@ use crate::model::hmm::{Hmm, OnlineForward};
 use crate::model::logmath::softmax_share;
 use crate::recognizer;
 use crate::recognizer::params::Encoder;
-use crate::transforms::bounds::{Bounds, Verdict};
+use crate::transforms::bounds::Bounds;
 use crate::transforms::features::FeatureExtractor;
 use crate::transforms::filter::ChannelFilter;
 use crate::transforms::gap::GapBridge;
@@ -317,16 +317,8 @@ impl Segmenter {
             self.counts.wrong_length += 1;
             return;
         }
-        match self.bounds.check(frame) {
-            Verdict::Fine => {}
-            Verdict::NonFinite => {
-                self.counts.non_finite += 1;
-                return;
-            }
-            Verdict::OutOfRange => {
-                self.counts.out_of_range += 1;
-                return;
-            }
+        if self.counts.refuses(self.bounds.check(frame)) {
+            return;
         }
         if let Some(last) = self.last_number {
             let gap = number - last - 1;
