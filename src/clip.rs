@@ -3,7 +3,7 @@
 //! [`Clip::read`] opens `.bvh` and gzipped `.bvh.gz` files alike: gzip is recognised by its
 //! magic bytes, not by the name, so a renamed file still reads.
 
-use std::io::Read;
+use std::io::{BufRead, Read};
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
@@ -45,17 +45,34 @@ pub enum ClipError {
         /// The decompressor's error.
         source: std::io::Error,
     },
-    /// The file decompresses to more than the limit ([`max_decompressed`]).
+    /// The file holds, or decompresses to, more than the limit ([`max_decompressed`]).
     #[error(
-        "{}: decompresses to more than {limit} bytes, the limit for a clip (a gzip bomb?); \
-         set MOTIF_MAX_INPUT_BYTES to take more",
-        path.display()
+        "{}: {} more than {limit} bytes, the limit for a clip; set MOTIF_MAX_INPUT_BYTES to \
+         take more",
+        path.display(),
+        if *gzipped { "decompresses to" } else { "holds" }
     )]
     TooLarge {
         /// The file.
         path: PathBuf,
         /// The limit, in bytes.
         limit: u64,
+        /// Whether the file is gzipped.
+        gzipped: bool,
+    },
+    /// A line longer than [`MAX_LINE`]: no clip has one.
+    #[error(
+        "{}:{line}: a line longer than {limit} bytes (a clip's longest is a frame of values); \
+         is this the right file?",
+        path.display()
+    )]
+    LineTooLong {
+        /// The file.
+        path: PathBuf,
+        /// The line (from 1).
+        line: usize,
+        /// The limit, in bytes.
+        limit: usize,
     },
     /// The BVH text is malformed; displays as `file:line:col: message`.
     #[error("{}:{error}", path.display())]
@@ -82,33 +99,90 @@ pub fn max_decompressed() -> u64 {
         .unwrap_or(MAX_DECOMPRESSED)
 }
 
-/// Reads a file's bytes, decompressing gzip when the file starts with gzip's magic bytes (to
-/// at most [`max_decompressed`] bytes).
+/// The longest line a clip's text may have: 8 MiB (a frame of 100,000 joints' channels is
+/// about 3 MB of text).
+pub const MAX_LINE: usize = 8 << 20;
+
+/// How much is read at a time.
+const PIECE: u64 = 1 << 20;
+
+/// Reads a file's bytes, decompressing gzip when the file starts with gzip's magic bytes. It
+/// reads in pieces of 1 MiB and stops with an error at the first line longer than
+/// [`MAX_LINE`] or past [`max_decompressed`] bytes of text, so a file that is not a clip is
+/// never read whole.
 pub fn read_maybe_gzipped(path: &Path) -> Result<Vec<u8>, ClipError> {
-    let raw = std::fs::read(path).map_err(|source| ClipError::Io {
+    let io = |source| ClipError::Io {
         path: path.into(),
         source,
-    })?;
-    if !raw.starts_with(&GZIP_MAGIC) {
-        return Ok(raw);
-    }
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let size = file.metadata().map_err(io)?.len();
+    read_text(
+        std::io::BufReader::with_capacity(PIECE as usize, file),
+        size,
+        path,
+    )
+}
+
+/// [`read_maybe_gzipped`] once the file is open: `file` holds `size` bytes (a guess is
+/// enough) and errors name `path`.
+pub fn read_text(mut file: impl BufRead, size: u64, path: &Path) -> Result<Vec<u8>, ClipError> {
+    let io = |source| ClipError::Io {
+        path: path.into(),
+        source,
+    };
+    let gzipped = file.fill_buf().map_err(io)?.starts_with(&GZIP_MAGIC);
     let limit = max_decompressed();
-    let guess = (raw.len() as u64).saturating_mul(6).min(limit);
-    let mut text = Vec::with_capacity(usize::try_from(guess).unwrap_or(0));
-    flate2::read::MultiGzDecoder::new(raw.as_slice())
-        .take(limit.saturating_add(1))
-        .read_to_end(&mut text)
-        .map_err(|source| ClipError::Gzip {
-            path: path.into(),
-            source,
-        })?;
-    if text.len() as u64 > limit {
-        return Err(ClipError::TooLarge {
-            path: path.into(),
-            limit,
-        });
+    let guess = if gzipped {
+        size.saturating_mul(6)
+    } else {
+        size
+    };
+    let mut text = Vec::with_capacity(usize::try_from(guess.min(limit)).unwrap_or(0));
+    let mut source: Box<dyn Read + '_> = if gzipped {
+        Box::new(flate2::read::MultiGzDecoder::new(file))
+    } else {
+        Box::new(file)
+    };
+    // Where the line being read starts.
+    let mut line = 0;
+    loop {
+        let before = text.len();
+        let read =
+            (&mut source)
+                .take(PIECE)
+                .read_to_end(&mut text)
+                .map_err(|source| match gzipped {
+                    true => ClipError::Gzip {
+                        path: path.into(),
+                        source,
+                    },
+                    false => ClipError::Io {
+                        path: path.into(),
+                        source,
+                    },
+                })?;
+        if let Some(end) = text[before..].iter().rposition(|&b| b == b'\n') {
+            line = before + end + 1;
+        }
+        if text.len() - line > MAX_LINE {
+            return Err(ClipError::LineTooLong {
+                path: path.into(),
+                line: 1 + text[..line].iter().filter(|&&b| b == b'\n').count(),
+                limit: MAX_LINE,
+            });
+        }
+        if text.len() as u64 > limit {
+            return Err(ClipError::TooLarge {
+                path: path.into(),
+                limit,
+                gzipped,
+            });
+        }
+        if read == 0 {
+            return Ok(text);
+        }
     }
-    Ok(text)
 }
 
 impl Clip {

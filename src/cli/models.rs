@@ -11,7 +11,7 @@ use super::model_input::load;
 use super::{ConfigArgs, Reported};
 use motif::clip::Clip;
 use motif::recognizer::Recognizer;
-use motif::recognizer::file::read_document;
+use motif::recognizer::file::load_document;
 use motif::train::{self, TrainConfig};
 
 /// Arguments of `motif train`.
@@ -179,9 +179,8 @@ pub fn model(command: &ModelCommand) -> anyhow::Result<()> {
             Ok(())
         }
         ModelCommand::Export { model, .. } => {
-            let bytes = std::fs::read(model).with_context(|| model.display().to_string())?;
             let doc =
-                read_document(&bytes).map_err(|e| Reported(format!("{}: {e}", model.display())))?;
+                load_document(model).map_err(|e| Reported(format!("{}: {e}", model.display())))?;
             Recognizer::from_document(doc.clone())
                 .map_err(|e| Reported(format!("{}: {e}", model.display())))?;
             println!("{}", serde_json::to_string_pretty(&doc)?);

@@ -41,9 +41,99 @@ impl Recognizer {
         Recognizer::from_document(read_document(bytes)?)
     }
 
-    /// Reads a model file.
+    /// Reads a model file (see [`load_document`]).
     pub fn load(path: &std::path::Path) -> Result<Recognizer, ModelFileError> {
-        Recognizer::read_from(&std::fs::read(path)?)
+        Recognizer::from_document(load_document(path)?)
+    }
+}
+
+/// A model file's document, checked: the header is read first, and then no more of the file
+/// than the header says the body is (so a huge file that is not a model costs 24 bytes).
+pub fn load_document(path: &std::path::Path) -> Result<ModelDocument, ModelFileError> {
+    let mut file = std::fs::File::open(path)?;
+    let mut head = Vec::with_capacity(HEADER);
+    (&mut file).take(HEADER as u64).read_to_end(&mut head)?;
+    let header = Header::read(&head)?;
+    if header.length > MAX_BODY {
+        return Err(ModelFileError::Invalid(format!(
+            "the header gives a body of {} bytes, past the limit of {MAX_BODY}",
+            header.length
+        )));
+    }
+    let size = file.metadata()?.len().saturating_sub(HEADER as u64);
+    let mut body = Vec::with_capacity(header.length.min(size) as usize);
+    file.take(header.length).read_to_end(&mut body)?;
+    header.body(&body, MAX_BODY)
+}
+
+/// A model file's header, checked.
+struct Header {
+    /// The body's length, in bytes.
+    length: u64,
+    /// The body's CRC-32.
+    checksum: u32,
+}
+
+impl Header {
+    /// The header at the start of `bytes`: the magic, a version this build reads, the body's
+    /// length and checksum.
+    fn read(bytes: &[u8]) -> Result<Header, ModelFileError> {
+        if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+            return Err(ModelFileError::NotAModel);
+        }
+        if bytes.len() < HEADER {
+            return Err(ModelFileError::Truncated {
+                expected: HEADER as u64,
+                found: bytes.len() as u64,
+            });
+        }
+        let word = |at: usize| {
+            u32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]])
+        };
+        let version = word(8);
+        if !(OLDEST_VERSION..=FORMAT_VERSION).contains(&version) {
+            return Err(ModelFileError::Version {
+                found: version,
+                supported: FORMAT_VERSION,
+            });
+        }
+        let mut length = [0u8; 8];
+        length.copy_from_slice(&bytes[12..20]);
+        Ok(Header {
+            length: u64::from_le_bytes(length),
+            checksum: word(20),
+        })
+    }
+
+    /// The document in `body` (what follows the header): all of it there, its checksum
+    /// right, and expanding to at most `limit` bytes.
+    fn body(&self, body: &[u8], limit: u64) -> Result<ModelDocument, ModelFileError> {
+        if (body.len() as u64) < self.length {
+            return Err(ModelFileError::Truncated {
+                expected: self.length,
+                found: body.len() as u64,
+            });
+        }
+        let body = &body[..self.length as usize];
+        let found = crc32fast::hash(body);
+        if found != self.checksum {
+            return Err(ModelFileError::Checksum {
+                expected: self.checksum,
+                found,
+            });
+        }
+        // A small body must not expand without bound (a gzip bomb from an untrusted file).
+        let mut json = Vec::new();
+        flate2::read::GzDecoder::new(body)
+            .take(limit + 1)
+            .read_to_end(&mut json)
+            .map_err(|e| ModelFileError::Invalid(e.to_string()))?;
+        if json.len() as u64 > limit {
+            return Err(ModelFileError::Invalid(format!(
+                "the body expands past {limit} bytes"
+            )));
+        }
+        serde_json::from_slice(&json).map_err(|e| ModelFileError::Invalid(e.to_string()))
     }
 }
 
@@ -54,55 +144,7 @@ pub fn read_document(bytes: &[u8]) -> Result<ModelDocument, ModelFileError> {
 
 /// [`read_document`] with a body that may expand to at most `limit` bytes.
 pub fn read_document_within(bytes: &[u8], limit: u64) -> Result<ModelDocument, ModelFileError> {
-    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
-        return Err(ModelFileError::NotAModel);
-    }
-    if bytes.len() < HEADER {
-        return Err(ModelFileError::Truncated {
-            expected: HEADER as u64,
-            found: bytes.len() as u64,
-        });
-    }
-    let word =
-        |at: usize| u32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]]);
-    let version = word(8);
-    if !(OLDEST_VERSION..=FORMAT_VERSION).contains(&version) {
-        return Err(ModelFileError::Version {
-            found: version,
-            supported: FORMAT_VERSION,
-        });
-    }
-    let mut length = [0u8; 8];
-    length.copy_from_slice(&bytes[12..20]);
-    let length = u64::from_le_bytes(length);
-    let checksum = word(20);
-    let body = &bytes[HEADER..];
-    if (body.len() as u64) < length {
-        return Err(ModelFileError::Truncated {
-            expected: length,
-            found: body.len() as u64,
-        });
-    }
-    let body = &body[..length as usize];
-    let found = crc32fast::hash(body);
-    if found != checksum {
-        return Err(ModelFileError::Checksum {
-            expected: checksum,
-            found,
-        });
-    }
-    // A small body must not expand without bound (a gzip bomb from an untrusted file).
-    let mut json = Vec::new();
-    flate2::read::GzDecoder::new(body)
-        .take(limit + 1)
-        .read_to_end(&mut json)
-        .map_err(|e| ModelFileError::Invalid(e.to_string()))?;
-    if json.len() as u64 > limit {
-        return Err(ModelFileError::Invalid(format!(
-            "the body expands past {limit} bytes"
-        )));
-    }
-    serde_json::from_slice(&json).map_err(|e| ModelFileError::Invalid(e.to_string()))
+    Header::read(bytes)?.body(&bytes[HEADER..], limit)
 }
 
 #[cfg(test)]
