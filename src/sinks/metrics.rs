@@ -61,56 +61,56 @@ impl Metrics {
         let mut counter = |name: &str, help: &str, value: u64| {
             out += &format!("# HELP {name} {help}\n# TYPE {name} counter\n{name} {value}\n");
         };
-        counter(
-            "motif_datagrams_total",
-            "Datagrams received.",
-            self.datagrams.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_frames_total",
-            "Frames routed to performers.",
-            self.frames.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_events_total",
-            "Events written.",
-            self.events.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_source_errors_total",
-            "Receive errors of the source sockets (each socket is read again after one).",
-            self.source_errors.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_subscriber_dropped_likelihoods_total",
-            "Likelihoods events dropped for slow subscribers.",
-            self.dropped_for_subscribers.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_subscriber_disconnected_total",
-            "Subscribers closed because they did not read.",
-            self.disconnected_slow.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_subscriber_stalled_total",
-            "Subscribers closed because their socket took nothing for the send timeout.",
-            self.stalled.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_http_refused_total",
-            "HTTP connections answered 503 because websocket.max_connections were open.",
-            self.http_refused.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_http_header_timeouts_total",
-            "HTTP connections closed for not sending a request head in time.",
-            self.http_timeouts.load(Ordering::Relaxed),
-        );
-        counter(
-            "motif_http_accept_errors_total",
-            "Failed accepts on the HTTP listener (out of file descriptors, most often).",
-            self.accept_errors.load(Ordering::Relaxed),
-        );
+        for (name, help, value) in [
+            (
+                "motif_datagrams_total",
+                "Datagrams received.",
+                &self.datagrams,
+            ),
+            (
+                "motif_frames_total",
+                "Frames routed to performers.",
+                &self.frames,
+            ),
+            ("motif_events_total", "Events written.", &self.events),
+            (
+                "motif_source_errors_total",
+                "Receive errors of the source sockets (each socket is read again after one).",
+                &self.source_errors,
+            ),
+            (
+                "motif_subscriber_dropped_likelihoods_total",
+                "Likelihoods events dropped for slow subscribers.",
+                &self.dropped_for_subscribers,
+            ),
+            (
+                "motif_subscriber_disconnected_total",
+                "Subscribers closed because they did not read.",
+                &self.disconnected_slow,
+            ),
+            (
+                "motif_subscriber_stalled_total",
+                "Subscribers closed because their socket took nothing for the send timeout.",
+                &self.stalled,
+            ),
+            (
+                "motif_http_refused_total",
+                "HTTP connections answered 503 because websocket.max_connections were open.",
+                &self.http_refused,
+            ),
+            (
+                "motif_http_header_timeouts_total",
+                "HTTP connections closed for not sending a request head in time.",
+                &self.http_timeouts,
+            ),
+            (
+                "motif_http_accept_errors_total",
+                "Failed accepts on the HTTP listener (out of file descriptors, most often).",
+                &self.accept_errors,
+            ),
+        ] {
+            counter(name, help, value.load(Ordering::Relaxed));
+        }
         if let Some(m) = &self.mqtt {
             for (name, help, value) in [
                 (

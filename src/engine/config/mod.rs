@@ -157,7 +157,7 @@ pub fn valid_name(name: &str) -> bool {
 
 /// The most performers a config may allow: each holds about 1.7 MB once its minute of
 /// observations has filled (256 performers: 435 MB resident, `docs/SOAK.md`), so 2,048 of
-/// them about 3.5 GB.
+/// them would hold about 3.5 GB (derived from that figure, not measured at 2,048).
 pub const MAX_PERFORMERS: usize = 2_048;
 
 fn max_angle() -> f64 {
