@@ -48,7 +48,10 @@ fn a_gzip_bomb_is_refused_at_the_decompression_limit() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
     assert!(!stderr.contains("decompresses to more"), "{stderr}");
-    assert!(stderr.contains("bomb.bvh.gz:1: a line longer than"), "{stderr}");
+    assert!(
+        stderr.contains("bomb.bvh.gz:1: a line longer than"),
+        "{stderr}"
+    );
 }
 
 /// `Frame Time:` 1e-9 or 1e6 aborted the process (exit 134, "memory allocation of
