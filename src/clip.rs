@@ -157,10 +157,7 @@ pub fn read_text(mut file: impl BufRead, size: u64, path: &Path) -> Result<Vec<u
                         path: path.into(),
                         source,
                     },
-                    false => ClipError::Io {
-                        path: path.into(),
-                        source,
-                    },
+                    false => io(source),
                 })?;
         if let Some(end) = text[before..].iter().rposition(|&b| b == b'\n') {
             line = before + end + 1;

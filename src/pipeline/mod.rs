@@ -24,6 +24,7 @@ use std::sync::atomic::AtomicUsize;
 
 use crate::codec::osc::StyleCommand;
 use crate::recognizer::Recognizer;
+use crate::restyle::additive::check_live_weight;
 use crate::segment::{InputCounts, Segmenter, SegmenterConfig};
 use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMaps;
@@ -155,7 +156,7 @@ impl Pipeline {
             (None, Some(_)) => {
                 // Checked now, applied once the rate is known.
                 let found = restyle::deltas_for(&self.recognizer, &command.from, &command.to)
-                    .and_then(|_| restyle::weight_in_range(command.weight));
+                    .and_then(|_| check_live_weight(command.weight).map_err(|e| e.to_string()));
                 let applied = found.is_ok();
                 let answer = restyle::answer(&self.name, &command, found);
                 if applied {

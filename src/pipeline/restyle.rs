@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use super::event::{Event, StyleAnswer};
 use crate::codec::osc::StyleCommand;
 use crate::recognizer::Recognizer;
-use crate::restyle::additive::{LIVE_WEIGHTS, RestyleError, Space, StyleDelta};
+use crate::restyle::additive::{LIVE_WEIGHTS, Space, StyleDelta};
 use crate::restyle::live::LiveRestyler;
 use crate::skeleton::Skeleton;
 use crate::skeleton::canonical::CanonicalMap;
@@ -119,15 +119,6 @@ pub fn deltas_for(model: &Recognizer, from: &str, to: &str) -> Result<Vec<StyleD
         });
     }
     Ok(found)
-}
-
-/// Whether a request may ask for `weight` (the stage checks it again as it applies it).
-pub fn weight_in_range(weight: f64) -> Result<(), String> {
-    if LIVE_WEIGHTS.contains(&weight) {
-        Ok(())
-    } else {
-        Err(RestyleError::LiveWeight(weight).to_string())
-    }
 }
 
 /// The stage in one performer's pipeline.

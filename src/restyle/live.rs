@@ -24,7 +24,7 @@ use std::collections::VecDeque;
 
 use nalgebra::{UnitQuaternion, Vector3};
 
-use super::additive::{LIVE_WEIGHTS, RestyleError, Space, StyleDelta};
+use super::additive::{RestyleError, Space, StyleDelta, check_live_weight};
 use super::align::ContactRule;
 use crate::skeleton::canonical::{CanonicalJoint, CanonicalMap};
 use crate::skeleton::euler::{from_matrix_near, quaternion, to_matrix};
@@ -276,9 +276,7 @@ impl LiveRestyler {
     /// `weight`. The same pair only moves the weight; another pair fades the current one out
     /// first.
     pub fn set_style(&mut self, deltas: &[StyleDelta], weight: f64) -> Result<(), RestyleError> {
-        if !LIVE_WEIGHTS.contains(&weight) {
-            return Err(RestyleError::LiveWeight(weight));
-        }
+        check_live_weight(weight)?;
         let pair = |d: &StyleDelta| (d.from.clone(), d.to.clone());
         let same = !self.styles.is_empty()
             && self.styles.len() == deltas.len()
@@ -332,9 +330,7 @@ impl LiveRestyler {
     /// Sets the weight to move to (ramped from the next frame on); it must be in
     /// [`LIVE_WEIGHTS`].
     pub fn set_weight(&mut self, weight: f64) -> Result<(), RestyleError> {
-        if !LIVE_WEIGHTS.contains(&weight) {
-            return Err(RestyleError::LiveWeight(weight));
-        }
+        check_live_weight(weight)?;
         self.target = weight;
         Ok(())
     }

@@ -93,6 +93,15 @@ impl DeltaJoint {
 /// exaggerates it and below 0 goes the other way. Past these the output is no longer a body.
 pub const LIVE_WEIGHTS: std::ops::RangeInclusive<f64> = -2.0..=2.0;
 
+/// Whether a live request may ask for `weight` ([`LIVE_WEIGHTS`]).
+pub fn check_live_weight(weight: f64) -> Result<(), RestyleError> {
+    if LIVE_WEIGHTS.contains(&weight) {
+        Ok(())
+    } else {
+        Err(RestyleError::LiveWeight(weight))
+    }
+}
+
 /// Why a take cannot be restyled.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RestyleError {

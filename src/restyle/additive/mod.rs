@@ -28,6 +28,7 @@ mod piecewise;
 
 pub use delta::{
     DEFAULT_JOINTS, DeltaJoint, DtwReference, LIVE_WEIGHTS, RestyleError, Space, StyleDelta,
+    check_live_weight,
 };
 pub use dtw::build_dtw;
 pub use interpolate::interpolate;
