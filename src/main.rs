@@ -12,6 +12,23 @@ use clap::{Parser, Subcommand};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// The ASF skeleton for every .amc file read (by default each AMC's ASF is found beside it:
+    /// same name, the folder's only ASF, or the one whose name begins the AMC's before a `_`).
+    #[arg(long, global = true, value_name = "FILE")]
+    asf: Option<std::path::PathBuf>,
+    /// Frames per second of .amc files, which do not say their rate.
+    #[arg(long, global = true, value_name = "FPS", default_value_t = 120.0,
+          value_parser = positive_fps)]
+    amc_fps: f64,
+}
+
+fn positive_fps(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(fps) if (1.0..=2000.0).contains(&fps) => Ok(fps),
+        _ => Err(format!(
+            "{text:?} is not a rate from 1 to 2000 frames a second"
+        )),
+    }
 }
 
 #[derive(Subcommand)]
@@ -64,6 +81,10 @@ fn main() -> ExitCode {
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
     let cli = Cli::parse();
+    motif::clip::acclaim::use_acclaim(motif::clip::acclaim::AcclaimOptions {
+        asf: cli.asf.clone(),
+        frame_time: Some(1.0 / cli.amc_fps),
+    });
     let result = match &cli.command {
         Command::Inspect(args) => cli::inspect::run(args),
         Command::Features(args) => cli::features::run(args).map(|()| true),

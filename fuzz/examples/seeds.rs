@@ -36,6 +36,31 @@ fn main() {
         let name = p.file_name().unwrap().to_string_lossy().into_owned();
         write("bvh", &name, &std::fs::read(&p).unwrap());
     }
+    // ASF/AMC: the hand-written exotic pair and the HDM05 excerpt's first frames, each as
+    // ASF, NUL, AMC.
+    let acclaim = root.join("tests/data/acclaim");
+    let hdm05 = root.join("tests/data/hdm05");
+    let excerpt = motif::clip::read_maybe_gzipped(&hdm05.join("HDM_dg_hop_excerpt_120.amc.gz"))
+        .unwrap();
+    let three_frames = excerpt.len().min(
+        String::from_utf8_lossy(&excerpt)
+            .find("\n4\n")
+            .unwrap_or(excerpt.len()),
+    );
+    for (name, asf, amc) in [
+        (
+            "exotic",
+            std::fs::read(acclaim.join("exotic.asf")).unwrap(),
+            std::fs::read(acclaim.join("exotic.amc")).unwrap(),
+        ),
+        (
+            "hdm05",
+            std::fs::read(hdm05.join("HDM_dg.asf")).unwrap(),
+            excerpt[..three_frames].to_vec(),
+        ),
+    ] {
+        write("acclaim", name, &[asf, vec![0], amc].concat());
+    }
     let mut clips = Vec::new();
     for p in files(&root.join("replay/bandai"), ".bvh")
         .into_iter()

@@ -78,6 +78,9 @@ pub struct Label {
     pub take: Option<String>,
     /// The style as the file names it (`masculinity`).
     pub raw_style: Option<String>,
+    /// Who performed the take, if the scheme says (a `performer` group: HDM05's actor).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub performer: Option<String>,
     /// The scheme that matched.
     pub scheme: String,
     /// The take's description from the scheme's index, if any.
@@ -297,6 +300,7 @@ impl LabelSchemes {
             style: raw_style.as_deref().map(|s| self.style(s)),
             take: group("take"),
             raw_style,
+            performer: group("performer"),
             scheme: scheme.config.name.clone(),
             description,
         })

@@ -1,7 +1,8 @@
-//! Labelled clips on disk: list a folder's BVH files with the labels their names give.
+//! Labelled clips on disk: list a folder's motion files with the labels their names give.
 //!
-//! [`scan`] walks a folder (recursively, in sorted order) for `.bvh` and `.bvh.gz` files and
-//! labels each with [`labels::LabelSchemes`]; it reads no BVH, so listing 2,500 files is fast.
+//! [`scan`] walks a folder (recursively, in sorted order) for `.bvh` and `.amc` files (each
+//! maybe gzipped; an `.amc` is read with its `.asf`, see [`crate::clip::acclaim`]) and labels
+//! each with [`labels::LabelSchemes`]; it reads no motion, so listing 2,500 files is fast.
 //! [`Entry::read`] loads one clip when it is needed.
 
 pub mod labels;
@@ -12,7 +13,7 @@ use std::path::{Path, PathBuf};
 use crate::clip::{Clip, ClipError};
 use labels::{Label, LabelSchemes};
 
-/// One BVH file of a data set.
+/// One motion file of a data set.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Entry {
     /// The file.
@@ -28,14 +29,15 @@ impl Entry {
     }
 }
 
-/// Whether a path names a BVH file (`.bvh` or `.bvh.gz`, any case).
-pub fn is_bvh_path(path: &Path) -> bool {
+/// Whether a path names a motion file: `.bvh` or `.amc`, maybe `.gz`, any case.
+pub fn is_motion_path(path: &Path) -> bool {
     let name = path
         .file_name()
         .and_then(|n| n.to_str())
         .unwrap_or("")
         .to_ascii_lowercase();
-    name.ends_with(".bvh") || name.ends_with(".bvh.gz")
+    let name = name.strip_suffix(".gz").unwrap_or(&name);
+    name.ends_with(".bvh") || name.ends_with(".amc")
 }
 
 /// A folder that could not be listed.
@@ -48,7 +50,7 @@ pub struct ScanError {
     pub source: walkdir::Error,
 }
 
-/// Every BVH file under `root`, sorted by path, with its label.
+/// Every motion file under `root`, sorted by path, with its label.
 pub fn scan(root: &Path, schemes: &LabelSchemes) -> Result<Vec<Entry>, ScanError> {
     let mut entries = Vec::new();
     for item in walkdir::WalkDir::new(root)
@@ -59,7 +61,7 @@ pub fn scan(root: &Path, schemes: &LabelSchemes) -> Result<Vec<Entry>, ScanError
             path: source.path().unwrap_or(root).to_path_buf(),
             source,
         })?;
-        if item.file_type().is_file() && is_bvh_path(item.path()) {
+        if item.file_type().is_file() && is_motion_path(item.path()) {
             let path = item.into_path();
             let label = schemes.label(&path);
             entries.push(Entry { path, label });

@@ -55,6 +55,7 @@ pub fn bvh_files(dir: &Path) -> Vec<PathBuf> {
         .expect("shared data is listable")
         .into_iter()
         .map(|e| e.path)
+        .filter(|p| motif::clip::acclaim::kind_of(p) == motif::clip::acclaim::FileKind::Bvh)
         .collect()
 }
 
