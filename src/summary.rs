@@ -5,7 +5,7 @@ use serde::Serialize;
 use crate::clip::{Clip, path_length};
 use crate::dataset::labels::{Label, LabelSchemes};
 use crate::frame::nominal_fps;
-use crate::skeleton::canonical::{CanonicalJoint, CanonicalMaps};
+use crate::skeleton::canonical::{CanonicalJoint, CanonicalMaps, Found};
 
 /// One joint, for the `--joints` listing.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -18,6 +18,9 @@ pub struct JointSummary {
     pub channels: Vec<&'static str>,
     /// The canonical part it plays, if any.
     pub canonical: Option<&'static str>,
+    /// How that part was found: `named in map <name>`, or the shape rule that placed it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub found: Option<String>,
 }
 
 /// A clip's summary. Serialised as the `--json` output.
@@ -41,6 +44,10 @@ pub struct ClipSummary {
     pub duration_s: f64,
     /// The canonical joint map that fits the skeleton (`bandai`, `cmu`, `character-creator`).
     pub skeleton: Option<String>,
+    /// For a map found from the skeleton's shape: the up axis, unit and how left and right
+    /// were told apart.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mapping: Option<String>,
     /// The joint whose path is measured: the canonical hips, else the first root.
     pub root_joint: String,
     /// Length of that joint's path over the clip, in the file's length unit, composed through
@@ -64,7 +71,7 @@ impl ClipSummary {
         schemes: &LabelSchemes,
         with_joints: bool,
     ) -> ClipSummary {
-        let canonical = maps.resolve(&clip.skeleton).ok();
+        let canonical = maps.resolve_with(&clip.skeleton, Some(&clip.motion)).ok();
         let root = canonical
             .as_ref()
             .and_then(|m| m.get(CanonicalJoint::Hips))
@@ -75,6 +82,12 @@ impl ClipSummary {
         } else {
             path_length(&clip.trajectory(root))
         };
+        let part = |i: usize| {
+            let map = canonical.as_ref()?;
+            CanonicalJoint::ALL
+                .into_iter()
+                .find(|c| map.get(*c) == Some(i))
+        };
         let joint_list = with_joints.then(|| {
             joints
                 .iter()
@@ -83,12 +96,8 @@ impl ClipSummary {
                     name: joint.name.clone(),
                     depth: clip.skeleton.depth(i),
                     channels: joint.channels.iter().map(|c| c.bvh_name()).collect(),
-                    canonical: canonical.as_ref().and_then(|m| {
-                        CanonicalJoint::ALL
-                            .into_iter()
-                            .find(|c| m.get(*c) == Some(i))
-                            .map(|c| c.name())
-                    }),
+                    canonical: part(i).map(|c| c.name()),
+                    found: canonical.as_ref().zip(part(i)).and_then(|(m, c)| m.how(c)),
                 })
                 .collect()
         });
@@ -102,6 +111,16 @@ impl ClipSummary {
             frame_time: clip.motion.frame_time(),
             fps: nominal_fps(clip.motion.fps()),
             duration_s: clip.motion.duration(),
+            mapping: canonical.as_ref().and_then(|m| match &m.found {
+                Found::Named => None,
+                Found::Shape(auto) => Some(format!(
+                    "from its shape: up {:?}, {} cm a unit (guessed from the legs), left and \
+                     right by {}",
+                    auto.up.axis().letter(),
+                    auto.length_unit_cm,
+                    auto.sides_by
+                )),
+            }),
             skeleton: canonical.map(|m| m.name),
             root_joint: joints.get(root).map(|j| j.name.clone()).unwrap_or_default(),
             root_path_length,
@@ -125,6 +144,9 @@ impl ClipSummary {
             self.end_sites,
             self.skeleton.as_ref().unwrap_or(&"unknown map".to_string())
         );
+        if let Some(mapping) = &self.mapping {
+            let _ = writeln!(s, "mapping:     {mapping}");
+        }
         let _ = writeln!(s, "channels:    {} per frame", self.channels);
         let _ = writeln!(s, "frames:      {}", self.frames);
         let _ = writeln!(s, "frame time:  {} s ({} fps)", self.frame_time, self.fps);
@@ -162,11 +184,15 @@ impl ClipSummary {
         for j in self.joint_list.iter().flatten() {
             let _ = writeln!(
                 s,
-                "  {}{}{}  [{}]",
+                "  {}{}{}  [{}]{}",
                 "  ".repeat(j.depth),
                 j.name,
                 j.canonical.map(|c| format!(" = {c}")).unwrap_or_default(),
-                j.channels.join(" ")
+                j.channels.join(" "),
+                j.found
+                    .as_ref()
+                    .map(|f| format!("  ({f})"))
+                    .unwrap_or_default()
             );
         }
         s

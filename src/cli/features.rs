@@ -186,7 +186,9 @@ pub fn run(args: &FeaturesArgs) -> anyhow::Result<()> {
     let maps = args.config.maps()?;
     let clip = Clip::read(&args.file).map_err(|e| Reported(e.to_string()))?;
     let bad = |e: &dyn std::fmt::Display| Reported(format!("{}: {e}", args.file.display()));
-    let map = maps.resolve(&clip.skeleton).map_err(|e| bad(&e))?;
+    let map = maps
+        .resolve_with(&clip.skeleton, Some(&clip.motion))
+        .map_err(|e| bad(&e))?;
     let fps = args.fps.unwrap_or_else(|| nominal_fps(clip.motion.fps()));
     let mut motion = resample::resample(&clip.skeleton, &clip.motion, fps).map_err(|e| bad(&e))?;
     args.filter.validate(fps).map_err(|e| bad(&e))?;

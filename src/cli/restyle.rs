@@ -177,7 +177,7 @@ fn by_model(
         steps.push((parts[0].to_string(), parts[1].to_string(), weight));
     }
     let map = maps
-        .resolve(&clip.skeleton)
+        .resolve_with(&clip.skeleton, Some(&clip.motion))
         .map_err(|e| Reported(format!("{}: {e}", args.input.display())))?;
     let mut motion = clip.motion.clone();
     for (step, (from, to, weight)) in steps.iter().enumerate() {

@@ -71,7 +71,7 @@ impl PreprocessConfig {
         clip: &Clip,
         maps: &CanonicalMaps,
     ) -> Result<(Vec<f64>, Vec<String>), PreprocessError> {
-        let map = maps.resolve(&clip.skeleton)?;
+        let map = maps.resolve_with(&clip.skeleton, Some(&clip.motion))?;
         let mut motion = if (nominal_fps(clip.motion.fps()) - self.fps).abs() > 1e-9 {
             resample::resample(&clip.skeleton, &clip.motion, self.fps)?
         } else {

@@ -3,127 +3,22 @@
 //! Models and features name joints canonically (`hips`, `left_upper_leg`, …) so a model trained
 //! on one skeleton can read another. A [`CanonicalMapsConfig`] (built in from
 //! `config/skeletons.toml`, extendable by the user) lists, per known skeleton, which joint
-//! name plays each part; [`CanonicalMaps::resolve`] picks the map that fits a skeleton.
+//! name plays each part; [`CanonicalMaps::resolve`] picks the map that fits a skeleton, and
+//! when none does, finds the parts from the skeleton's shape ([`super::automap`]).
 
 use std::collections::BTreeMap;
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
+
+pub use super::parts::{CanonicalJoint, UpAxis};
 
 use super::Skeleton;
+use super::automap::{AutoMap, automap_with};
 use crate::config::{self, ConfigError};
+use crate::frame::Motion;
 
 /// The built-in maps (Bandai, CMU 31-joint / Xia, Character Creator).
 pub const BUILTIN_SKELETONS_TOML: &str = include_str!("../../config/skeletons.toml");
-
-/// A body part with the same meaning on every skeleton.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-#[allow(missing_docs)]
-pub enum CanonicalJoint {
-    Hips,
-    Spine,
-    Chest,
-    Neck,
-    Head,
-    LeftShoulder,
-    LeftUpperArm,
-    LeftLowerArm,
-    LeftHand,
-    RightShoulder,
-    RightUpperArm,
-    RightLowerArm,
-    RightHand,
-    LeftUpperLeg,
-    LeftLowerLeg,
-    LeftFoot,
-    LeftToe,
-    RightUpperLeg,
-    RightLowerLeg,
-    RightFoot,
-    RightToe,
-}
-
-impl CanonicalJoint {
-    /// Every canonical joint, in a fixed order (torso, left arm, right arm, left leg, right leg).
-    pub const ALL: [CanonicalJoint; 21] = {
-        use CanonicalJoint::*;
-        [
-            Hips,
-            Spine,
-            Chest,
-            Neck,
-            Head,
-            LeftShoulder,
-            LeftUpperArm,
-            LeftLowerArm,
-            LeftHand,
-            RightShoulder,
-            RightUpperArm,
-            RightLowerArm,
-            RightHand,
-            LeftUpperLeg,
-            LeftLowerLeg,
-            LeftFoot,
-            LeftToe,
-            RightUpperLeg,
-            RightLowerLeg,
-            RightFoot,
-            RightToe,
-        ]
-    };
-
-    /// The thesis's lower body: hips and both legs down to the feet (METHOD.md §1).
-    pub const LOWER7: [CanonicalJoint; 7] = {
-        use CanonicalJoint::*;
-        [
-            Hips,
-            LeftUpperLeg,
-            LeftLowerLeg,
-            LeftFoot,
-            RightUpperLeg,
-            RightLowerLeg,
-            RightFoot,
-        ]
-    };
-
-    /// Position of this joint in [`Self::ALL`].
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    /// The snake_case name used in config files and feature columns (`left_upper_leg`).
-    pub fn name(self) -> &'static str {
-        use CanonicalJoint::*;
-        match self {
-            Hips => "hips",
-            Spine => "spine",
-            Chest => "chest",
-            Neck => "neck",
-            Head => "head",
-            LeftShoulder => "left_shoulder",
-            LeftUpperArm => "left_upper_arm",
-            LeftLowerArm => "left_lower_arm",
-            LeftHand => "left_hand",
-            RightShoulder => "right_shoulder",
-            RightUpperArm => "right_upper_arm",
-            RightLowerArm => "right_lower_arm",
-            RightHand => "right_hand",
-            LeftUpperLeg => "left_upper_leg",
-            LeftLowerLeg => "left_lower_leg",
-            LeftFoot => "left_foot",
-            LeftToe => "left_toe",
-            RightUpperLeg => "right_upper_leg",
-            RightLowerLeg => "right_lower_leg",
-            RightFoot => "right_foot",
-            RightToe => "right_toe",
-        }
-    }
-
-    /// Parses a canonical name (`hips`, `left_foot`).
-    pub fn from_name(name: &str) -> Option<CanonicalJoint> {
-        CanonicalJoint::ALL.into_iter().find(|j| j.name() == name)
-    }
-}
 
 /// One skeleton's map, as written in a config file.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -147,30 +42,6 @@ pub struct CanonicalMapConfig {
 
 fn one() -> f64 {
     1.0
-}
-
-/// The world axis that points up.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum UpAxis {
-    /// +x is up.
-    X,
-    /// +y is up (the BVH convention).
-    #[default]
-    Y,
-    /// +z is up.
-    Z,
-}
-
-impl UpAxis {
-    /// The axis.
-    pub fn axis(self) -> super::Axis {
-        match self {
-            UpAxis::X => super::Axis::X,
-            UpAxis::Y => super::Axis::Y,
-            UpAxis::Z => super::Axis::Z,
-        }
-    }
 }
 
 /// A list of maps, as written in `config/skeletons.toml` (`[[map]]` tables).
@@ -246,10 +117,11 @@ pub struct CanonicalMaps {
     maps: Vec<CanonicalMapConfig>,
 }
 
-/// No map fits a skeleton.
+/// No map fits a skeleton, and its shape does not give a body either.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error(
-    "no canonical joint map fits this skeleton; closest is {closest:?}, which needs {}",
+    "no canonical joint map fits this skeleton (closest is {closest:?}, which needs {}), and \
+     its shape does not give one: {shape}; write a map (see config/skeletons.toml)",
     missing.join(", ")
 )]
 pub struct UnknownSkeleton {
@@ -257,6 +129,8 @@ pub struct UnknownSkeleton {
     pub closest: String,
     /// The joint names it needs that the skeleton lacks.
     pub missing: Vec<String>,
+    /// Why the automatic mapping failed.
+    pub shape: super::automap::AutoMapError,
 }
 
 impl CanonicalMaps {
@@ -267,8 +141,20 @@ impl CanonicalMaps {
         }
     }
 
-    /// The map that fits `skeleton`: every joint it names exists; the most joints wins.
+    /// The map that fits `skeleton`: every joint it names exists; the most joints wins. When
+    /// none fits, the parts are found from the skeleton's shape, with directions from its rest
+    /// pose (see [`Self::resolve_with`] when frames are at hand).
     pub fn resolve(&self, skeleton: &Skeleton) -> Result<CanonicalMap, UnknownSkeleton> {
+        self.resolve_with(skeleton, None)
+    }
+
+    /// [`Self::resolve`], taking the directions of a shape-found map from `motion`'s frames
+    /// where its rest pose is not a standing body ([`automap_with`]).
+    pub fn resolve_with(
+        &self,
+        skeleton: &Skeleton,
+        motion: Option<&Motion>,
+    ) -> Result<CanonicalMap, UnknownSkeleton> {
         let mut best: Option<(&CanonicalMapConfig, usize)> = None;
         let mut closest: Option<(&CanonicalMapConfig, Vec<String>)> = None;
         for map in &self.maps {
@@ -299,31 +185,84 @@ impl CanonicalMaps {
                 length_unit_cm: map.length_unit_cm,
                 up: map.up,
                 indices,
+                found: Found::Named,
             });
         }
-        let (map, missing) = closest.map_or((String::new(), Vec::new()), |(m, missing)| {
-            (m.name.clone(), missing)
-        });
-        Err(UnknownSkeleton {
-            closest: map,
-            missing,
-        })
+        match automap_with(skeleton, motion) {
+            Ok(auto) => Ok(CanonicalMap {
+                name: AUTO.into(),
+                length_unit_cm: auto.length_unit_cm,
+                up: auto.up,
+                indices: auto.joints,
+                found: Found::Shape(Box::new(auto)),
+            }),
+            Err(shape) => {
+                let (map, missing) = closest.map_or((String::new(), Vec::new()), |(m, missing)| {
+                    (m.name.clone(), missing)
+                });
+                Err(UnknownSkeleton {
+                    closest: map,
+                    missing,
+                    shape,
+                })
+            }
+        }
     }
+}
+
+/// The name of a map found from the skeleton's shape.
+pub const AUTO: &str = "auto";
+
+/// How a [`CanonicalMap`] was made.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Found {
+    /// From a map's joint names.
+    Named,
+    /// From the skeleton's shape, when no map fits ([`automap`]).
+    Shape(Box<AutoMap>),
 }
 
 /// Where each canonical joint is in one skeleton.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CanonicalMap {
-    /// The name of the map that was applied (`bandai`, `cmu`, `character-creator`).
+    /// The name of the map that was applied (`bandai`, `cmu`, `character-creator`), or
+    /// [`AUTO`] when it was found from the skeleton's shape.
     pub name: String,
     /// Centimetres per length unit of the skeleton.
     pub length_unit_cm: f64,
     /// The world's up axis.
     pub up: UpAxis,
     indices: [Option<usize>; CanonicalJoint::ALL.len()],
+    /// How it was made.
+    pub found: Found,
 }
 
 impl CanonicalMap {
+    /// A map from explicit indices (for skeletons motif builds itself, such as marker sets).
+    pub fn from_indices(
+        name: &str,
+        length_unit_cm: f64,
+        up: UpAxis,
+        indices: [Option<usize>; CanonicalJoint::ALL.len()],
+    ) -> CanonicalMap {
+        CanonicalMap {
+            name: name.into(),
+            length_unit_cm,
+            up,
+            indices,
+            found: Found::Named,
+        }
+    }
+
+    /// How `joint` was found: `named in map <name>`, the shape rule, or `None` when unmapped.
+    pub fn how(&self, joint: CanonicalJoint) -> Option<String> {
+        self.get(joint)?;
+        match &self.found {
+            Found::Named => Some(format!("named in map {}", self.name)),
+            Found::Shape(auto) => auto.found[joint.index()].map(str::to_string),
+        }
+    }
+
     /// The skeleton joint index that plays `joint`, if the map names it.
     pub fn get(&self, joint: CanonicalJoint) -> Option<usize> {
         self.indices[joint.index()]

@@ -5,9 +5,11 @@
 //! it reads from each frame, and at most one `End Site`. Forward kinematics lives in
 //! [`kinematics`]; the mapping from joint names to the canonical body parts in [`canonical`].
 
+pub mod automap;
 pub mod canonical;
 pub mod euler;
 pub mod kinematics;
+pub mod parts;
 
 use nalgebra::Vector3;
 

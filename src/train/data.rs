@@ -118,7 +118,7 @@ impl FirstClip {
         };
         let clip = Clip::read(path).map_err(|e| fail(e.to_string()))?;
         let map = maps
-            .resolve(&clip.skeleton)
+            .resolve_with(&clip.skeleton, Some(&clip.motion))
             .map_err(|e| fail(e.to_string()))?;
         let extractor = FeatureExtractor::new(&pre.features, &clip.skeleton, &map, pre.fps)
             .map_err(|e| fail(e.to_string()))?;

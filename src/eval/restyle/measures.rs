@@ -157,7 +157,7 @@ pub(super) fn pcc(
 
 /// Mean horizontal foot speed in contact (cm/s), both feet.
 pub(super) fn skate(clip: &Clip, maps: &CanonicalMaps) -> f64 {
-    let Ok(map) = maps.resolve(&clip.skeleton) else {
+    let Ok(map) = maps.resolve_with(&clip.skeleton, Some(&clip.motion)) else {
         return f64::NAN;
     };
     let up = map.up.axis().index();

@@ -176,7 +176,7 @@ impl Run<'_> {
         let (recognizer, maps, reference) = (self.recognizer, self.maps, self.reference);
         let (how, forest, weight) = (self.how, self.forest, self.weight);
         let clip = Clip::read(&s.path).ok()?;
-        let map = maps.resolve(&clip.skeleton).ok()?;
+        let map = maps.resolve_with(&clip.skeleton, Some(&clip.motion)).ok()?;
         let motion = match (how, forest) {
             (How::Additive(space), _) => d.apply(&clip.skeleton, &map, &clip.motion, weight, space),
             (How::Retimed(space), _) => {

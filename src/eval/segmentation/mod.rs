@@ -196,7 +196,7 @@ pub fn evaluate(
     let mut examples = Vec::new();
     for (i, s) in actions.iter().enumerate() {
         let Some(clip) = read(s) else { continue };
-        let Ok(map) = maps.resolve(&clip.skeleton) else {
+        let Ok(map) = maps.resolve_with(&clip.skeleton, Some(&clip.motion)) else {
             continue;
         };
         let use_distractor = rng.random::<bool>() && !distractor_clips.is_empty();
