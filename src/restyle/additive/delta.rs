@@ -95,11 +95,8 @@ pub const LIVE_WEIGHTS: std::ops::RangeInclusive<f64> = -2.0..=2.0;
 
 /// Whether a live request may ask for `weight` ([`LIVE_WEIGHTS`]).
 pub fn check_live_weight(weight: f64) -> Result<(), RestyleError> {
-    if LIVE_WEIGHTS.contains(&weight) {
-        Ok(())
-    } else {
-        Err(RestyleError::LiveWeight(weight))
-    }
+    let ok = LIVE_WEIGHTS.contains(&weight);
+    ok.then_some(()).ok_or(RestyleError::LiveWeight(weight))
 }
 
 /// Why a take cannot be restyled.
