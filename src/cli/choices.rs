@@ -8,6 +8,8 @@ use clap::ValueEnum;
 pub enum MethodArg {
     /// The HMM hierarchy (per-frame log-likelihood).
     Hmm,
+    /// The HMMs, each action scoring the best of its own model and its style models.
+    HmmJoint,
     /// Nearest neighbour, absolute difference (thesis eq. 4.1).
     KnnAbs,
     /// Nearest neighbour, pseudo-Euclidean per joint (thesis eq. 4.2).
@@ -23,6 +25,7 @@ impl From<MethodArg> for motif::recognizer::Method {
         use motif::recognizer::Method;
         match m {
             MethodArg::Hmm => Method::Hmm,
+            MethodArg::HmmJoint => Method::HmmJoint,
             MethodArg::KnnAbs => Method::KnnAbs,
             MethodArg::KnnEuclid => Method::KnnEuclid,
             MethodArg::Dtw => Method::Dtw,

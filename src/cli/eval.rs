@@ -165,11 +165,27 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
 #[derive(Args)]
 pub struct EvalArgs {
     /// The model file.
-    #[arg(long, value_name = "FILE")]
-    model: PathBuf,
+    #[arg(
+        long,
+        value_name = "FILE",
+        required_unless_present = "train",
+        conflicts_with = "train"
+    )]
+    model: Option<PathBuf>,
     /// A folder of labelled clips (scanned recursively).
-    #[arg(long, value_name = "DIR")]
-    data: PathBuf,
+    #[arg(long, value_name = "DIR", required_unless_present = "train")]
+    data: Option<PathBuf>,
+    /// Cross-validate this training config instead of evaluating a model: train on all but one
+    /// fold, classify that fold, for every fold (by take unless --leave-out says otherwise).
+    #[arg(long, value_name = "CONFIG")]
+    train: Option<PathBuf>,
+    /// With --train: the number of folds by take (stratified per action and style).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(2..=50))]
+    folds: u32,
+    /// With --train: leave out each source (data folder of the config) or each performer
+    /// (as the label scheme names them: HDM05's actors) instead of folds by take.
+    #[arg(long, value_enum, requires = "train")]
+    leave_out: Option<LeaveOut>,
     /// Only the clips the model held out for validation.
     #[arg(long)]
     validation: bool,
@@ -195,6 +211,42 @@ pub struct EvalArgs {
     extra: ConfigArgs,
 }
 
+/// What `--leave-out` holds out.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LeaveOut {
+    /// Each data folder of the config in turn.
+    Source,
+    /// Each performer in turn.
+    Performer,
+}
+
+/// `motif eval classify --train CONFIG`: cross-validation.
+fn cross_validate(args: &EvalArgs, config: &std::path::Path) -> anyhow::Result<()> {
+    let config = motif::train::TrainConfig::read(config)?;
+    let maps = args.extra.maps()?;
+    let schemes = args.extra.schemes()?;
+    let scheme = match args.leave_out {
+        None => eval::crossval::Scheme::Folds(args.folds as usize),
+        Some(LeaveOut::Source) => eval::crossval::Scheme::Sources,
+        Some(LeaveOut::Performer) => eval::crossval::Scheme::Performers,
+    };
+    let methods: Vec<motif::recognizer::Method> = args.method.iter().map(|&m| m.into()).collect();
+    let started = std::time::Instant::now();
+    let progress = |fold: &str| {
+        eprintln!(
+            "[{:>6.1} s] training and classifying: {fold} held out",
+            started.elapsed().as_secs_f64()
+        )
+    };
+    let cv = eval::crossval::cross_validate(&config, &maps, &schemes, scheme, &methods, &progress)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&cv)?);
+    } else {
+        print!("{}", cv.to_text());
+    }
+    Ok(())
+}
+
 /// Evaluates a model on a folder.
 pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
     let args = match command {
@@ -202,10 +254,17 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
         EvalCommand::Segment(args) => return eval_segment(args),
         EvalCommand::Restyle(args) => return super::restyle::eval_restyle(args),
     };
-    let recognizer = load(&args.model)?;
+    let (Some(model), Some(data)) = (&args.model, &args.data) else {
+        let config = args
+            .train
+            .as_deref()
+            .expect("clap requires --model and --data, or --train");
+        return cross_validate(args, config);
+    };
+    let recognizer = load(model)?;
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;
-    let mut clips = model_clips(&recognizer, &args.data, &schemes)?;
+    let mut clips = model_clips(&recognizer, data, &schemes)?;
     let name = |c: &motif::dataset::selection::Selected| {
         c.path
             .file_name()
@@ -221,7 +280,7 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
     if clips.is_empty() {
         return Err(Reported(format!(
             "{}: no labelled clips of the model's classes to evaluate",
-            args.data.display()
+            data.display()
         ))
         .into());
     }
@@ -234,7 +293,7 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
         if !recognizer.methods().contains(&method) {
             return Err(Reported(format!(
                 "{}: the model has no {} classifier (it has: {})",
-                args.model.display(),
+                model.display(),
                 method.name(),
                 recognizer
                     .methods()

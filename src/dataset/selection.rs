@@ -20,6 +20,10 @@ pub struct Selected {
     pub action: String,
     /// Its style (thesis name).
     pub style: String,
+    /// Which of the folders it was found in (its source), from 0.
+    pub source: usize,
+    /// Who performed it, when the label scheme says.
+    pub performer: Option<String>,
 }
 
 /// The labelled clips under `folders` whose action maps to a class and whose style is trained
@@ -31,11 +35,12 @@ pub fn select(
     schemes: &LabelSchemes,
 ) -> Result<Vec<Selected>, ScanError> {
     let mut chosen = Vec::new();
-    for folder in folders {
+    for (source, folder) in folders.iter().enumerate() {
         for Entry { path, label } in scan(folder, schemes)? {
             let Some(Label {
                 action: Some(raw),
                 style: Some(style),
+                performer,
                 ..
             }) = label
             else {
@@ -48,6 +53,8 @@ pub fn select(
                     path,
                     action: class.clone(),
                     style,
+                    source,
+                    performer,
                 });
             }
         }
@@ -55,10 +62,51 @@ pub fn select(
     Ok(chosen)
 }
 
-/// Splits clips into (training, validation): in each (action, style) cell, sorted by path and
-/// shuffled with `seed`, `round(fraction · n)` clips are held out (at least one when the
-/// fraction is positive and the cell has two or more).
-pub fn split(clips: Vec<Selected>, fraction: f64, seed: u64) -> (Vec<Selected>, Vec<Selected>) {
+/// What a cross-validation fold holds out.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Holdout {
+    /// Fold `index` of `folds`, stratified: in each (action, style) cell, sorted by path and
+    /// shuffled with the seed, the `i`th clip goes to fold `i mod folds`.
+    Fold {
+        /// Number of folds.
+        folds: usize,
+        /// The fold held out, from 0.
+        index: usize,
+    },
+    /// Every clip of one source (folder index).
+    Source(usize),
+    /// Every clip of one performer.
+    Performer(String),
+}
+
+impl Holdout {
+    /// Splits clips into (training, held out); `seed` shuffles the folds.
+    pub fn split(&self, clips: Vec<Selected>, seed: u64) -> (Vec<Selected>, Vec<Selected>) {
+        match self {
+            Holdout::Fold { folds, index } => {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                let (mut train, mut hold) = (Vec::new(), Vec::new());
+                for (_, mut cell) in cells(clips) {
+                    cell.sort_by(|a, b| a.path.cmp(&b.path));
+                    cell.shuffle(&mut rng);
+                    for (i, clip) in cell.into_iter().enumerate() {
+                        match i % folds.max(&1) == *index {
+                            true => hold.push(clip),
+                            false => train.push(clip),
+                        }
+                    }
+                }
+                (train, hold)
+            }
+            Holdout::Source(source) => clips.into_iter().partition(|c| c.source != *source),
+            Holdout::Performer(who) => clips
+                .into_iter()
+                .partition(|c| c.performer.as_deref() != Some(who.as_str())),
+        }
+    }
+}
+
+fn cells(clips: Vec<Selected>) -> BTreeMap<(String, String), Vec<Selected>> {
     let mut cells: BTreeMap<(String, String), Vec<Selected>> = BTreeMap::new();
     for clip in clips {
         cells
@@ -66,6 +114,14 @@ pub fn split(clips: Vec<Selected>, fraction: f64, seed: u64) -> (Vec<Selected>, 
             .or_default()
             .push(clip);
     }
+    cells
+}
+
+/// Splits clips into (training, validation): in each (action, style) cell, sorted by path and
+/// shuffled with `seed`, `round(fraction · n)` clips are held out (at least one when the
+/// fraction is positive and the cell has two or more).
+pub fn split(clips: Vec<Selected>, fraction: f64, seed: u64) -> (Vec<Selected>, Vec<Selected>) {
+    let cells = cells(clips);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (mut train, mut hold) = (Vec::new(), Vec::new());
     for (_, mut cell) in cells {
@@ -79,4 +135,58 @@ pub fn split(clips: Vec<Selected>, fraction: f64, seed: u64) -> (Vec<Selected>, 
         train.extend(cell);
     }
     (train, hold)
+}
+
+#[cfg(test)]
+mod fold_tests {
+    use super::*;
+
+    fn clip(action: &str, style: &str, n: usize, performer: &str) -> Selected {
+        Selected {
+            path: PathBuf::from(format!("{action}_{style}_{n:03}.bvh")),
+            action: action.into(),
+            style: style.into(),
+            source: n % 2,
+            performer: Some(performer.into()),
+        }
+    }
+
+    #[test]
+    fn every_clip_is_held_out_by_exactly_one_fold_and_folds_are_stratified() {
+        let clips: Vec<Selected> = (0..23)
+            .map(|n| {
+                clip(
+                    ["walk", "run"][n % 2],
+                    ["old", "young", "tired"][n % 3],
+                    n,
+                    "a",
+                )
+            })
+            .collect();
+        let mut held_count = BTreeMap::new();
+        for index in 0..5 {
+            let (train, hold) = Holdout::Fold { folds: 5, index }.split(clips.clone(), 3);
+            assert_eq!(train.len() + hold.len(), clips.len());
+            for c in &hold {
+                *held_count.entry(c.path.clone()).or_insert(0) += 1;
+            }
+            // Each cell of 3-4 clips gives a fold at most one.
+            let cells = super::cells(hold);
+            assert!(cells.values().all(|c| c.len() <= 1), "{cells:?}");
+        }
+        assert_eq!(held_count.len(), clips.len());
+        assert!(held_count.values().all(|&n| n == 1));
+    }
+
+    #[test]
+    fn sources_and_performers_are_left_out_whole() {
+        let clips: Vec<Selected> = (0..10)
+            .map(|n| clip("walk", "old", n, ["bd", "bk"][n / 5]))
+            .collect();
+        let (train, hold) = Holdout::Source(1).split(clips.clone(), 1);
+        assert!(hold.iter().all(|c| c.source == 1) && train.iter().all(|c| c.source == 0));
+        let (train, hold) = Holdout::Performer("bk".into()).split(clips, 1);
+        assert_eq!((train.len(), hold.len()), (5, 5));
+        assert!(hold.iter().all(|c| c.performer.as_deref() == Some("bk")));
+    }
 }

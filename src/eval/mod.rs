@@ -5,6 +5,7 @@
 //! A clip's style counts as right when the predicted style equals its true style, whatever the
 //! action verdict (the thesis reports the two accuracies separately).
 
+pub mod crossval;
 pub mod restyle;
 pub mod segmentation;
 pub mod streams;
@@ -259,7 +260,7 @@ pub fn evaluate_greedy(
 }
 
 /// The table of a set of verdicts.
-fn tally(
+pub(crate) fn tally(
     method: Method,
     seconds_per_clip: f64,
     verdicts: Vec<Verdict>,

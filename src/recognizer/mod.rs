@@ -128,6 +128,10 @@ pub struct Recognizer {
 pub enum Method {
     /// The HMM hierarchy (per-frame log-likelihood).
     Hmm,
+    /// The HMMs, the action decided jointly: each action scores the best of its own model and
+    /// its style models, so a style unlike the action's pooled model (elderly runs, which
+    /// the pooled run model loses to walk) still wins its action.
+    HmmJoint,
     /// Nearest neighbour, absolute difference (thesis eq. 4.1).
     KnnAbs,
     /// Nearest neighbour, pseudo-Euclidean per joint (thesis eq. 4.2).
@@ -140,8 +144,9 @@ pub enum Method {
 
 impl Method {
     /// Every method.
-    pub const ALL: [Method; 5] = [
+    pub const ALL: [Method; 6] = [
         Method::Hmm,
+        Method::HmmJoint,
         Method::KnnAbs,
         Method::KnnEuclid,
         Method::Dtw,
@@ -162,6 +167,7 @@ impl Method {
     pub fn name(self) -> &'static str {
         match self {
             Method::Hmm => "hmm",
+            Method::HmmJoint => "hmm-joint",
             Method::KnnAbs => "knn-abs",
             Method::KnnEuclid => "knn-euclid",
             Method::Dtw => "dtw",
@@ -282,6 +288,47 @@ impl Recognizer {
         }
     }
 
+    /// Classifies encoded observations, each action scoring the best of its own model and its
+    /// style models ([`Method::HmmJoint`]); the style is then that action's best.
+    pub fn classify_jointly(&self, observations: &[f64]) -> Classification {
+        let mut c = self.classify_observations(observations);
+        let dim = self.encoder.dim(self.columns.len()).max(1);
+        let frames = observations.len() / dim;
+        let mut joint = c.action_scores.clone();
+        for (action, models) in &self.styles {
+            for model in models {
+                let score = per_frame_score(&model.hmm, observations, frames);
+                let entry = joint.entry(action.clone()).or_insert(f64::NEG_INFINITY);
+                *entry = entry.max(score);
+            }
+        }
+        let best = joint
+            .iter()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .map(|(a, _)| a.clone());
+        if let Some(action) = best.filter(|a| *a != c.action) {
+            let models = self.styles.get(&action).filter(|m| !m.is_empty());
+            let (style, style_confidence, style_familiarity, style_scores) = match models {
+                Some(models) => {
+                    let (s, conf, f, t) = decide(models, observations, frames);
+                    (Some(s), Some(conf), f, t)
+                }
+                None => (None, None, None, BTreeMap::new()),
+            };
+            let winner = self.actions.iter().find(|m| m.name == action);
+            let own = c.action_scores.get(&action).copied();
+            c.familiarity = winner.zip(own).and_then(|(m, score)| m.familiarity(score));
+            (c.style, c.style_confidence, c.style_familiarity) =
+                (style, style_confidence, style_familiarity);
+            c.style_scores = style_scores;
+            c.action = action;
+        }
+        let scores: Vec<f64> = joint.values().copied().collect();
+        c.confidence = (joint[&c.action] - log_sum_exp(&scores)).exp();
+        c.action_scores = joint;
+        c
+    }
+
     /// Classifies a whole clip (any rate: it is resampled to the model's).
     pub fn classify(
         &self,
@@ -308,7 +355,7 @@ impl Recognizer {
         Method::ALL
             .into_iter()
             .filter(|m| match m {
-                Method::Hmm => true,
+                Method::Hmm | Method::HmmJoint => true,
                 Method::Forest => self.forest.is_some(),
                 _ => self.knn.is_some(),
             })
@@ -328,6 +375,7 @@ impl Recognizer {
         let negate = |t: Vec<(String, f64)>| t.into_iter().map(|(k, v)| (k, -v)).collect();
         match method {
             Method::Hmm => Ok(self.classify_observations(&self.encode(rows))),
+            Method::HmmJoint => Ok(self.classify_jointly(&self.encode(rows))),
             Method::Forest => {
                 let forest = self
                     .forest

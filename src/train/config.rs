@@ -22,6 +22,10 @@ pub struct DataConfig {
     /// Seed of the hold-out draw.
     #[serde(default = "one")]
     pub seed: u64,
+    /// A cross-validation fold to hold out instead of `holdout` (set by `motif eval classify
+    /// --train`, never read from a file).
+    #[serde(skip)]
+    pub fold: Option<crate::dataset::selection::Holdout>,
 }
 
 fn one() -> u64 {

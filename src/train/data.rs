@@ -45,7 +45,11 @@ pub(super) fn load(
         Some(&config.classes.styles),
         schemes,
     )?;
-    let (train, hold) = split(clips, config.data.holdout, config.data.seed);
+    let holdout = |clips| match &config.data.fold {
+        Some(fold) => fold.split(clips, config.data.seed),
+        None => split(clips, config.data.holdout, config.data.seed),
+    };
+    let (train, hold) = holdout(clips);
     let distractor_map: BTreeMap<String, String> = config
         .classes
         .distractors
@@ -53,8 +57,7 @@ pub(super) fn load(
         .map(|d| (d.clone(), "background".to_string()))
         .collect();
     let distractors = select(&config.data.folders, &distractor_map, None, schemes)?;
-    let (distractor_train, distractor_hold) =
-        split(distractors, config.data.holdout, config.data.seed);
+    let (distractor_train, distractor_hold) = holdout(distractors);
     let rows = feature_rows(&config.preprocess, &train, maps)?;
     let distractor_rows = feature_rows(&config.preprocess, &distractor_train, maps)?;
     let Some(first_columns) = rows.first().map(|r| r.2.clone()) else {
