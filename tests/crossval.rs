@@ -73,3 +73,40 @@ fn five_folds_of_dataset_2_hold_every_take_out_once_and_the_joint_decision_keeps
     let (hierarchy_right, _) = old_runs(&summary("hmm"));
     assert!(hierarchy_right < clips, "{hierarchy_right} of {clips}");
 }
+
+#[test]
+fn leaving_each_hdm05_actor_out_names_nine_in_ten_actions_right() {
+    if common::shared_data().is_none() {
+        return;
+    }
+    let config = common::repo().join("config/train/hdm05.toml");
+    let out = common::motif_stdout(&[
+        "eval",
+        "classify",
+        "--train",
+        config.to_str().unwrap(),
+        "--leave-out",
+        "performer",
+        "--json",
+    ]);
+    let cv: Value = serde_json::from_slice(&out).unwrap();
+    let folds = cv["folds"].as_array().unwrap();
+    let held: Vec<&str> = folds
+        .iter()
+        .map(|f| f["held_out"].as_str().unwrap())
+        .collect();
+    assert_eq!(held, ["performer bd", "performer bk", "performer dg"]);
+    for fold in folds {
+        let actor = &fold["held_out"].as_str().unwrap()["performer ".len()..];
+        let verdicts = fold["reports"][0]["verdicts"].as_array().unwrap();
+        assert!(verdicts.iter().all(|v| {
+            v["file"]
+                .as_str()
+                .unwrap()
+                .contains(&format!("HDM_{actor}_"))
+        }));
+    }
+    let mean = cv["summaries"][0]["action_mean"].as_f64().unwrap();
+    println!("HDM05 leave-one-actor-out: action {mean:.4}");
+    assert!(mean >= 0.9, "{mean}");
+}

@@ -26,8 +26,11 @@ pub struct Selected {
     pub performer: Option<String>,
 }
 
+/// A selected clip's style when its label has none (HDM05's clips: actions only).
+pub const NO_STYLE: &str = "-";
+
 /// The labelled clips under `folders` whose action maps to a class and whose style is trained
-/// (`styles = None`: any style).
+/// (`styles = None` or empty: any style, or none, which is recorded as [`NO_STYLE`]).
 pub fn select(
     folders: &[PathBuf],
     action_map: &BTreeMap<String, String>,
@@ -39,15 +42,21 @@ pub fn select(
         for Entry { path, label } in scan(folder, schemes)? {
             let Some(Label {
                 action: Some(raw),
-                style: Some(style),
+                style,
                 performer,
                 ..
             }) = label
             else {
                 continue;
             };
+            let any = styles.is_none_or(<[String]>::is_empty);
+            let style = match style {
+                Some(style) => style,
+                None if any => NO_STYLE.to_string(),
+                None => continue,
+            };
             if let Some(class) = action_map.get(&raw)
-                && styles.is_none_or(|s| s.contains(&style))
+                && (any || styles.is_some_and(|s| s.contains(&style)))
             {
                 chosen.push(Selected {
                     path,
