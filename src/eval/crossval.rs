@@ -202,41 +202,55 @@ pub fn cross_validate(
 }
 
 impl CrossValidation {
-    /// The per-fold lines, the mean ± spread per method, and each method's pooled table.
+    /// The per-fold lines, the mean ± spread per method, and each method's pooled table. The
+    /// style figures are left out when no clip has a style label (actions-only data).
     pub fn to_text(&self) -> String {
         use std::fmt::Write as _;
         let mut s = String::new();
         let pct = |x: f64| 100.0 * x;
+        let styled = self.summaries.iter().any(|m| {
+            m.pooled
+                .rows
+                .iter()
+                .any(|r| r.style != crate::dataset::selection::NO_STYLE)
+        });
         for fold in &self.folds {
+            let held = fold.reports.first().map_or(0, |r| r.clips);
             let _ = write!(
                 s,
-                "{:<40} trained on {:>4}, held out {:>4}:",
-                fold.held_out,
-                fold.trained,
-                fold.reports.first().map_or(0, |r| r.clips)
+                "{:<40} trained on {:>4}, held out {held:>4}:",
+                fold.held_out, fold.trained
             );
             for r in &fold.reports {
                 let _ = write!(
                     s,
-                    "  {} action {:.2}% style {:.2}%",
+                    "  {} action {:.2}%",
                     r.method.name(),
-                    pct(r.action_accuracy),
-                    pct(r.style_accuracy)
+                    pct(r.action_accuracy)
                 );
+                if styled {
+                    let _ = write!(s, " style {:.2}%", pct(r.style_accuracy));
+                }
             }
             s.push('\n');
         }
         for m in &self.summaries {
-            let _ = writeln!(
+            let (name, n) = (m.method.name(), self.folds.len());
+            let _ = write!(
                 s,
-                "\n== {} over {} folds: action {:.2}% ± {:.2}, style {:.2}% ± {:.2} (mean ± sd); pooled:",
-                m.method.name(),
-                self.folds.len(),
+                "\n== {name} over {n} folds: action {:.2}% ± {:.2}",
                 pct(m.action_mean),
-                pct(m.action_sd),
-                pct(m.style_mean),
-                pct(m.style_sd)
+                pct(m.action_sd)
             );
+            if styled {
+                let _ = write!(
+                    s,
+                    ", style {:.2}% ± {:.2}",
+                    pct(m.style_mean),
+                    pct(m.style_sd)
+                );
+            }
+            let _ = writeln!(s, " (mean ± sd); pooled:");
             s.push_str(&m.pooled.to_text());
         }
         s

@@ -353,6 +353,18 @@ impl Report {
     /// The Table 7.5 rows: each (action, style), then each action's mean, then the overall
     /// figures, as `[action, style, clips, action accuracy, style accuracy]`.
     pub fn table(&self) -> Vec<[String; 5]> {
+        let mut out = self.percent_table();
+        // Clips with no style label (actions-only data such as HDM05) have no style accuracy.
+        let styleless = |r: &Row| r.style == crate::dataset::selection::NO_STYLE;
+        if !self.rows.is_empty() && self.rows.iter().all(styleless) {
+            for row in &mut out {
+                row[4] = "-".into();
+            }
+        }
+        out
+    }
+
+    fn percent_table(&self) -> Vec<[String; 5]> {
         let mut out = Vec::new();
         let mut by_action: BTreeMap<&str, (usize, usize, usize)> = BTreeMap::new();
         for r in &self.rows {
