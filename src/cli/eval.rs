@@ -255,11 +255,12 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
         EvalCommand::Restyle(args) => return super::restyle::eval_restyle(args),
     };
     let (Some(model), Some(data)) = (&args.model, &args.data) else {
-        let config = args
-            .train
-            .as_deref()
-            .expect("clap requires --model and --data, or --train");
-        return cross_validate(args, config);
+        return match args.train.as_deref() {
+            Some(config) => cross_validate(args, config),
+            None => {
+                Err(Reported("eval classify needs --model and --data, or --train".into()).into())
+            }
+        };
     };
     let recognizer = load(model)?;
     let maps = args.extra.maps()?;
