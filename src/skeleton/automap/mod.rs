@@ -16,10 +16,11 @@
 //!    starts the first, the lower leg the second, the foot is where it ends and the toe the
 //!    joint after; a clavicle is the joint before the upper arm.
 //! 4. **Left and right** from the names when the two chains' names differ by one `left`/`right`
-//!    or `l`/`r` ([`sides`]), else from the side: left is up × forward, with up from the hips
-//!    to the feet and forward from the ankles to the toes.
+//!    or `l`/`r` ([`sides`]), else from the side: left is up × forward, with up from the feet
+//!    to the hips and forward from the ankles to the toes, in a frame where the body stands
+//!    ([`automap_with`]; the rest pose when no frame does).
 //! 5. **Units**: the world axis nearest up, and the length unit (m, dm, cm, mm, inch, or CMU's
-//!    inch/0.45) that makes thigh plus shin nearest 80 cm.
+//!    inch/0.45) that makes the rest pose's hip-to-ankle distance nearest 80 cm.
 //!
 //! Each part's [`Found`] says which rule placed it, for `motif inspect --joints`.
 
