@@ -158,15 +158,7 @@ pub fn read_asf(path: &Path) -> Result<(Skeleton, Motion), ClipError> {
     let skeleton = acclaim::convert::skeleton(&asf).map_err(|e| acclaim_error(path, e))?;
     let frame_time = options().frame_time.unwrap_or(DEFAULT_FRAME_TIME);
     let motion = Motion::new(frame_time, skeleton.channel_count(), Vec::new()).map_err(|e| {
-        let kind = acclaim::AcclaimErrorKind::Invalid {
-            message: e.to_string(),
-        };
-        let error = acclaim::AcclaimError {
-            file: AcclaimFile::Asf,
-            line: 0,
-            column: 0,
-            kind,
-        };
+        let error = acclaim::convert::invalid(AcclaimFile::Asf, e.to_string());
         acclaim_error(path, error)
     })?;
     Ok((skeleton, motion))

@@ -56,7 +56,7 @@ pub fn select(
                 None => continue,
             };
             if let Some(class) = action_map.get(&raw)
-                && (any || styles.is_some_and(|s| s.contains(&style)))
+                && styles.is_none_or(|s| s.is_empty() || s.contains(&style))
             {
                 chosen.push(Selected {
                     path,

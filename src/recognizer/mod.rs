@@ -226,19 +226,29 @@ fn decide(
     observations: &[f64],
     frames: usize,
 ) -> (String, f64, Option<f64>, BTreeMap<String, f64>) {
-    let scores: Vec<f64> = models
-        .iter()
-        .map(|m| per_frame_score(&m.hmm, observations, frames))
-        .collect();
+    choose(models, &scores(models, observations, frames))
+}
+
+/// Every model's [`per_frame_score`].
+fn scores(models: &[ClassModel], observations: &[f64], frames: usize) -> Vec<f64> {
+    let score = |m: &ClassModel| per_frame_score(&m.hmm, observations, frames);
+    models.iter().map(score).collect()
+}
+
+/// [`decide`] from the models' scores.
+fn choose(
+    models: &[ClassModel],
+    scores: &[f64],
+) -> (String, f64, Option<f64>, BTreeMap<String, f64>) {
     let best =
         scores.iter().enumerate().fold(
             (0, f64::NEG_INFINITY),
             |b, (i, &s)| if s > b.1 { (i, s) } else { b },
         );
-    let share = (best.1 - log_sum_exp(&scores)).exp();
+    let share = (best.1 - log_sum_exp(scores)).exp();
     let table = models
         .iter()
-        .zip(&scores)
+        .zip(scores)
         .map(|(m, s)| (m.name.clone(), *s))
         .collect();
     let winner = models.get(best.0);
@@ -289,44 +299,58 @@ impl Recognizer {
     }
 
     /// Classifies encoded observations, each action scoring the best of its own model and its
-    /// style models ([`Method::HmmJoint`]); the style is then that action's best.
+    /// style models ([`Method::HmmJoint`]); the style is then that action's best. Every model
+    /// is scored once.
     pub fn classify_jointly(&self, observations: &[f64]) -> Classification {
-        let mut c = self.classify_observations(observations);
         let dim = self.encoder.dim(self.columns.len()).max(1);
         let frames = observations.len() / dim;
-        let mut joint = c.action_scores.clone();
-        for (action, models) in &self.styles {
-            for model in models {
-                let score = per_frame_score(&model.hmm, observations, frames);
-                let entry = joint.entry(action.clone()).or_insert(f64::NEG_INFINITY);
-                *entry = entry.max(score);
-            }
+        let (first, _, first_familiarity, action_scores) =
+            decide(&self.actions, observations, frames);
+        let style_scores: BTreeMap<&String, Vec<f64>> = self
+            .styles
+            .iter()
+            .map(|(action, models)| (action, scores(models, observations, frames)))
+            .collect();
+        let mut joint = action_scores.clone();
+        for (action, scores) in &style_scores {
+            let entry = joint.entry((*action).clone()).or_insert(f64::NEG_INFINITY);
+            *entry = scores.iter().copied().fold(*entry, f64::max);
         }
-        let best = joint
+        let action = joint
             .iter()
             .max_by(|a, b| a.1.total_cmp(b.1))
-            .map(|(a, _)| a.clone());
-        if let Some(action) = best.filter(|a| *a != c.action) {
-            let models = self.styles.get(&action).filter(|m| !m.is_empty());
-            let (style, style_confidence, style_familiarity, style_scores) = match models {
-                Some(models) => {
-                    let (s, conf, f, t) = decide(models, observations, frames);
-                    (Some(s), Some(conf), f, t)
-                }
-                None => (None, None, None, BTreeMap::new()),
-            };
+            .map_or(first.clone(), |(a, _)| a.clone());
+        let familiarity = if action == first {
+            first_familiarity
+        } else {
             let winner = self.actions.iter().find(|m| m.name == action);
-            let own = c.action_scores.get(&action).copied();
-            c.familiarity = winner.zip(own).and_then(|(m, score)| m.familiarity(score));
-            (c.style, c.style_confidence, c.style_familiarity) =
-                (style, style_confidence, style_familiarity);
-            c.style_scores = style_scores;
-            c.action = action;
+            let own = action_scores.get(&action).copied();
+            winner.zip(own).and_then(|(m, score)| m.familiarity(score))
+        };
+        let models = self.styles.get(&action).filter(|m| !m.is_empty());
+        let (style, style_confidence, style_familiarity, style_table) =
+            match (models, style_scores.get(&action)) {
+                (Some(models), Some(scores)) => {
+                    let (s, c, f, t) = choose(models, scores);
+                    (Some(s), Some(c), f, t)
+                }
+                _ => (None, None, None, BTreeMap::new()),
+            };
+        let all: Vec<f64> = joint.values().copied().collect();
+        let confidence = joint
+            .get(&action)
+            .map_or(0.0, |s| (s - log_sum_exp(&all)).exp());
+        Classification {
+            action,
+            style,
+            action_scores: joint,
+            style_scores: style_table,
+            confidence,
+            style_confidence,
+            familiarity,
+            style_familiarity,
+            frames,
         }
-        let scores: Vec<f64> = joint.values().copied().collect();
-        c.confidence = (joint[&c.action] - log_sum_exp(&scores)).exp();
-        c.action_scores = joint;
-        c
     }
 
     /// Classifies a whole clip (any rate: it is resampled to the model's).

@@ -154,10 +154,10 @@ fn build(asf: &Asf) -> Result<Built, AcclaimError> {
         if std::mem::replace(&mut placed[b], true) {
             // The reader gives each bone one parent, so this is a reader bug; refuse the file
             // rather than loop.
-            return Err(invalid(format!(
-                "bone {} is reached twice from the root",
-                asf.bones[b].name
-            )));
+            return Err(invalid(
+                AcclaimFile::Asf,
+                format!("bone {} is reached twice from the root", asf.bones[b].name),
+            ));
         }
         let bone = &asf.bones[b];
         let plan = Plan {
@@ -186,13 +186,14 @@ fn build(asf: &Asf) -> Result<Built, AcclaimError> {
         let here = joints.len() - 1;
         stack.extend(bone.children.iter().rev().map(|&c| (c, here, end)));
     }
-    let skeleton = Skeleton::new(joints).map_err(|e| invalid(e.to_string()))?;
+    let skeleton = Skeleton::new(joints).map_err(|e| invalid(AcclaimFile::Asf, e.to_string()))?;
     Ok(Built { skeleton, plans })
 }
 
-fn invalid(message: String) -> AcclaimError {
+/// An [`AcclaimErrorKind::Invalid`] error about `file` as a whole.
+pub fn invalid(file: AcclaimFile, message: String) -> AcclaimError {
     AcclaimError {
-        file: AcclaimFile::Asf,
+        file,
         line: 0,
         column: 0,
         kind: AcclaimErrorKind::Invalid { message },
@@ -231,13 +232,7 @@ pub fn to_motion(
             plan.write(row, scale, reference, &mut values);
         }
     }
-    let motion = Motion::new(frame_time, channels, values).map_err(|e| AcclaimError {
-        file: AcclaimFile::Amc,
-        line: 0,
-        column: 0,
-        kind: AcclaimErrorKind::Invalid {
-            message: e.to_string(),
-        },
-    })?;
+    let motion = Motion::new(frame_time, channels, values)
+        .map_err(|e| invalid(AcclaimFile::Amc, e.to_string()))?;
     Ok((skeleton, motion))
 }

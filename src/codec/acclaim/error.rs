@@ -169,13 +169,7 @@ pub enum AcclaimErrorKind {
     Utf16,
 }
 
-/// Quotes and shortens a token for an error message.
+/// Quotes and shortens a token for an error message, as the BVH reader does.
 pub(super) fn quoted(text: &str) -> String {
-    const MAX: usize = 40;
-    if text.chars().count() > MAX {
-        let head: String = text.chars().take(MAX).collect();
-        format!("{head:?}…")
-    } else {
-        format!("{text:?}")
-    }
+    crate::codec::bvh::quote(text.as_bytes())
 }

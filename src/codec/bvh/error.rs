@@ -206,7 +206,7 @@ impl fmt::Display for BvhWarning {
 
 /// Quotes a token for an error message: lossy UTF-8, control characters escaped, at most 40
 /// characters. An empty token reads `end of file`.
-pub(super) fn quote(bytes: &[u8]) -> String {
+pub(crate) fn quote(bytes: &[u8]) -> String {
     if bytes.is_empty() {
         return "end of file".to_string();
     }

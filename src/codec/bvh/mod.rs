@@ -26,6 +26,7 @@ mod words;
 mod write;
 
 pub use document::{Bvh, FrameCountPolicy, ParseOptions};
+pub(crate) use error::quote;
 pub use error::{BvhError, BvhErrorKind, BvhWarning};
 pub use motion::{MAX_FRAME_TIME, MIN_FRAME_TIME};
 pub use write::{Precision, WriteOptions, to_string, write};
