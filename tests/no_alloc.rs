@@ -75,6 +75,7 @@ fn per_frame_paths_allocate_nothing_after_build() {
         FeatureKind::Thesis,
         FeatureKind::Rotvec,
         FeatureKind::Position,
+        FeatureKind::Velocity,
     ] {
         let config = FeatureConfig {
             kind,

@@ -327,27 +327,29 @@ fn position_features_are_the_same_on_a_constructed_twin_skeleton() {
     let maps = CanonicalMaps::builtin();
     assert_eq!(maps.resolve(&clip.skeleton).unwrap().name, "bandai");
     assert_eq!(maps.resolve(&twin.skeleton).unwrap().name, "cmu");
-    let config = FeatureConfig {
-        kind: FeatureKind::Position,
-        joints: JointSelection::All,
-        root: true,
-        body: true,
-        heading: Default::default(),
-    };
-    let (names_a, rows_a) = feature_rows(&clip, &config);
-    let (names_b, rows_b) = feature_rows(&twin, &config);
-    assert_eq!(names_a, names_b);
-    assert_eq!(rows_a.len(), rows_b.len());
-    let mut worst: f64 = 0.0;
-    for (a, b) in rows_a.iter().zip(&rows_b) {
-        for (x, y) in a.iter().zip(b) {
-            worst = worst.max((x - y).abs() / y.abs().max(1.0));
+    for kind in [FeatureKind::Position, FeatureKind::Velocity] {
+        let config = FeatureConfig {
+            kind,
+            joints: JointSelection::All,
+            root: true,
+            body: true,
+            heading: Default::default(),
+        };
+        let (names_a, rows_a) = feature_rows(&clip, &config);
+        let (names_b, rows_b) = feature_rows(&twin, &config);
+        assert_eq!(names_a, names_b);
+        assert_eq!(rows_a.len(), rows_b.len());
+        let mut worst: f64 = 0.0;
+        for (a, b) in rows_a.iter().zip(&rows_b) {
+            for (x, y) in a.iter().zip(b) {
+                worst = worst.max((x - y).abs() / y.abs().max(1.0));
+            }
         }
+        println!(
+            "{kind:?} features, Bandai clip vs its constructed twin: worst relative difference {worst:.1e}"
+        );
+        assert!(worst < 1e-6, "{kind:?}: {worst}");
     }
-    println!(
-        "position features, Bandai clip vs its constructed twin: worst relative difference {worst:.1e}"
-    );
-    assert!(worst < 1e-6, "{worst}");
     // The thesis features do see the change of rotation order: the invariance is not vacuous.
     let (_, thesis_a) = feature_rows(&clip, &FeatureConfig::default());
     let (_, thesis_b) = feature_rows(&twin, &FeatureConfig::default());
@@ -411,6 +413,7 @@ fn features_cli_runs_on_every_skeleton_plain_and_gzipped() {
             ("thesis", "butter4:6"),
             ("rotvec", "oneeuro:1,0.007"),
             ("position", "none"),
+            ("velocity", "none"),
         ] {
             let rows = features_csv(
                 file,
@@ -502,4 +505,44 @@ fn features_cli_reports_bad_input_and_exits_2() {
         let out = motif(&["features", "replay/cmu/007_01.bvh.gz", bad[0], bad[1]]);
         assert_eq!(out.status.code(), Some(2), "{bad:?}");
     }
+}
+
+/// The velocity kind is the position kind's velocity columns, plus `feet.min_speed`: the slower
+/// foot's world speed, near zero while a foot is planted (every frame of a walk), well above it
+/// in a run's flight phases.
+#[test]
+fn velocity_features_are_the_position_velocities_and_the_slower_foot_tells_a_run() {
+    let config = |kind| FeatureConfig {
+        kind,
+        joints: JointSelection::Lower7,
+        root: true,
+        body: true,
+        heading: Default::default(),
+    };
+    let walk = replay("bandai/dataset-2_walk_masculine_002.bvh.gz");
+    let (position_names, position) = feature_rows(&walk, &config(FeatureKind::Position));
+    let (names, velocity) = feature_rows(&walk, &config(FeatureKind::Velocity));
+    assert!(names.iter().all(|n| !n.contains(".pos_")), "{names:?}");
+    assert_eq!(names.last().map(String::as_str), Some("body.net_velocity"));
+    for (i, name) in names.iter().enumerate() {
+        let Some(j) = position_names.iter().position(|p| p == name) else {
+            assert_eq!(name, "feet.min_speed");
+            continue;
+        };
+        for (a, b) in velocity.iter().zip(&position) {
+            assert!((a[i] - b[j]).abs() < 1e-12, "{name}");
+        }
+    }
+    let min_speed = |clip: &Clip| {
+        let (names, rows) = feature_rows(clip, &config(FeatureKind::Velocity));
+        let c = names.iter().position(|n| n == "feet.min_speed").unwrap();
+        rows.iter().map(|r| r[c]).sum::<f64>() / rows.len() as f64
+    };
+    let run = replay("bandai/dataset-2_run_feminine_002.bvh.gz");
+    let (walking, running) = (min_speed(&walk), min_speed(&run));
+    println!("mean slower-foot speed: walk {walking:.2}, run {running:.2} leg lengths/s");
+    assert!(
+        walking < 0.5 && running > 3.0 * walking,
+        "{walking} {running}"
+    );
 }

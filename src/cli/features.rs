@@ -33,7 +33,8 @@ pub struct FeaturesArgs {
     /// Resample to this rate first (frames per second); default: the file's nominal rate.
     #[arg(long, value_name = "F")]
     fps: Option<f64>,
-    /// thesis (Euler + hip velocities), rotvec (angular velocities) or position (body frame).
+    /// thesis (Euler + hip velocities), rotvec (angular velocities), position (body frame) or
+    /// velocity (body-frame velocities alone, the same across rigs).
     #[arg(long, default_value = "thesis", value_parser = |s: &str| s.parse::<FeatureKind>())]
     features: FeatureKind,
     /// lower7, all, or a comma-separated list of canonical joints (hips,left_foot,…).
@@ -71,6 +72,9 @@ fn meaning(name: &str, heading: HeadingFrame) -> &'static str {
         "root.vel_up" => return "vertical velocity of the hips",
         "body.mean_speed" => return "mean over joints of each joint's speed |v| (eq. 3.13)",
         "body.net_velocity" => return "Φ = Σ over joints of each joint's speed |v| (eq. 5.3–5.4)",
+        "feet.min_speed" => {
+            return "world speed of the slower foot (near 0 while a foot is planted)";
+        }
         _ => {}
     }
     let quantity = name.rsplit('.').next().unwrap_or("");

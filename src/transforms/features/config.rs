@@ -18,6 +18,16 @@ pub enum FeatureKind {
     Rotvec,
     /// Body-frame joint positions relative to the hips, scaled by leg length, and velocities.
     Position,
+    /// The position kind's velocities alone: no positions, which carry where each rig puts
+    /// its root and hip joints.
+    Velocity,
+}
+
+impl FeatureKind {
+    /// Whether the features come from joint positions (forward kinematics, leg lengths).
+    pub fn is_positional(self) -> bool {
+        matches!(self, FeatureKind::Position | FeatureKind::Velocity)
+    }
 }
 
 impl FromStr for FeatureKind {
@@ -28,7 +38,10 @@ impl FromStr for FeatureKind {
             "thesis" => Ok(FeatureKind::Thesis),
             "rotvec" => Ok(FeatureKind::Rotvec),
             "position" => Ok(FeatureKind::Position),
-            _ => Err(format!("features {s:?} is not thesis, rotvec or position")),
+            "velocity" => Ok(FeatureKind::Velocity),
+            _ => Err(format!(
+                "features {s:?} is not thesis, rotvec, position or velocity"
+            )),
         }
     }
 }

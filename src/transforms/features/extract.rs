@@ -44,6 +44,9 @@ pub struct FeatureExtractor {
     relative: Vec<Vector3<f64>>,
     right: Vector3<f64>,
     leg_length: f64,
+    /// Both feet's world positions, now and before (velocity mode's `feet.min_speed`).
+    feet: [Vector3<f64>; 2],
+    previous_feet: [Vector3<f64>; 2],
     /// Thesis hips features in the hips' heading frame.
     hips_frame: bool,
     /// The hips' heading (radians) and heading-free Euler angles (degrees), now and before.
@@ -86,9 +89,11 @@ fn columns_of(config: &FeatureConfig, joints: &[Selected]) -> Vec<Column> {
                     columns.push(column(format!("{name}.angvel_{axis}"), Unit::DegPerSec));
                 }
             }
-            FeatureKind::Position => {
-                for axis in ["right", "up", "fwd"] {
-                    columns.push(column(format!("{name}.pos_{axis}"), Unit::LegLengths));
+            FeatureKind::Position | FeatureKind::Velocity => {
+                if config.kind == FeatureKind::Position {
+                    for axis in ["right", "up", "fwd"] {
+                        columns.push(column(format!("{name}.pos_{axis}"), Unit::LegLengths));
+                    }
                 }
                 for axis in ["right", "up", "fwd"] {
                     columns.push(column(format!("{name}.vel_{axis}"), Unit::LegLengthsPerSec));
@@ -97,12 +102,17 @@ fn columns_of(config: &FeatureConfig, joints: &[Selected]) -> Vec<Column> {
         }
     }
     let (linear, speed) = match config.kind {
-        FeatureKind::Position => (Unit::LegLengthsPerSec, Unit::LegLengthsPerSec),
+        FeatureKind::Position | FeatureKind::Velocity => {
+            (Unit::LegLengthsPerSec, Unit::LegLengthsPerSec)
+        }
         FeatureKind::Rotvec | FeatureKind::Thesis => (Unit::CmPerSec, Unit::DegPerSec),
     };
     if config.root {
         columns.push(column("root.speed".into(), linear));
         columns.push(column("root.vel_up".into(), linear));
+    }
+    if config.kind == FeatureKind::Velocity {
+        columns.push(column("feet.min_speed".into(), Unit::LegLengthsPerSec));
     }
     if config.body {
         columns.push(column("body.mean_speed".into(), speed));
@@ -135,7 +145,7 @@ impl FeatureExtractor {
         let legs: [CanonicalJoint; 6] = std::array::from_fn(|i| CanonicalJoint::LOWER7[i + 1]);
         let mut needed = wanted.clone();
         needed.push(Hips);
-        if config.kind == FeatureKind::Position {
+        if config.kind.is_positional() {
             needed.extend(legs);
         }
         map.indices(&needed).map_err(FeatureError::MissingJoints)?;
@@ -153,7 +163,7 @@ impl FeatureExtractor {
                 }
             })
             .collect();
-        if config.kind == FeatureKind::Position {
+        if config.kind.is_positional() {
             joints.retain(|j| j.canonical != Hips);
         }
         let columns = columns_of(config, &joints);
@@ -187,6 +197,8 @@ impl FeatureExtractor {
             relative: vec![Vector3::zeros(); n],
             right: Vector3::x(),
             leg_length: 1.0,
+            feet: [Vector3::zeros(); 2],
+            previous_feet: [Vector3::zeros(); 2],
             hips_frame: config.kind == FeatureKind::Thesis && config.heading == HeadingFrame::Hips,
             heading: 0.0,
             previous_heading: 0.0,
@@ -244,10 +256,12 @@ impl FeatureExtractor {
     /// nothing, for the first frame after build or reset (a velocity needs two frames).
     pub fn process(&mut self, frame: &[f64], out: &mut [f64]) -> bool {
         let hips = match self.kind {
-            FeatureKind::Position => {
+            FeatureKind::Position | FeatureKind::Velocity => {
                 self.fk.solve(frame, &mut self.pose);
                 self.body_frame();
-                self.pose.positions[self.hips]
+                let p = &self.pose.positions;
+                self.feet = [p[self.legs[2]], p[self.legs[5]]];
+                p[self.hips]
             }
             FeatureKind::Rotvec | FeatureKind::Thesis => {
                 let (rotation, position) = self.fk.solve_joint(frame, self.hips);
@@ -280,6 +294,7 @@ impl FeatureExtractor {
         self.previous_hips_angles = self.hips_angles;
         std::mem::swap(&mut self.previous_rotations, &mut self.rotations);
         std::mem::swap(&mut self.previous_relative, &mut self.relative);
+        self.previous_feet = self.feet;
         !fresh
     }
 
@@ -335,13 +350,18 @@ impl FeatureExtractor {
                     p.iter().chain(v.iter()).for_each(|x| put(*x));
                     v.norm()
                 }
+                FeatureKind::Velocity => {
+                    let v = (self.relative[j] - self.previous_relative[j]) * fps;
+                    v.iter().for_each(|x| put(*x));
+                    v.norm()
+                }
             };
             speed_sum += speed;
             speed_count += 1;
         }
         if self.root {
             let scale = match self.kind {
-                FeatureKind::Position => 1.0 / self.leg_length,
+                FeatureKind::Position | FeatureKind::Velocity => 1.0 / self.leg_length,
                 FeatureKind::Rotvec | FeatureKind::Thesis => self.unit_cm,
             };
             let v = (hips - self.previous_hips) * fps * scale;
@@ -349,6 +369,10 @@ impl FeatureExtractor {
             let horizontal = (v.norm_squared() - vertical * vertical).max(0.0).sqrt();
             put(horizontal);
             put(vertical);
+        }
+        if self.kind == FeatureKind::Velocity {
+            let speed = |k: usize| (self.feet[k] - self.previous_feet[k]).norm() * fps;
+            put(speed(0).min(speed(1)) / self.leg_length);
         }
         if self.body {
             put(if speed_count > 0 {

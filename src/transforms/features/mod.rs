@@ -1,6 +1,6 @@
 //! Features: what the models see of each frame.
 //!
-//! Three kinds, chosen by [`FeatureConfig::kind`], over a set of canonical joints
+//! Four kinds, chosen by [`FeatureConfig::kind`], over a set of canonical joints
 //! ([`JointSelection`]: `lower7`, `all`, or a list). Velocities at frame `t` use frames `t−1`
 //! and `t` (causal), so the first frame of a stream has none; with the thesis's forward
 //! difference `v[t] = fr·(x[t+1] − x[t])` (eq. 3.6–3.10) our row `t` is its `v[t−1]`.
@@ -18,17 +18,22 @@
 //!   measured on the first frame), and the velocity of that in leg lengths per second. The same
 //!   numbers for any skeleton size, naming, heading or rotation order. Columns
 //!   `left_foot.pos_right`, `left_foot.vel_fwd`, …
+//! - **velocity**: the position kind's velocities alone, and `feet.min_speed`, the world speed
+//!   of the slower foot (leg lengths/s): near zero while a foot is planted, as through all of a
+//!   walk, and well above it in a run's or a jump's flight. The positions are left out because
+//!   they carry the rig (each puts its root and hip joints elsewhere), while the velocities
+//!   agree across rigs.
 //!
-//!   With [`FeatureConfig::heading`] `hips`, the hips' channels are replaced by the velocities
-//!   of the Euler angles (same order) of `Yaw(−h)·R`, its global rotation with its heading `h`
-//!   (the twist about the vertical) taken out, its position velocity is turned by `Yaw(−h)`,
-//!   and `hips.vel_heading` = `fr · wrap(h[t] − h[t−1])` is added: the same rows whichever
-//!   way the performer walks.
+//! With [`FeatureConfig::heading`] `hips` (thesis kind), the hips' channels are replaced by the
+//! velocities of the Euler angles (same order) of `Yaw(−h)·R`, its global rotation with its
+//! heading `h` (the twist about the vertical) taken out, its position velocity is turned by
+//! `Yaw(−h)`, and `hips.vel_heading` = `fr · wrap(h[t] − h[t−1])` is added: the same rows
+//! whichever way the performer walks.
 //!
 //! Optional extras ([`FeatureConfig::root`], [`FeatureConfig::body`]):
 //! - `root.speed` (horizontal speed of the hips) and `root.vel_up` (vertical velocity): cm/s in
-//!   thesis and rotvec modes, leg lengths/s in position mode. Never absolute positions or header
-//!   offsets, which leak the capture session (MANIFEST caveats).
+//!   thesis and rotvec modes, leg lengths/s in position and velocity modes. Never absolute
+//!   positions or header offsets, which leak the capture session (MANIFEST caveats).
 //! - `body.mean_speed`: the mean over the joints of each joint's speed, the norm of its
 //!   velocity vector (eq. 3.13); `body.net_velocity`: their sum, Φ (eq. 5.3–5.4).
 
