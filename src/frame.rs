@@ -119,6 +119,31 @@ impl Motion {
     pub fn values(&self) -> &[f64] {
         &self.values
     }
+
+    /// The same frames at another frame time (seconds, positive and finite; else unchanged):
+    /// the motion played faster or slower.
+    pub fn with_frame_time(&self, frame_time: f64) -> Motion {
+        let frame_time = if frame_time > 0.0 && frame_time.is_finite() {
+            frame_time
+        } else {
+            self.frame_time
+        };
+        Motion {
+            frame_time,
+            ..self.clone()
+        }
+    }
+
+    /// Frames `first..last` (clamped to the motion) as a motion of their own.
+    pub fn excerpt(&self, first: usize, last: usize) -> Motion {
+        let last = last.min(self.len());
+        let first = first.min(last);
+        Motion {
+            frame_time: self.frame_time,
+            channels: self.channels,
+            values: self.values[first * self.channels..last * self.channels].to_vec(),
+        }
+    }
 }
 
 /// The nominal frame rate a measured one stands for: `120.0048` (from `Frame Time: 0.008333`)

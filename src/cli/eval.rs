@@ -86,13 +86,8 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
     let recognizer = load(&args.model)?;
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;
-    let name = |c: &motif::dataset::selection::Selected| {
-        c.path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default()
-    };
-    let mut actions = model_clips(&recognizer, &args.data, &schemes)?;
+    let name = motif::dataset::selection::Selected::name;
+    let mut actions = model_clips(&recognizer, &args.data, &schemes, false)?;
     let info = &recognizer.info;
     if args.training {
         actions.retain(|c| info.training_files.contains(&name(c)));
@@ -110,6 +105,7 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
         &distractor_map,
         None,
         &schemes,
+        &recognizer.info.cuts,
     )?;
     // Distractor clips the background saw are the ones not held out.
     distractors.retain(|c| info.validation_distractors.contains(&name(c)) != args.training);
@@ -192,6 +188,10 @@ pub struct EvalArgs {
     /// Leave out the clips the model was trained on.
     #[arg(long)]
     exclude_training: bool,
+    /// Also the clips in styles the model has no model of (Xia's `angry`): their action is
+    /// judged, not their style
+    #[arg(long)]
+    any_style: bool,
     /// The full report as JSON.
     #[arg(long)]
     json: bool,
@@ -265,13 +265,8 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
     let recognizer = load(model)?;
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;
-    let mut clips = model_clips(&recognizer, data, &schemes)?;
-    let name = |c: &motif::dataset::selection::Selected| {
-        c.path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default()
-    };
+    let mut clips = model_clips(&recognizer, data, &schemes, args.any_style)?;
+    let name = motif::dataset::selection::Selected::name;
     if args.validation {
         clips.retain(|c| recognizer.info.validation_files.contains(&name(c)));
     }

@@ -329,13 +329,8 @@ pub fn eval_restyle(args: &EvalRestyleArgs) -> anyhow::Result<()> {
     }
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;
-    let clips = model_clips(&recognizer, &args.data, &schemes)?;
-    let name = |c: &motif::dataset::selection::Selected| {
-        c.path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default()
-    };
+    let clips = model_clips(&recognizer, &args.data, &schemes, false)?;
+    let name = motif::dataset::selection::Selected::name;
     let (held, training): (Vec<_>, Vec<_>) = clips
         .into_iter()
         .filter(|c| {

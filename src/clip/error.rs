@@ -52,6 +52,22 @@ pub enum ClipError {
         /// The limit, in bytes.
         limit: usize,
     },
+    /// A cut's span holds fewer than two of the take's frames.
+    #[error(
+        "{}: the cut {start_s} s .. {end_s} s holds fewer than two of its frames (it lasts \
+         {duration_s:.3} s)",
+        path.display()
+    )]
+    Span {
+        /// The file.
+        path: PathBuf,
+        /// The cut's start, seconds.
+        start_s: f64,
+        /// The cut's end, seconds.
+        end_s: f64,
+        /// How long the take is, seconds.
+        duration_s: f64,
+    },
     /// The ASF or AMC text is malformed; displays as `file:line:col: message`, naming the
     /// file the error is in.
     #[error("{}:{error}", path.display())]

@@ -100,6 +100,25 @@ impl Clip {
         bvh::write(out, &self.skeleton, &self.motion, options)
     }
 
+    /// The frames of `span` alone (a cut of a longer take), with the same skeleton and source.
+    pub fn excerpt(&self, span: crate::dataset::cuts::Span) -> Result<Clip, ClipError> {
+        let fps = self.motion.fps();
+        let Some((first, last)) = span.frames(fps, self.motion.len()) else {
+            return Err(ClipError::Span {
+                path: self.source.clone().unwrap_or_default(),
+                start_s: span.start_ms as f64 / 1000.0,
+                end_s: span.end_ms as f64 / 1000.0,
+                duration_s: self.motion.duration(),
+            });
+        };
+        Ok(Clip {
+            skeleton: self.skeleton.clone(),
+            motion: self.motion.excerpt(first, last),
+            source: self.source.clone(),
+            warnings: self.warnings.clone(),
+        })
+    }
+
     /// The global position of `joint` in every frame, composed through all its ancestors (so a
     /// dummy root above the hips, such as Bandai's `joint_Root` or CC's `RL_BoneRoot`, moves it).
     pub fn trajectory(&self, joint: usize) -> Vec<Vector3<f64>> {

@@ -5,6 +5,7 @@
 //! each with [`labels::LabelSchemes`]; it reads no motion, so listing 2,500 files is fast.
 //! [`Entry::read`] loads one clip when it is needed.
 
+pub mod cuts;
 pub mod labels;
 pub mod selection;
 

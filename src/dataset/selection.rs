@@ -8,6 +8,7 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
+use super::cuts::{Cuts, Span};
 use super::labels::{Label, LabelSchemes};
 use super::{Entry, ScanError, scan};
 
@@ -24,47 +25,92 @@ pub struct Selected {
     pub source: usize,
     /// Who performed it, when the label scheme says.
     pub performer: Option<String>,
+    /// The span of the file it is, when a cuts file names one ([`super::cuts`]); else all.
+    pub span: Option<Span>,
+}
+
+impl Selected {
+    /// Reads the clip: the file, or its span.
+    pub fn read(&self) -> Result<crate::clip::Clip, crate::clip::ClipError> {
+        let clip = crate::clip::Clip::read(&self.path)?;
+        match self.span {
+            None => Ok(clip),
+            Some(span) => clip.excerpt(span),
+        }
+    }
+
+    /// The file's name, with its span's start and end in seconds when it is a cut
+    /// (`001_01.bvh.gz@1.37-2.67`).
+    pub fn name(&self) -> String {
+        let file = self.path.file_name().unwrap_or_default();
+        self.with_span(file.to_string_lossy().into_owned())
+    }
+
+    /// The file's path, with its span as [`Self::name`] writes it.
+    pub fn display(&self) -> String {
+        self.with_span(self.path.display().to_string())
+    }
+
+    fn with_span(&self, file: String) -> String {
+        match self.span {
+            None => file,
+            Some(s) => format!(
+                "{file}@{}-{}",
+                s.start_ms as f64 / 1000.0,
+                s.end_ms as f64 / 1000.0
+            ),
+        }
+    }
 }
 
 /// A selected clip's style when its label has none (HDM05's clips: actions only).
 pub const NO_STYLE: &str = "-";
 
 /// The labelled clips under `folders` whose action maps to a class and whose style is trained
-/// (`styles = None` or empty: any style, or none, which is recorded as [`NO_STYLE`]).
+/// (`styles = None` or empty: any style). A clip whose label has no style (CMU's, HDM05's) is
+/// chosen with the style [`NO_STYLE`]: it trains its action's model and no style model. A file
+/// that `cuts` names gives one clip per cut, with the cut's action, instead of itself.
 pub fn select(
     folders: &[PathBuf],
     action_map: &BTreeMap<String, String>,
     styles: Option<&[String]>,
     schemes: &LabelSchemes,
+    cuts: &Cuts,
 ) -> Result<Vec<Selected>, ScanError> {
     let mut chosen = Vec::new();
     for (source, folder) in folders.iter().enumerate() {
         for Entry { path, label } in scan(folder, schemes)? {
-            let Some(Label {
-                action: Some(raw),
-                style,
-                performer,
-                ..
-            }) = label
-            else {
-                continue;
-            };
-            let any = styles.is_none_or(<[String]>::is_empty);
-            let style = match style {
-                Some(style) => style,
-                None if any => NO_STYLE.to_string(),
-                None => continue,
-            };
-            if let Some(class) = action_map.get(&raw)
-                && styles.is_none_or(|s| s.is_empty() || s.contains(&style))
-            {
-                chosen.push(Selected {
-                    path,
-                    action: class.clone(),
+            let (raw, style, performer) = match label {
+                Some(Label {
+                    action,
                     style,
-                    source,
                     performer,
-                });
+                    ..
+                }) => (action, style, performer),
+                None => (None, None, None),
+            };
+            let style = style.unwrap_or_else(|| NO_STYLE.to_string());
+            if style != NO_STYLE && styles.is_some_and(|s| !s.is_empty() && !s.contains(&style)) {
+                continue;
+            }
+            let spans: Vec<(String, Option<Span>)> = match cuts.of(&path) {
+                Some(list) => list
+                    .iter()
+                    .map(|c| (c.action.clone(), Some(c.span)))
+                    .collect(),
+                None => raw.into_iter().map(|raw| (raw, None)).collect(),
+            };
+            for (raw, span) in spans {
+                if let Some(class) = action_map.get(&raw) {
+                    chosen.push(Selected {
+                        path: path.clone(),
+                        action: class.clone(),
+                        style: style.clone(),
+                        source,
+                        performer: performer.clone(),
+                        span,
+                    });
+                }
             }
         }
     }
@@ -96,7 +142,7 @@ impl Holdout {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed);
                 let (mut train, mut hold) = (Vec::new(), Vec::new());
                 for (_, mut cell) in cells(clips) {
-                    cell.sort_by(|a, b| a.path.cmp(&b.path));
+                    cell.sort_by(|a, b| (&a.path, a.span).cmp(&(&b.path, b.span)));
                     cell.shuffle(&mut rng);
                     for (i, clip) in cell.into_iter().enumerate() {
                         match i % folds.max(&1) == *index {
@@ -134,7 +180,7 @@ pub fn split(clips: Vec<Selected>, fraction: f64, seed: u64) -> (Vec<Selected>, 
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (mut train, mut hold) = (Vec::new(), Vec::new());
     for (_, mut cell) in cells {
-        cell.sort_by(|a, b| a.path.cmp(&b.path));
+        cell.sort_by(|a, b| (&a.path, a.span).cmp(&(&b.path, b.span)));
         cell.shuffle(&mut rng);
         let mut n = (fraction * cell.len() as f64).round() as usize;
         if fraction > 0.0 && n == 0 && cell.len() >= 2 {
@@ -157,6 +203,7 @@ mod fold_tests {
             style: style.into(),
             source: n % 2,
             performer: Some(performer.into()),
+            span: None,
         }
     }
 

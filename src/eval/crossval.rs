@@ -134,11 +134,13 @@ pub fn cross_validate(
     if !methods.contains(&Method::Forest) {
         base.forest = None;
     }
+    let cuts = crate::dataset::cuts::Cuts::read(&base.data.cuts)?;
     let clips = select(
         &base.data.folders,
         &base.action_map(),
         Some(&base.classes.styles),
         schemes,
+        &cuts,
     )?;
     let mut folds = Vec::new();
     for (label, holdout) in holdouts(scheme, &base, &clips)? {

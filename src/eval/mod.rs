@@ -16,8 +16,7 @@ use std::fmt::Write as _;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::clip::Clip;
-use crate::dataset::selection::Selected;
+use crate::dataset::selection::{NO_STYLE, Selected};
 use crate::recognizer::{Method, Recognizer, UNFAMILIAR};
 use crate::skeleton::canonical::CanonicalMaps;
 
@@ -138,8 +137,8 @@ pub fn evaluate(
     let timed: Vec<(Outcome, f64)> = clips
         .par_iter()
         .map(|s| {
-            let file = s.path.display().to_string();
-            let clip = match Clip::read(&s.path) {
+            let file = s.display();
+            let clip = match s.read() {
                 Ok(c) => c,
                 Err(e) => return (Err((file, e.to_string())), 0.0),
             };
@@ -200,8 +199,8 @@ pub fn evaluate_greedy(
     let prepared: Vec<Result<Vec<f32>, (String, String)>> = clips
         .par_iter()
         .map(|s| {
-            let file = s.path.display().to_string();
-            let clip = Clip::read(&s.path).map_err(|e| (file.clone(), e.to_string()))?;
+            let file = s.display();
+            let clip = s.read().map_err(|e| (file.clone(), e.to_string()))?;
             let rows = recognizer
                 .feature_rows(&clip, maps)
                 .map_err(|e| (file.clone(), e.to_string()))?;
@@ -287,6 +286,9 @@ pub(crate) fn tally(
             .or_default()
             .entry(v.predicted_action.clone())
             .or_default() += 1;
+        if v.style == NO_STYLE {
+            continue; // no style to judge
+        }
         let predicted = v.predicted_style.clone().unwrap_or_else(|| "-".into());
         *style_confusion
             .entry(v.style.clone())
@@ -296,18 +298,17 @@ pub(crate) fn tally(
     }
     let rows: Vec<Row> = cells.into_values().collect();
     let clips = verdicts.len();
-    let ratio = |n: usize| {
-        if clips == 0 {
-            0.0
-        } else {
-            n as f64 / clips as f64
-        }
-    };
+    let styled: usize = rows
+        .iter()
+        .filter(|r| r.style != NO_STYLE)
+        .map(|r| r.clips)
+        .sum();
+    let ratio = |n: usize, d: usize| if d == 0 { 0.0 } else { n as f64 / d as f64 };
     Report {
         method,
         seconds_per_clip,
-        action_accuracy: ratio(rows.iter().map(|r| r.action_correct).sum()),
-        style_accuracy: ratio(rows.iter().map(|r| r.style_correct).sum()),
+        action_accuracy: ratio(rows.iter().map(|r| r.action_correct).sum(), clips),
+        style_accuracy: ratio(rows.iter().map(|r| r.style_correct).sum(), styled),
         rows,
         clips,
         action_confusion,
@@ -352,52 +353,45 @@ fn confusion_text(
 impl Report {
     /// The Table 7.5 rows: each (action, style), then each action's mean, then the overall
     /// figures, as `[action, style, clips, action accuracy, style accuracy]`.
+    /// Clips with no style label (CMU's, HDM05's: [`NO_STYLE`]) have no style accuracy: their
+    /// rows show `-`, and the means leave them out.
     pub fn table(&self) -> Vec<[String; 5]> {
-        let mut out = self.percent_table();
-        // Clips with no style label (actions-only data such as HDM05) have no style accuracy.
-        let styleless = |r: &Row| r.style == crate::dataset::selection::NO_STYLE;
-        if !self.rows.is_empty() && self.rows.iter().all(styleless) {
-            for row in &mut out {
-                row[4] = "-".into();
-            }
-        }
-        out
-    }
-
-    fn percent_table(&self) -> Vec<[String; 5]> {
         let mut out = Vec::new();
-        let mut by_action: BTreeMap<&str, (usize, usize, usize)> = BTreeMap::new();
+        // Per action: clips, actions right, styled clips, styles right.
+        let mut by_action: BTreeMap<&str, [usize; 4]> = BTreeMap::new();
         for r in &self.rows {
+            let styled = if r.style == NO_STYLE { 0 } else { r.clips };
             out.push([
                 r.action.clone(),
                 r.style.clone(),
                 r.clips.to_string(),
                 percent(r.action_correct, r.clips),
-                percent(r.style_correct, r.clips),
+                percent(r.style_correct, styled),
             ]);
             let e = by_action.entry(&r.action).or_default();
-            e.0 += r.clips;
-            e.1 += r.action_correct;
-            e.2 += r.style_correct;
+            e[0] += r.clips;
+            e[1] += r.action_correct;
+            e[2] += styled;
+            e[3] += r.style_correct;
         }
-        for (action, (n, a, s)) in &by_action {
+        for (action, [n, a, styled, s]) in &by_action {
             out.push([
                 action.to_string(),
                 "(mean)".into(),
                 n.to_string(),
                 percent(*a, *n),
-                percent(*s, *n),
+                percent(*s, *styled),
             ]);
         }
-        let (a, s): (usize, usize) = by_action
-            .values()
-            .fold((0, 0), |acc, v| (acc.0 + v.1, acc.1 + v.2));
+        let [a, styled, s] = by_action.values().fold([0; 3], |acc, v| {
+            [acc[0] + v[1], acc[1] + v[2], acc[2] + v[3]]
+        });
         out.push([
             "overall".into(),
             String::new(),
             self.clips.to_string(),
             percent(a, self.clips),
-            percent(s, self.clips),
+            percent(s, styled),
         ]);
         out
     }

@@ -16,6 +16,10 @@ pub struct DataConfig {
     /// Folders scanned recursively for `.bvh` / `.bvh.gz` (relative paths: from the current
     /// directory).
     pub folders: Vec<PathBuf>,
+    /// Cuts files (CSV, [`crate::dataset::cuts`]): labelled spans of longer takes, each used
+    /// as a clip of its own (relative paths: from the current directory).
+    #[serde(default)]
+    pub cuts: Vec<PathBuf>,
     /// Fraction of the takes of every (action, style) cell held out for validation (0 ≤ f < 1).
     #[serde(default)]
     pub holdout: f64,
@@ -177,6 +181,9 @@ pub struct TrainConfig {
     /// Style differences for re-stylisation (omit: none).
     #[serde(default)]
     pub restyle: Option<super::restyle::RestyleConfig>,
+    /// Augmented copies of the training clips (omit: none).
+    #[serde(default)]
+    pub augment: Option<super::augment::AugmentConfig>,
 }
 
 impl TrainConfig {
@@ -230,6 +237,9 @@ impl TrainConfig {
         }
         if let Some(r) = &self.restyle {
             problems.extend(r.problems());
+        }
+        if let Some(a) = &self.augment {
+            problems.extend(a.problems(p.features.kind.is_positional()));
         }
         config::problems_to_result(origin, problems)
     }

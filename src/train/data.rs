@@ -5,9 +5,11 @@ use std::collections::BTreeMap;
 
 use rayon::prelude::*;
 
+use super::augment::{AugmentConfig, mirror_plan, mirror_rows};
 use super::config::TrainConfig;
 use super::error::TrainError;
 use crate::clip::Clip;
+use crate::dataset::cuts::Cuts;
 use crate::dataset::labels::LabelSchemes;
 use crate::dataset::selection::{Selected, select, split};
 use crate::recognizer::PreprocessConfig;
@@ -22,12 +24,14 @@ pub(super) struct TrainingSet {
     pub train: Vec<Selected>,
     pub hold: Vec<Selected>,
     pub distractor_hold: Vec<Selected>,
-    /// Each training clip's rows.
+    /// Each training clip's rows, in `train`'s order, then its augmented copies' rows.
     pub rows: Vec<Rows>,
     /// Each distractor training clip's rows.
     pub distractor_rows: Vec<Rows>,
     /// Feature columns.
     pub columns: usize,
+    /// The config's cuts.
+    pub cuts: Cuts,
 }
 
 /// Selects, splits and preprocesses the clips of `config`; every clip must give the first
@@ -39,11 +43,13 @@ pub(super) fn load(
     schemes: &LabelSchemes,
 ) -> Result<TrainingSet, TrainError> {
     let action_map = config.action_map();
+    let cuts = Cuts::read(&config.data.cuts)?;
     let clips = select(
         &config.data.folders,
         &action_map,
         Some(&config.classes.styles),
         schemes,
+        &cuts,
     )?;
     let holdout = |clips| match &config.data.fold {
         Some(fold) => fold.split(clips, config.data.seed),
@@ -56,16 +62,17 @@ pub(super) fn load(
         .iter()
         .map(|d| (d.clone(), "background".to_string()))
         .collect();
-    let distractors = select(&config.data.folders, &distractor_map, None, schemes)?;
+    let distractors = select(&config.data.folders, &distractor_map, None, schemes, &cuts)?;
     let (distractor_train, distractor_hold) = holdout(distractors);
-    let rows = feature_rows(&config.preprocess, &train, maps)?;
-    let distractor_rows = feature_rows(&config.preprocess, &distractor_train, maps)?;
+    let augment = config.augment.clone().unwrap_or_default();
+    let rows = feature_rows(&config.preprocess, &augment, &train, maps)?;
+    let distractor_rows = feature_rows(&config.preprocess, &augment, &distractor_train, maps)?;
     let Some(first_columns) = rows.first().map(|r| r.2.clone()) else {
         return Err(TrainError::Empty("any class".into()));
     };
     for (s, _, names) in rows.iter().chain(&distractor_rows) {
         crate::recognizer::check_columns(&first_columns, names).map_err(|e| TrainError::Clip {
-            path: s.path.display().to_string(),
+            path: s.display(),
             message: format!("{e} (the model's columns are the first training clip's)"),
         })?;
     }
@@ -76,28 +83,57 @@ pub(super) fn load(
         rows,
         distractor_rows,
         columns: first_columns.len(),
+        cuts,
     })
 }
 
-/// Each clip's feature rows, in parallel.
+impl TrainingSet {
+    /// The training clips' own rows, without augmented copies (nearest-neighbour references
+    /// are real clips).
+    pub fn own_rows(&self) -> &[Rows] {
+        &self.rows[..self.train.len().min(self.rows.len())]
+    }
+}
+
+/// Each clip's feature rows, in parallel, then its augmented copies' rows (the clip's own come
+/// first, so the first row set is always a real clip's).
 fn feature_rows(
     pre: &PreprocessConfig,
+    augment: &AugmentConfig,
     list: &[Selected],
     maps: &CanonicalMaps,
 ) -> Result<Vec<Rows>, TrainError> {
-    list.par_iter()
+    let per_clip: Vec<Vec<Rows>> = list
+        .par_iter()
         .map(|s| {
             let fail = |message: String| TrainError::Clip {
-                path: s.path.display().to_string(),
+                path: s.display(),
                 message,
             };
-            let clip = Clip::read(&s.path).map_err(|e| fail(e.to_string()))?;
-            let (rows, columns) = pre
-                .feature_rows(&clip, maps)
-                .map_err(|e| fail(e.to_string()))?;
-            Ok((s.clone(), rows, columns))
+            let clip = s.read().map_err(|e| fail(e.to_string()))?;
+            let mut out = Vec::new();
+            for copy in augment.speed_copies(&clip) {
+                let (rows, columns) = pre
+                    .feature_rows(&copy, maps)
+                    .map_err(|e| fail(e.to_string()))?;
+                let mirrored = augment
+                    .mirror
+                    .then(|| mirror_rows(&rows, &mirror_plan(&columns)));
+                out.push((s.clone(), rows, columns.clone()));
+                if let Some(mirrored) = mirrored {
+                    out.push((s.clone(), mirrored, columns));
+                }
+            }
+            Ok(out)
         })
-        .collect()
+        .collect::<Result<_, TrainError>>()?;
+    let (mut own, mut copies) = (Vec::new(), Vec::new());
+    for mut rows in per_clip {
+        own.extend(rows.drain(..1));
+        copies.extend(rows);
+    }
+    own.extend(copies);
+    Ok(own)
 }
 
 /// The first training clip, its joint map and a feature extractor on its skeleton: where the
@@ -114,12 +150,12 @@ impl FirstClip {
         pre: &PreprocessConfig,
         maps: &CanonicalMaps,
     ) -> Result<FirstClip, TrainError> {
-        let path = &set.rows[0].0.path;
+        let first = &set.rows[0].0;
         let fail = |message: String| TrainError::Clip {
-            path: path.display().to_string(),
+            path: first.display(),
             message,
         };
-        let clip = Clip::read(path).map_err(|e| fail(e.to_string()))?;
+        let clip = first.read().map_err(|e| fail(e.to_string()))?;
         let map = maps
             .resolve_with(&clip.skeleton, Some(&clip.motion))
             .map_err(|e| fail(e.to_string()))?;

@@ -8,6 +8,9 @@ pub enum TrainError {
     /// A data folder could not be listed.
     #[error(transparent)]
     Scan(#[from] dataset::ScanError),
+    /// A cuts file could not be read.
+    #[error(transparent)]
+    Cuts(#[from] dataset::cuts::CutsError),
     /// A clip could not be read or preprocessed.
     #[error("{path}: {message}")]
     Clip {

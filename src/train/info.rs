@@ -20,11 +20,7 @@ pub(super) struct Parts {
 }
 
 fn file_names(list: &[Selected]) -> Vec<String> {
-    let mut v: Vec<String> = list
-        .iter()
-        .filter_map(|s| s.path.file_name())
-        .map(|n| n.to_string_lossy().into_owned())
-        .collect();
+    let mut v: Vec<String> = list.iter().map(Selected::name).collect();
     v.sort();
     v
 }
@@ -119,6 +115,7 @@ pub(super) fn model_info(
         action_map: config.action_map(),
         training_files: file_names(&set.train),
         validation_files: file_names(&set.hold),
+        cuts: set.cuts.clone(),
         sample_frames: config
             .classes
             .actions

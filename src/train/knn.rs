@@ -123,11 +123,7 @@ pub fn fit(
             knn.references.push(Reference {
                 action: action.to_string(),
                 style: style.to_string(),
-                file: s
-                    .path
-                    .file_name()
-                    .map(|n| n.to_string_lossy().into_owned())
-                    .unwrap_or_default(),
+                file: s.name(),
                 // Three decimals (of a standard deviation, when standardised) are plenty,
                 // and keep the model file small.
                 rows: knn

@@ -17,6 +17,7 @@
 //! ([`restyle`]) → the model file, with what it says of its training (`info`).
 
 mod action_columns;
+pub mod augment;
 #[cfg(test)]
 mod checks;
 pub mod config;
@@ -146,7 +147,7 @@ impl Others {
         let knn = config
             .knn
             .as_ref()
-            .map(|k| knn::fit(k, &set.rows, names, &z.std))
+            .map(|k| knn::fit(k, set.own_rows(), names, &z.std))
             .transpose()?;
         let knn_seconds = started.elapsed().as_secs_f64();
         let started = std::time::Instant::now();
@@ -164,7 +165,7 @@ impl Others {
         let started = std::time::Instant::now();
         let restyle = match &config.restyle {
             Some(r) => {
-                let clips: Vec<&Selected> = set.rows.iter().map(|r| &r.0).collect();
+                let clips: Vec<&Selected> = set.train.iter().collect();
                 let settings = config.forest.clone().unwrap_or_default();
                 restyle::fit(r, &settings, &clips, maps, &|_, _| {})?
             }

@@ -149,7 +149,7 @@ pub fn fit(
     use crate::restyle::additive::BuildSettings;
     let read: Vec<(&Selected, Clip)> = clips
         .iter()
-        .filter_map(|s| Clip::read(&s.path).ok().map(|c| (*s, c)))
+        .filter_map(|s| s.read().ok().map(|c| (*s, c)))
         .collect();
     let Some((_, first)) = read.first() else {
         return Ok(Restyle::default());

@@ -102,7 +102,7 @@ pub fn evaluate(
             )?),
             _ => None,
         };
-    let read = |s: &Selected| Clip::read(&s.path).ok();
+    let read = |s: &Selected| s.read().ok();
     let mut reference: BTreeMap<(String, String), Vec<Clip>> = BTreeMap::new();
     for s in training {
         let list = reference
@@ -175,7 +175,7 @@ impl Run<'_> {
     fn trial(&self, d: &StyleDelta, s: &Selected, keep_curves: bool) -> Option<RestyleTrial> {
         let (recognizer, maps, reference) = (self.recognizer, self.maps, self.reference);
         let (how, forest, weight) = (self.how, self.forest, self.weight);
-        let clip = Clip::read(&s.path).ok()?;
+        let clip = s.read().ok()?;
         let map = maps.resolve_with(&clip.skeleton, Some(&clip.motion)).ok()?;
         let motion = match (how, forest) {
             (How::Additive(space), _) => d.apply(&clip.skeleton, &map, &clip.motion, weight, space),

@@ -187,7 +187,7 @@ pub fn evaluate(
 ) -> SegmentationReport {
     let fps = recognizer.preprocess.fps;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let read = |s: &Selected| Clip::read(&s.path).ok();
+    let read = |s: &Selected| s.read().ok();
     let distractor_clips: Vec<(String, Clip)> = distractors
         .iter()
         .filter_map(|s| read(s).map(|c| (c.file_name().to_string(), c)))

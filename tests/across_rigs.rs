@@ -1,0 +1,142 @@
+//! Across rigs (`config/train/across-rigs.toml`, docs/RESULTS.md "Across rigs"): a model of
+//! walk, run and jump trained on Bandai and CMU, with CMU's jumps cut from a longer take, the
+//! velocity features and augmentation, tested on rigs and performers it never saw: Xia's CMU
+//! skeleton and HDM05's three actors. The figures are guarded against the page.
+
+mod common;
+
+use std::collections::BTreeMap;
+
+use motif::dataset::cuts::Cuts;
+use motif::dataset::labels::LabelSchemes;
+use motif::dataset::selection::{NO_STYLE, select};
+use motif::transforms::features::{FeatureConfig, FeatureExtractor, FeatureKind};
+use serde_json::Value;
+
+/// Every cut of `config/cuts/cmu-jumps.csv` is a jump: the hips rise more than 0.15 leg
+/// lengths above where the cut starts, and come down again as far.
+#[test]
+fn the_cmu_jump_cuts_are_ten_jumps_of_take_001_01() {
+    let Some(shared) = common::shared_data() else {
+        return;
+    };
+    let cuts = Cuts::read(&[common::repo().join("config/cuts/cmu-jumps.csv")]).unwrap();
+    let map = BTreeMap::from([("jump".to_string(), "jump".to_string())]);
+    let folder = shared.join("cmu-mocap-iclone-cc-skeleton");
+    let styles = vec!["neutral".to_string()];
+    let clips = select(
+        &[folder],
+        &map,
+        Some(&styles),
+        &LabelSchemes::builtin(),
+        &cuts,
+    )
+    .unwrap();
+    assert_eq!(clips.len(), 10, "{clips:?}");
+    let maps = motif::skeleton::canonical::CanonicalMaps::builtin();
+    for s in &clips {
+        assert_eq!(s.style, NO_STYLE);
+        assert!(s.name().starts_with("001_01.bvh.gz@"), "{}", s.name());
+        let clip = s.read().unwrap();
+        let (frames, fps) = (clip.motion.len(), clip.motion.fps());
+        assert!(
+            ((frames as f64 / fps) - 1.3).abs() < 0.05,
+            "{frames} at {fps}"
+        );
+        let map = maps
+            .resolve_with(&clip.skeleton, Some(&clip.motion))
+            .unwrap();
+        let config = FeatureConfig {
+            kind: FeatureKind::Velocity,
+            ..FeatureConfig::default()
+        };
+        let mut features = FeatureExtractor::new(&config, &clip.skeleton, &map, fps).unwrap();
+        let up = features
+            .columns()
+            .iter()
+            .position(|c| c.name == "root.vel_up")
+            .unwrap();
+        // The hips' height above the first frame's, in leg lengths.
+        let mut row = vec![0.0; features.columns().len()];
+        let mut heights = vec![0.0];
+        for frame in clip.motion.frames() {
+            if features.process(frame, &mut row) {
+                heights.push(heights[heights.len() - 1] + row[up] / fps);
+            }
+        }
+        let peak = heights.iter().cloned().fold(f64::MIN, f64::max);
+        let (rise, end) = (peak, peak - heights[heights.len() - 1]);
+        assert!(
+            rise > 0.15 && end > 0.15,
+            "{}: rise {rise:.2}, fall {end:.2}",
+            s.name()
+        );
+    }
+}
+
+fn per_action(report: &Value) -> BTreeMap<String, (usize, usize)> {
+    let mut out: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+    for v in report["verdicts"].as_array().unwrap() {
+        let e = out
+            .entry(v["action"].as_str().unwrap().to_string())
+            .or_default();
+        e.1 += 1;
+        e.0 += usize::from(v["action"] == v["predicted_action"]);
+    }
+    out
+}
+
+fn joint_report(model: &str, data: &str, extra: &[&str]) -> Value {
+    let mut args = vec![
+        "eval",
+        "classify",
+        "--model",
+        model,
+        "--data",
+        data,
+        "--method",
+        "hmm-joint",
+        "--json",
+    ];
+    args.extend(extra);
+    let out = common::motif_stdout(&args);
+    let value: Value = serde_json::from_slice(&out).unwrap();
+    match value {
+        Value::Array(mut reports) => reports.remove(0),
+        report => report,
+    }
+}
+
+#[test]
+fn a_model_of_bandai_and_cmu_names_xia_and_hdm05_actions() {
+    let Some(shared) = common::shared_data() else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("across-rigs.motif");
+    let model = model.to_str().unwrap();
+    common::motif_stdout(&[
+        "train",
+        "--config",
+        "config/train/across-rigs.toml",
+        "-o",
+        model,
+    ]);
+    let xia = shared.join("xia2015-style-cmu-skeleton");
+    let hdm05 = shared.join("hdm05-cut-clips");
+    // Xia's styles are not the model's: --any-style judges their actions all the same.
+    let xia = per_action(&joint_report(
+        model,
+        xia.to_str().unwrap(),
+        &["--any-style"],
+    ));
+    let hdm05 = per_action(&joint_report(model, hdm05.to_str().unwrap(), &[]));
+    let figure = |what: &str, (right, total): (usize, usize), documented: &str| {
+        common::figures::share(what, right, total, documented)
+    };
+    figure("Xia walks", xia["walk"], "4/4");
+    figure("Xia runs", xia["run"], "4/4");
+    figure("Xia jumps", xia["jump"], "3/4");
+    figure("HDM05 hops", hdm05["jump"], "30/30");
+    figure("HDM05 jogs", hdm05["run"], "10/10");
+}
