@@ -1,17 +1,22 @@
 //! Across rigs (`config/train/across-rigs.toml`, docs/RESULTS.md "Across rigs"): a model of
 //! walk, run and jump trained on Bandai and CMU, with CMU's jumps cut from a longer take, the
 //! velocity features and augmentation, tested on rigs and performers it never saw: Xia's CMU
-//! skeleton and HDM05's three actors. The figures are guarded against the page.
+//! skeleton and HDM05's three actors. The figures are guarded against the page. The velocity
+//! features' own test needs only the shipped replay clips.
 
 mod common;
 
 use std::collections::BTreeMap;
 
+use motif::clip::Clip;
 use motif::dataset::cuts::Cuts;
 use motif::dataset::labels::LabelSchemes;
 use motif::dataset::selection::{NO_STYLE, select};
-use motif::transforms::features::{FeatureConfig, FeatureExtractor, FeatureKind};
+use motif::skeleton::canonical::CanonicalMaps;
+use motif::transforms::features::{FeatureConfig, FeatureExtractor, FeatureKind, JointSelection};
 use serde_json::Value;
+
+use common::features::{feature_rows, replay};
 
 /// Every cut of `config/cuts/cmu-jumps.csv` is a jump: the hips rise more than 0.15 leg
 /// lengths above where the cut starts, and come down again as far.
@@ -33,7 +38,7 @@ fn the_cmu_jump_cuts_are_ten_jumps_of_take_001_01() {
     )
     .unwrap();
     assert_eq!(clips.len(), 10, "{clips:?}");
-    let maps = motif::skeleton::canonical::CanonicalMaps::builtin();
+    let maps = CanonicalMaps::builtin();
     for s in &clips {
         assert_eq!(s.style, NO_STYLE);
         assert!(s.name().starts_with("001_01.bvh.gz@"), "{}", s.name());
@@ -139,4 +144,44 @@ fn a_model_of_bandai_and_cmu_names_xia_and_hdm05_actions() {
     figure("Xia jumps", xia["jump"], "3/4");
     figure("HDM05 hops", hdm05["jump"], "30/30");
     figure("HDM05 jogs", hdm05["run"], "10/10");
+}
+
+/// The velocity kind is the position kind's velocity columns, plus `feet.min_speed`: the slower
+/// foot's world speed, near zero while a foot is planted (every frame of a walk), well above it
+/// in a run's flight phases.
+#[test]
+fn velocity_features_are_the_position_velocities_and_the_slower_foot_tells_a_run() {
+    let config = |kind| FeatureConfig {
+        kind,
+        joints: JointSelection::Lower7,
+        root: true,
+        body: true,
+        heading: Default::default(),
+    };
+    let walk = replay("bandai/dataset-2_walk_masculine_002.bvh.gz");
+    let (position_names, position) = feature_rows(&walk, &config(FeatureKind::Position));
+    let (names, velocity) = feature_rows(&walk, &config(FeatureKind::Velocity));
+    assert!(names.iter().all(|n| !n.contains(".pos_")), "{names:?}");
+    assert_eq!(names.last().map(String::as_str), Some("body.net_velocity"));
+    for (i, name) in names.iter().enumerate() {
+        let Some(j) = position_names.iter().position(|p| p == name) else {
+            assert_eq!(name, "feet.min_speed");
+            continue;
+        };
+        for (a, b) in velocity.iter().zip(&position) {
+            assert!((a[i] - b[j]).abs() < 1e-12, "{name}");
+        }
+    }
+    let min_speed = |clip: &Clip| {
+        let (names, rows) = feature_rows(clip, &config(FeatureKind::Velocity));
+        let c = names.iter().position(|n| n == "feet.min_speed").unwrap();
+        rows.iter().map(|r| r[c]).sum::<f64>() / rows.len() as f64
+    };
+    let run = replay("bandai/dataset-2_run_feminine_002.bvh.gz");
+    let (walking, running) = (min_speed(&walk), min_speed(&run));
+    println!("mean slower-foot speed: walk {walking:.2}, run {running:.2} leg lengths/s");
+    assert!(
+        walking < 0.5 && running > 3.0 * walking,
+        "{walking} {running}"
+    );
 }

@@ -40,7 +40,21 @@ fn every_config_file_loads_and_validates() {
                         "{}",
                         file.display()
                     );
-                    TrainConfig::read(&file).unwrap_or_else(|e| panic!("{e}"));
+                    let train = TrainConfig::read(&file).unwrap_or_else(|e| panic!("{e}"));
+                    // Its cuts files read from the repository root, as the config says.
+                    let cuts = train.data.cuts.iter().map(|c| common::repo().join(c));
+                    motif::dataset::cuts::Cuts::read(&cuts.collect::<Vec<_>>())
+                        .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+                    checked += 1;
+                }
+                continue;
+            }
+            "cuts" => {
+                for entry in std::fs::read_dir(&path).unwrap() {
+                    let file = entry.unwrap().path();
+                    let cuts = motif::dataset::cuts::Cuts::read(std::slice::from_ref(&file))
+                        .unwrap_or_else(|e| panic!("{e}"));
+                    assert!(!cuts.is_empty(), "{}", file.display());
                     checked += 1;
                 }
                 continue;

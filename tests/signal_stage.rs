@@ -17,25 +17,7 @@ use motif::transforms::features::{FeatureConfig, FeatureExtractor, FeatureKind, 
 use motif::transforms::resample::resample;
 use nalgebra::Vector3;
 
-fn replay(name: &str) -> Clip {
-    Clip::read(common::repo().join("replay").join(name)).unwrap()
-}
-
-/// Every row of features for a clip.
-fn feature_rows(clip: &Clip, config: &FeatureConfig) -> (Vec<String>, Vec<Vec<f64>>) {
-    let map = CanonicalMaps::builtin().resolve(&clip.skeleton).unwrap();
-    let fps = motif::frame::nominal_fps(clip.motion.fps());
-    let mut extractor = FeatureExtractor::new(config, &clip.skeleton, &map, fps).unwrap();
-    let names = extractor.columns().iter().map(|c| c.name.clone()).collect();
-    let mut row = vec![0.0; extractor.columns().len()];
-    let mut rows = Vec::new();
-    for frame in clip.motion.frames() {
-        if extractor.process(frame, &mut row) {
-            rows.push(row.clone());
-        }
-    }
-    (names, rows)
-}
+use common::features::{feature_rows, replay};
 
 #[test]
 fn bandai_30_to_120_fps_keeps_every_4th_frame_exactly() {
@@ -505,44 +487,4 @@ fn features_cli_reports_bad_input_and_exits_2() {
         let out = motif(&["features", "replay/cmu/007_01.bvh.gz", bad[0], bad[1]]);
         assert_eq!(out.status.code(), Some(2), "{bad:?}");
     }
-}
-
-/// The velocity kind is the position kind's velocity columns, plus `feet.min_speed`: the slower
-/// foot's world speed, near zero while a foot is planted (every frame of a walk), well above it
-/// in a run's flight phases.
-#[test]
-fn velocity_features_are_the_position_velocities_and_the_slower_foot_tells_a_run() {
-    let config = |kind| FeatureConfig {
-        kind,
-        joints: JointSelection::Lower7,
-        root: true,
-        body: true,
-        heading: Default::default(),
-    };
-    let walk = replay("bandai/dataset-2_walk_masculine_002.bvh.gz");
-    let (position_names, position) = feature_rows(&walk, &config(FeatureKind::Position));
-    let (names, velocity) = feature_rows(&walk, &config(FeatureKind::Velocity));
-    assert!(names.iter().all(|n| !n.contains(".pos_")), "{names:?}");
-    assert_eq!(names.last().map(String::as_str), Some("body.net_velocity"));
-    for (i, name) in names.iter().enumerate() {
-        let Some(j) = position_names.iter().position(|p| p == name) else {
-            assert_eq!(name, "feet.min_speed");
-            continue;
-        };
-        for (a, b) in velocity.iter().zip(&position) {
-            assert!((a[i] - b[j]).abs() < 1e-12, "{name}");
-        }
-    }
-    let min_speed = |clip: &Clip| {
-        let (names, rows) = feature_rows(clip, &config(FeatureKind::Velocity));
-        let c = names.iter().position(|n| n == "feet.min_speed").unwrap();
-        rows.iter().map(|r| r[c]).sum::<f64>() / rows.len() as f64
-    };
-    let run = replay("bandai/dataset-2_run_feminine_002.bvh.gz");
-    let (walking, running) = (min_speed(&walk), min_speed(&run));
-    println!("mean slower-foot speed: walk {walking:.2}, run {running:.2} leg lengths/s");
-    assert!(
-        walking < 0.5 && running > 3.0 * walking,
-        "{walking} {running}"
-    );
 }

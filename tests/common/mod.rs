@@ -9,6 +9,7 @@
 
 pub mod broker;
 pub mod engine;
+pub mod features;
 pub mod figures;
 pub mod target;
 
