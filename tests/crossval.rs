@@ -110,3 +110,58 @@ fn leaving_each_hdm05_actor_out_names_nine_in_ten_actions_right() {
     println!("HDM05 leave-one-actor-out: action {mean:.4}");
     assert!(mean >= 0.9, "{mean}");
 }
+
+/// `eval segment --train`: the default config's HMMs and background, trained on four folds of
+/// five, segment the fifth fold's clips padded with its own held-out distractors. Every action
+/// clip is held out once, and the means over folds are the ones `docs/RESULTS.md` states.
+#[test]
+fn five_folds_of_the_default_config_segment_as_documented() {
+    if common::shared_data().is_none() {
+        return;
+    }
+    let out = common::motif_stdout(&[
+        "eval",
+        "segment",
+        "--train",
+        "config/train/default.toml",
+        "--folds",
+        "5",
+        "--json",
+    ]);
+    let cv: Value = serde_json::from_slice(&out).unwrap();
+    assert_eq!(cv["folds"].as_array().unwrap().len(), 5);
+    let trials = cv["pooled"]["trials"].as_array().unwrap();
+    let mut files: Vec<&str> = trials.iter().map(|t| t["file"].as_str().unwrap()).collect();
+    files.sort();
+    files.dedup();
+    assert_eq!(files.len(), trials.len(), "a clip was held out twice");
+    let segmentation = common::figures::segmentation(&cv["pooled"]);
+    common::figures::share(
+        "cross-validated segmentation, detected",
+        segmentation.detected,
+        segmentation.trials,
+        "405/408",
+    );
+    let summary = &cv["summary"];
+    let mean = |k: &str| summary[k][0].as_f64().unwrap();
+    common::figures::value(
+        "detected, mean over folds",
+        100.0 * mean("detected"),
+        "99.27%",
+        0.005,
+    );
+    common::figures::value(
+        "start error, mean over folds",
+        mean("start_error"),
+        "1.36",
+        0.005,
+    );
+    common::figures::value(
+        "end error, mean over folds",
+        mean("end_error"),
+        "0.54",
+        0.005,
+    );
+    let false_rate = summary["false_per_5_min"].as_f64().unwrap();
+    assert!(false_rate <= 1.0, "{false_rate} false segments per 5 min");
+}

@@ -25,11 +25,26 @@ pub enum EvalCommand {
 #[derive(Args)]
 pub struct EvalSegmentArgs {
     /// The model file (with a background model and held-out clips).
-    #[arg(long, value_name = "FILE")]
-    model: PathBuf,
+    #[arg(
+        long,
+        value_name = "FILE",
+        required_unless_present = "train",
+        conflicts_with = "train"
+    )]
+    model: Option<PathBuf>,
     /// A folder holding the model's held-out action and distractor clips (scanned recursively).
-    #[arg(long, value_name = "DIR")]
-    data: PathBuf,
+    #[arg(long, value_name = "DIR", required_unless_present = "train")]
+    data: Option<PathBuf>,
+    /// Cross-validate this training config instead of evaluating a model: train the HMMs and
+    /// the background on all but one fold, segment that fold's clips, for every fold.
+    #[arg(long, value_name = "CONFIG")]
+    train: Option<PathBuf>,
+    /// With --train: the number of folds by take (stratified per action and style).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(2..=50))]
+    folds: u32,
+    /// With --train: leave out each source (data folder) or each performer instead.
+    #[arg(long, value_enum, requires = "train")]
+    leave_out: Option<LeaveOut>,
     /// Seed of the padding draw.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -82,12 +97,67 @@ impl SegmentMethod {
     }
 }
 
+/// `motif eval segment --train CONFIG`: cross-validated segmentation.
+fn cross_validate_segmentation(
+    args: &EvalSegmentArgs,
+    config: &std::path::Path,
+) -> anyhow::Result<()> {
+    let config = motif::train::TrainConfig::read(config)?;
+    if args.method != SegmentMethod::Online {
+        return Err(Reported(
+            "eval segment --train cross-validates the online segmenter only".into(),
+        )
+        .into());
+    }
+    let (maps, schemes) = (args.extra.maps()?, args.extra.schemes()?);
+    let started = std::time::Instant::now();
+    let progress = |fold: &str| {
+        eprintln!(
+            "[{:>6.1} s] training and segmenting: {fold} held out",
+            started.elapsed().as_secs_f64()
+        )
+    };
+    let cv = eval::segmentation::crossval::cross_validate(
+        &config,
+        &maps,
+        &schemes,
+        scheme_of(args.leave_out, args.folds),
+        args.segmenter.config()?,
+        args.seed,
+        &progress,
+    )?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&cv)?);
+    } else {
+        print!("{}", cv.to_text());
+    }
+    Ok(())
+}
+
+/// The cross-validation scheme `--leave-out` and `--folds` ask for.
+fn scheme_of(leave_out: Option<LeaveOut>, folds: u32) -> eval::crossval::Scheme {
+    match leave_out {
+        None => eval::crossval::Scheme::Folds(folds as usize),
+        Some(LeaveOut::Source) => eval::crossval::Scheme::Sources,
+        Some(LeaveOut::Performer) => eval::crossval::Scheme::Performers,
+    }
+}
+
 fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
-    let recognizer = load(&args.model)?;
+    let (model, data) = match (&args.model, &args.data, &args.train) {
+        (Some(model), Some(data), _) => (model, data),
+        (_, _, Some(config)) => return cross_validate_segmentation(args, config),
+        _ => {
+            return Err(
+                Reported("eval segment needs --model and --data, or --train".into()).into(),
+            );
+        }
+    };
+    let recognizer = load(model)?;
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;
     let name = motif::dataset::selection::Selected::name;
-    let mut actions = model_clips(&recognizer, &args.data, &schemes, false)?;
+    let mut actions = model_clips(&recognizer, data, &schemes, false)?;
     let info = &recognizer.info;
     if args.training {
         actions.retain(|c| info.training_files.contains(&name(c)));
@@ -101,7 +171,7 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
         .map(|d| (d.clone(), "background".to_string()))
         .collect();
     let mut distractors = motif::dataset::selection::select(
-        std::slice::from_ref(&args.data),
+        std::slice::from_ref(data),
         &distractor_map,
         None,
         &schemes,
@@ -112,7 +182,7 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
     if actions.is_empty() {
         return Err(Reported(format!(
             "{}: none of the model's {} clips are here",
-            args.data.display(),
+            data.display(),
             if args.training {
                 "training"
             } else {
@@ -131,7 +201,7 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
     if args.method.metric().is_some() && recognizer.knn.is_none() {
         return Err(Reported(format!(
             "{}: the model has no nearest-neighbour references",
-            args.model.display()
+            model.display()
         ))
         .into());
     }
@@ -225,11 +295,7 @@ fn cross_validate(args: &EvalArgs, config: &std::path::Path) -> anyhow::Result<(
     let config = motif::train::TrainConfig::read(config)?;
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;
-    let scheme = match args.leave_out {
-        None => eval::crossval::Scheme::Folds(args.folds as usize),
-        Some(LeaveOut::Source) => eval::crossval::Scheme::Sources,
-        Some(LeaveOut::Performer) => eval::crossval::Scheme::Performers,
-    };
+    let scheme = scheme_of(args.leave_out, args.folds);
     let methods: Vec<motif::recognizer::Method> = args.method.iter().map(|&m| m.into()).collect();
     let started = std::time::Instant::now();
     let progress = |fold: &str| {

@@ -69,7 +69,8 @@ pub struct CrossValidation {
     pub summaries: Vec<Summary>,
 }
 
-fn mean_sd(values: &[f64]) -> (f64, f64) {
+/// Mean and standard deviation (n − 1) of `values`.
+pub(crate) fn mean_sd(values: &[f64]) -> (f64, f64) {
     let n = values.len().max(1) as f64;
     let mean = values.iter().sum::<f64>() / n;
     let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
@@ -77,7 +78,7 @@ fn mean_sd(values: &[f64]) -> (f64, f64) {
 }
 
 /// The folds of `scheme` over the config's clips, each with its label.
-fn holdouts(
+pub(crate) fn holdouts(
     scheme: Scheme,
     config: &TrainConfig,
     clips: &[Selected],

@@ -9,6 +9,7 @@
 //! that channel's own per-frame spread in the clip (seeded), so they move like motion but mean
 //! nothing. Padding lengths are 1–3 s, seeded.
 
+pub mod crossval;
 mod text;
 
 use rand::{RngExt, SeedableRng};
@@ -243,7 +244,6 @@ pub fn evaluate(
         trials.push(trial(
             recognizer,
             s,
-            &clip,
             &found,
             &onsets,
             stream.pieces[1],
@@ -268,7 +268,6 @@ pub fn evaluate(
 fn trial(
     recognizer: &Recognizer,
     s: &Selected,
-    clip: &Clip,
     found: &[Segment],
     onsets: &[(usize, u64, u64)],
     piece: (u64, u64),
@@ -293,7 +292,7 @@ fn trial(
         .iter()
         .find(|&&(a, start, frame)| right(a) && frame >= first && start <= last);
     Trial {
-        file: clip.file_name().to_string(),
+        file: s.name(),
         action: s.action.clone(),
         style: s.style.clone(),
         padding,
