@@ -185,3 +185,28 @@ fn velocity_features_are_the_position_velocities_and_the_slower_foot_tells_a_run
         "{walking} {running}"
     );
 }
+
+/// `data.exclude` leaves files out of a config's clips, by name with or without `.gz`.
+#[test]
+fn excluded_takes_are_never_selected() {
+    if common::shared_data().is_none() {
+        return;
+    }
+    let path = common::repo().join("config/train/across-rigs.toml");
+    let mut config = motif::train::TrainConfig::read(&path).unwrap();
+    let schemes = LabelSchemes::builtin();
+    let names = |config: &motif::train::TrainConfig| -> Vec<String> {
+        let clips = motif::train::config_clips(config, &schemes).unwrap();
+        clips.actions.iter().map(|s| s.name()).collect()
+    };
+    let all = names(&config);
+    assert!(all.iter().any(|n| n == "007_03.bvh.gz"), "{all:?}");
+    config.data.exclude = vec!["007_03.bvh".into(), "007_04.bvh.gz".into()];
+    let kept = names(&config);
+    assert_eq!(kept.len(), all.len() - 2);
+    assert!(
+        !kept
+            .iter()
+            .any(|n| n.starts_with("007_03") || n.starts_with("007_04"))
+    );
+}

@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use super::{Report, evaluate, tally};
 use crate::dataset::labels::LabelSchemes;
-use crate::dataset::selection::{Holdout, Selected, select};
+use crate::dataset::selection::{Holdout, Selected};
 use crate::recognizer::Method;
 use crate::skeleton::canonical::CanonicalMaps;
 use crate::train::{TrainConfig, TrainError};
@@ -135,14 +135,7 @@ pub fn cross_validate(
     if !methods.contains(&Method::Forest) {
         base.forest = None;
     }
-    let cuts = crate::dataset::cuts::Cuts::read(&base.data.cuts)?;
-    let clips = select(
-        &base.data.folders,
-        &base.action_map(),
-        Some(&base.classes.styles),
-        schemes,
-        &cuts,
-    )?;
+    let clips = crate::train::config_clips(&base, schemes)?.actions;
     let mut folds = Vec::new();
     for (label, holdout) in holdouts(scheme, &base, &clips)? {
         progress(&label);

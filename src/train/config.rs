@@ -20,6 +20,10 @@ pub struct DataConfig {
     /// as a clip of its own (relative paths: from the current directory).
     #[serde(default)]
     pub cuts: Vec<PathBuf>,
+    /// Files never used, by name (no folders; `.gz` optional): takes known to be broken, such
+    /// as CMU's iClone takes whose hips travel further than their steps reach.
+    #[serde(default)]
+    pub exclude: Vec<String>,
     /// Fraction of the takes of every (action, style) cell held out for validation (0 ≤ f < 1).
     #[serde(default)]
     pub holdout: f64,

@@ -34,6 +34,53 @@ pub(super) struct TrainingSet {
     pub cuts: Cuts,
 }
 
+/// A config's labelled clips: of its classes, and its distractors (as the background's class),
+/// with its cuts applied and its excluded files left out.
+pub struct ConfigClips {
+    /// Clips of the action classes (in the trained styles, or with no style label).
+    pub actions: Vec<Selected>,
+    /// Distractor clips, any style, with the class `background`.
+    pub distractors: Vec<Selected>,
+    /// The cuts.
+    pub cuts: Cuts,
+}
+
+/// The clips `config` trains and holds out from, before any hold-out.
+pub fn config_clips(
+    config: &TrainConfig,
+    schemes: &LabelSchemes,
+) -> Result<ConfigClips, TrainError> {
+    let cuts = Cuts::read(&config.data.cuts)?;
+    let data = &config.data;
+    let excluded = |s: &Selected| {
+        let name = s
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy())
+            .unwrap_or_default();
+        let name = name.strip_suffix(".gz").unwrap_or(&name);
+        data.exclude
+            .iter()
+            .any(|e| e.strip_suffix(".gz").unwrap_or(e) == name)
+    };
+    let styles = Some(config.classes.styles.as_slice());
+    let mut actions = select(&data.folders, &config.action_map(), styles, schemes, &cuts)?;
+    let distractor_map: BTreeMap<String, String> = config
+        .classes
+        .distractors
+        .iter()
+        .map(|d| (d.clone(), "background".to_string()))
+        .collect();
+    let mut distractors = select(&data.folders, &distractor_map, None, schemes, &cuts)?;
+    actions.retain(|s| !excluded(s));
+    distractors.retain(|s| !excluded(s));
+    Ok(ConfigClips {
+        actions,
+        distractors,
+        cuts,
+    })
+}
+
 /// Selects, splits and preprocesses the clips of `config`; every clip must give the first
 /// one's columns (skeletons whose rotation channels come in another order give other
 /// quantities under the same names, which must not be mixed).
@@ -42,27 +89,16 @@ pub(super) fn load(
     maps: &CanonicalMaps,
     schemes: &LabelSchemes,
 ) -> Result<TrainingSet, TrainError> {
-    let action_map = config.action_map();
-    let cuts = Cuts::read(&config.data.cuts)?;
-    let clips = select(
-        &config.data.folders,
-        &action_map,
-        Some(&config.classes.styles),
-        schemes,
-        &cuts,
-    )?;
+    let ConfigClips {
+        actions: clips,
+        distractors,
+        cuts,
+    } = config_clips(config, schemes)?;
     let holdout = |clips| match &config.data.fold {
         Some(fold) => fold.split(clips, config.data.seed),
         None => split(clips, config.data.holdout, config.data.seed),
     };
     let (train, hold) = holdout(clips);
-    let distractor_map: BTreeMap<String, String> = config
-        .classes
-        .distractors
-        .iter()
-        .map(|d| (d.clone(), "background".to_string()))
-        .collect();
-    let distractors = select(&config.data.folders, &distractor_map, None, schemes, &cuts)?;
     let (distractor_train, distractor_hold) = holdout(distractors);
     let augment = config.augment.clone().unwrap_or_default();
     let rows = feature_rows(&config.preprocess, &augment, &train, maps)?;

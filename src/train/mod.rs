@@ -34,6 +34,7 @@ pub mod restyle;
 
 use action_columns::ActionColumns;
 pub use config::TrainConfig;
+pub use data::{ConfigClips, config_clips};
 pub use error::TrainError;
 pub use hmms::ModelSummary;
 

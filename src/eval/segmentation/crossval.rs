@@ -11,13 +11,11 @@
 use serde::Serialize;
 
 use super::{SegmentationReport, evaluate};
-use crate::dataset::cuts::Cuts;
 use crate::dataset::labels::LabelSchemes;
-use crate::dataset::selection::select;
 use crate::eval::crossval::{Scheme, holdouts, mean_sd};
 use crate::segment::SegmenterConfig;
 use crate::skeleton::canonical::CanonicalMaps;
-use crate::train::{TrainConfig, TrainError};
+use crate::train::{ConfigClips, TrainConfig, TrainError, config_clips};
 
 /// One fold's segmentation.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -88,21 +86,11 @@ pub fn cross_validate(
             "distractors in the config (segmentation needs a background model)".into(),
         ));
     }
-    let cuts = Cuts::read(&base.data.cuts)?;
-    let actions = select(
-        &base.data.folders,
-        &base.action_map(),
-        Some(&base.classes.styles),
-        schemes,
-        &cuts,
-    )?;
-    let distractor_map = base
-        .classes
-        .distractors
-        .iter()
-        .map(|d| (d.clone(), "background".to_string()))
-        .collect();
-    let distractors = select(&base.data.folders, &distractor_map, None, schemes, &cuts)?;
+    let ConfigClips {
+        actions,
+        distractors,
+        ..
+    } = config_clips(&base, schemes)?;
     let mut folds = Vec::new();
     for (label, holdout) in holdouts(scheme, &base, &actions)? {
         let (train, held) = holdout.split(actions.clone(), base.data.seed);
