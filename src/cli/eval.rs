@@ -35,16 +35,9 @@ pub struct EvalSegmentArgs {
     /// A folder holding the model's held-out action and distractor clips (scanned recursively).
     #[arg(long, value_name = "DIR", required_unless_present = "train")]
     data: Option<PathBuf>,
-    /// Cross-validate this training config instead of evaluating a model: train the HMMs and
-    /// the background on all but one fold, segment that fold's clips, for every fold.
-    #[arg(long, value_name = "CONFIG")]
-    train: Option<PathBuf>,
-    /// With --train: the number of folds by take (stratified per action and style).
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(2..=50))]
-    folds: u32,
-    /// With --train: leave out each source (data folder) or each performer instead.
-    #[arg(long, value_enum, requires = "train")]
-    leave_out: Option<LeaveOut>,
+    /// Or cross-validate a training config: each fold's HMMs and background segment its clips.
+    #[command(flatten)]
+    cv: CrossValArgs,
     /// Seed of the padding draw.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -121,7 +114,7 @@ fn cross_validate_segmentation(
         &config,
         &maps,
         &schemes,
-        scheme_of(args.leave_out, args.folds),
+        args.cv.scheme(),
         args.segmenter.config()?,
         args.seed,
         &progress,
@@ -134,17 +127,8 @@ fn cross_validate_segmentation(
     Ok(())
 }
 
-/// The cross-validation scheme `--leave-out` and `--folds` ask for.
-fn scheme_of(leave_out: Option<LeaveOut>, folds: u32) -> eval::crossval::Scheme {
-    match leave_out {
-        None => eval::crossval::Scheme::Folds(folds as usize),
-        Some(LeaveOut::Source) => eval::crossval::Scheme::Sources,
-        Some(LeaveOut::Performer) => eval::crossval::Scheme::Performers,
-    }
-}
-
 fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
-    let (model, data) = match (&args.model, &args.data, &args.train) {
+    let (model, data) = match (&args.model, &args.data, &args.cv.train) {
         (Some(model), Some(data), _) => (model, data),
         (_, _, Some(config)) => return cross_validate_segmentation(args, config),
         _ => {
@@ -241,17 +225,9 @@ pub struct EvalArgs {
     /// A folder of labelled clips (scanned recursively).
     #[arg(long, value_name = "DIR", required_unless_present = "train")]
     data: Option<PathBuf>,
-    /// Cross-validate this training config instead of evaluating a model: train on all but one
-    /// fold, classify that fold, for every fold (by take unless --leave-out says otherwise).
-    #[arg(long, value_name = "CONFIG")]
-    train: Option<PathBuf>,
-    /// With --train: the number of folds by take (stratified per action and style).
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(2..=50))]
-    folds: u32,
-    /// With --train: leave out each source (data folder of the config) or each performer
-    /// (as the label scheme names them: HDM05's actors) instead of folds by take.
-    #[arg(long, value_enum, requires = "train")]
-    leave_out: Option<LeaveOut>,
+    /// Or cross-validate a training config: each fold's models classify its clips.
+    #[command(flatten)]
+    cv: CrossValArgs,
     /// Only the clips the model held out for validation.
     #[arg(long)]
     validation: bool,
@@ -281,6 +257,33 @@ pub struct EvalArgs {
     extra: ConfigArgs,
 }
 
+/// Cross-validation instead of a model (`eval classify` and `eval segment`).
+#[derive(Args)]
+pub struct CrossValArgs {
+    /// Cross-validate this training config instead of evaluating a model: train on all but one
+    /// fold, evaluate on that fold, for every fold (by take unless --leave-out says otherwise).
+    #[arg(long, value_name = "CONFIG")]
+    train: Option<PathBuf>,
+    /// With --train: the number of folds by take (stratified per action and style).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(2..=50))]
+    folds: u32,
+    /// With --train: leave out each source (data folder of the config) or each performer
+    /// (as the label scheme names them: HDM05's actors) instead of folds by take.
+    #[arg(long, value_enum, requires = "train")]
+    leave_out: Option<LeaveOut>,
+}
+
+impl CrossValArgs {
+    /// The cross-validation scheme `--leave-out` and `--folds` ask for.
+    fn scheme(&self) -> eval::crossval::Scheme {
+        match self.leave_out {
+            None => eval::crossval::Scheme::Folds(self.folds as usize),
+            Some(LeaveOut::Source) => eval::crossval::Scheme::Sources,
+            Some(LeaveOut::Performer) => eval::crossval::Scheme::Performers,
+        }
+    }
+}
+
 /// What `--leave-out` holds out.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum LeaveOut {
@@ -295,7 +298,7 @@ fn cross_validate(args: &EvalArgs, config: &std::path::Path) -> anyhow::Result<(
     let config = motif::train::TrainConfig::read(config)?;
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;
-    let scheme = scheme_of(args.leave_out, args.folds);
+    let scheme = args.cv.scheme();
     let methods: Vec<motif::recognizer::Method> = args.method.iter().map(|&m| m.into()).collect();
     let started = std::time::Instant::now();
     let progress = |fold: &str| {
@@ -321,7 +324,7 @@ pub fn eval(command: &EvalCommand) -> anyhow::Result<()> {
         EvalCommand::Restyle(args) => return super::restyle::eval_restyle(args),
     };
     let (Some(model), Some(data)) = (&args.model, &args.data) else {
-        return match args.train.as_deref() {
+        return match args.cv.train.as_deref() {
             Some(config) => cross_validate(args, config),
             None => {
                 Err(Reported("eval classify needs --model and --data, or --train".into()).into())

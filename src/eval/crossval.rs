@@ -156,6 +156,9 @@ pub fn cross_validate(
             reports,
         });
     }
+    if folds.is_empty() {
+        return Err(TrainError::NoFolds);
+    }
     let summaries = methods
         .iter()
         .enumerate()

@@ -19,6 +19,12 @@ pub enum TrainError {
         /// What went wrong.
         message: String,
     },
+    /// Cross-validation found no fold that holds out clips and trains on others.
+    #[error(
+        "no fold both holds out clips and trains on others (with folds by take, each (action, \
+         style) cell needs two clips or more)"
+    )]
+    NoFolds,
     /// A class has no training clips.
     #[error("no training clips for {0}")]
     Empty(String),

@@ -117,6 +117,9 @@ pub fn cross_validate(
             report,
         });
     }
+    if folds.is_empty() {
+        return Err(TrainError::NoFolds);
+    }
     let each: Vec<(f64, f64, f64)> = folds.iter().map(|f| figures(&f.report)).collect();
     let column =
         |k: usize| -> Vec<f64> { each.iter().map(|f| [f.0, f.1, f.2][k]).collect::<Vec<_>>() };
