@@ -473,26 +473,3 @@ fn a_skeleton_with_another_rotation_order_is_refused_not_misread() {
         );
     }
 }
-
-/// Cross-validation that cannot hold anything out, or segmentation cross-validation without a
-/// background, is a clear error, not an empty table.
-#[test]
-fn cross_validation_without_folds_or_background_is_refused() {
-    // The tiny config's cells hold one clip each: no fold by take holds one out and trains on
-    // the rest.
-    let out = motif(&[
-        "eval",
-        "classify",
-        "--train",
-        "tests/data/train/tiny.toml",
-        "--folds",
-        "2",
-    ]);
-    assert!(!out.status.success());
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("no fold both holds out clips"), "{stderr}");
-    let out = motif(&["eval", "segment", "--train", "tests/data/train/tiny.toml"]);
-    assert!(!out.status.success());
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("background model"), "{stderr}");
-}

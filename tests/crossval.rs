@@ -165,3 +165,45 @@ fn five_folds_of_the_default_config_segment_as_documented() {
     let false_rate = summary["false_per_5_min"].as_f64().unwrap();
     assert!(false_rate <= 1.0, "{false_rate} false segments per 5 min");
 }
+
+/// Runs motif from the repository root and expects it to fail.
+fn motif_fails(args: &[&str]) -> std::process::Output {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args(args)
+        .current_dir(common::repo())
+        .output()
+        .unwrap();
+    assert!(!out.status.success(), "motif {args:?} succeeded");
+    out
+}
+
+/// Cross-validation that cannot hold anything out, segmentation cross-validation without a
+/// background, or an "unseen" folder the model saw, is a clear error, not an empty table.
+#[test]
+fn cross_validation_without_folds_or_background_is_refused() {
+    // The tiny config's cells hold one clip each: no fold by take holds one out and trains on
+    // the rest.
+    let out = motif_fails(&[
+        "eval",
+        "classify",
+        "--train",
+        "tests/data/train/tiny.toml",
+        "--folds",
+        "2",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("no fold both holds out clips"), "{stderr}");
+    let out = motif_fails(&["eval", "segment", "--train", "tests/data/train/tiny.toml"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("background model"), "{stderr}");
+    // --unseen refuses a folder holding a clip the model trained on.
+    let (model, data) = ("models/default.motif", "replay/bandai");
+    let out = motif_fails(&[
+        "eval", "segment", "--model", model, "--data", data, "--unseen",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("--unseen, but the model trained on"),
+        "{stderr}"
+    );
+}

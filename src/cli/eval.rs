@@ -50,8 +50,13 @@ pub struct EvalSegmentArgs {
     report: Option<PathBuf>,
     /// Use the clips the model was trained on instead of its held-out ones: for choosing
     /// settings without looking at the validation clips.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "unseen")]
     training: bool,
+    /// DIR is a source the model never saw (another rig, another lab): use every clip of the
+    /// model's actions in it, in any style, and every distractor clip. Refused if DIR holds a
+    /// clip the model trained on.
+    #[arg(long)]
+    unseen: bool,
     /// `online` (the HMM segmenter) or the thesis's nearest-neighbour search over the whole
     /// stream (`knn-abs`, `knn-euclid`, or `dtw`: subsequence DTW), offline.
     #[arg(long, value_enum, default_value = "online")]
@@ -141,9 +146,21 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
     let maps = args.extra.maps()?;
     let schemes = args.extra.schemes()?;
     let name = motif::dataset::selection::Selected::name;
-    let mut actions = model_clips(&recognizer, data, &schemes, false)?;
+    let mut actions = model_clips(&recognizer, data, &schemes, args.unseen)?;
     let info = &recognizer.info;
-    if args.training {
+    if args.unseen {
+        if let Some(seen) = actions
+            .iter()
+            .find(|c| info.training_files.contains(&name(c)))
+        {
+            return Err(Reported(format!(
+                "{}: --unseen, but the model trained on {}",
+                data.display(),
+                seen.display()
+            ))
+            .into());
+        }
+    } else if args.training {
         actions.retain(|c| info.training_files.contains(&name(c)));
     } else {
         actions.retain(|c| info.validation_files.contains(&name(c)));
@@ -162,12 +179,16 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
         &recognizer.info.cuts,
     )?;
     // Distractor clips the background saw are the ones not held out.
-    distractors.retain(|c| info.validation_distractors.contains(&name(c)) != args.training);
+    if !args.unseen {
+        distractors.retain(|c| info.validation_distractors.contains(&name(c)) != args.training);
+    }
     if actions.is_empty() {
         return Err(Reported(format!(
             "{}: none of the model's {} clips are here",
             data.display(),
-            if args.training {
+            if args.unseen {
+                "action"
+            } else if args.training {
                 "training"
             } else {
                 "held-out"

@@ -1,5 +1,6 @@
-//! Training-time augmentation (`[augment]`): more clips from each training clip, so that the
-//! models see performers the data do not have.
+//! Training-time augmentation (`[augment]`): more clips from each training clip of the action
+//! classes (the background's distractors are not augmented), so that the models see performers
+//! the data do not have.
 //!
 //! - **Speed**: the clip played faster or slower (its frame time divided by the factor, then
 //!   resampled to the model rate like any clip): a slower run is still a run, with its flight

@@ -102,7 +102,10 @@ pub(super) fn load(
     let (distractor_train, distractor_hold) = holdout(distractors);
     let augment = config.augment.clone().unwrap_or_default();
     let rows = feature_rows(&config.preprocess, &augment, &train, maps)?;
-    let distractor_rows = feature_rows(&config.preprocess, &augment, &distractor_train, maps)?;
+    // The background is trained on the real clips alone: it is broad already, and its
+    // distractors outnumber the actions' clips (Bandai: about 2,000 against 400).
+    let none = AugmentConfig::default();
+    let distractor_rows = feature_rows(&config.preprocess, &none, &distractor_train, maps)?;
     let Some(first_columns) = rows.first().map(|r| r.2.clone()) else {
         return Err(TrainError::Empty("any class".into()));
     };
