@@ -188,7 +188,16 @@ pub fn evaluate(
 ) -> SegmentationReport {
     let fps = recognizer.preprocess.fps;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let read = |s: &Selected| s.read().ok();
+    // Every clip at the model rate, so that padding lengths and the true pieces are counted in
+    // the frames the segmenter reports (Xia's and HDM05's clips are at 120 fps).
+    let read = |s: &Selected| {
+        let mut clip = s.read().ok()?;
+        if (crate::frame::nominal_fps(clip.motion.fps()) - fps).abs() > 1e-9 {
+            clip.motion =
+                crate::transforms::resample::resample(&clip.skeleton, &clip.motion, fps).ok()?;
+        }
+        Some(clip)
+    };
     let distractor_clips: Vec<(String, Clip)> = distractors
         .iter()
         .filter_map(|s| read(s).map(|c| (c.file_name().to_string(), c)))
