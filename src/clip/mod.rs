@@ -7,9 +7,11 @@
 
 pub mod acclaim;
 mod error;
+mod span;
 mod text;
 
 pub use error::ClipError;
+pub use span::Span;
 pub use text::{MAX_DECOMPRESSED, MAX_LINE, max_decompressed, read_maybe_gzipped, read_text};
 
 use std::path::{Path, PathBuf};
@@ -101,7 +103,7 @@ impl Clip {
     }
 
     /// The frames of `span` alone (a cut of a longer take), with the same skeleton and source.
-    pub fn excerpt(&self, span: crate::dataset::cuts::Span) -> Result<Clip, ClipError> {
+    pub fn excerpt(&self, span: Span) -> Result<Clip, ClipError> {
         let fps = self.motion.fps();
         let Some((first, last)) = span.frames(fps, self.motion.len()) else {
             return Err(ClipError::Span {
