@@ -203,7 +203,12 @@ fn eval_segment(args: &EvalSegmentArgs) -> anyhow::Result<()> {
         )
         .into());
     }
-    if args.method.metric().is_some() && recognizer.knn.is_none() {
+    if args.method.metric().is_some()
+        && recognizer
+            .part_for(motif::recognizer::Method::KnnAbs)
+            .knn
+            .is_none()
+    {
         return Err(Reported(format!(
             "{}: the model has no nearest-neighbour references",
             model.display()

@@ -22,7 +22,7 @@ pub(super) fn model_clips(
     any_style: bool,
 ) -> anyhow::Result<Vec<motif::dataset::selection::Selected>> {
     let styles: Vec<String> = recognizer
-        .styles
+        .style_classes()
         .values()
         .flatten()
         .map(|m| m.name.clone())

@@ -200,9 +200,16 @@ fn show(r: &Recognizer) {
     }
     let actions: Vec<&str> = r.actions.iter().map(|m| m.name.as_str()).collect();
     println!("actions:    {}", actions.join(", "));
-    for (action, models) in &r.styles {
+    for (action, models) in r.style_classes() {
         let names: Vec<&str> = models.iter().map(|m| m.name.as_str()).collect();
         println!("styles:     {action}: {}", names.join(", "));
+    }
+    if let Some(part) = &r.style_part {
+        println!(
+            "style part: {} features over {} columns (the styles above are named on them)",
+            part.preprocess.features.kind.name(),
+            part.columns.len()
+        );
     }
     let states = r.actions.first().map_or(0, |m| m.hmm.states());
     println!("states:     {states}");

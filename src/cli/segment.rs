@@ -49,7 +49,6 @@ fn exhaustive(
         .ok_or_else(|| Reported("the model has no background model".into()))?;
     let rows = recognizer.feature_rows(clip, maps)?;
     let obs = recognizer.encode(&rows);
-    let dim = recognizer.encoder.dim(recognizer.columns.len()).max(1);
     let mut models = vec![background.hmm.clone()];
     let (mut min, mut max) = (vec![0], vec![0]);
     for a in &recognizer.actions {
@@ -65,17 +64,31 @@ fn exhaustive(
     }
     let fps = recognizer.preprocess.fps;
     let to_input = |f: u64| (f as f64 * fps_in / fps).round() as u64;
+    // The styles are named on the style part's features when the model has one (none where
+    // they refuse the skeleton); the part runs at the model's rate, row for row.
+    let (namer, style_obs) = match recognizer.style_part.as_deref() {
+        Some(part) => (
+            part,
+            part.feature_rows(clip, maps).ok().map(|r| part.encode(&r)),
+        ),
+        None => (recognizer, Some(obs.clone())),
+    };
+    let style_dim = namer.encoder.dim(namer.columns.len()).max(1);
     let windows = motif::segment::exhaustive::thesis_search(&models, &obs, &min, &max);
     Ok(windows
         .iter()
         .map(|w| {
             let action = &recognizer.actions[w.span.action - 1].name;
-            let part = &obs[w.span.start as usize * dim..(w.span.end as usize + 1) * dim];
+            let (start, end) = (w.span.start as usize, w.span.end as usize + 1);
+            let part = style_obs
+                .as_deref()
+                .and_then(|o| o.get(start * style_dim..end * style_dim));
             let frames = (w.span.end - w.span.start + 1) as f64;
-            let styles: Map<String, Value> = recognizer
+            let styles: Map<String, Value> = namer
                 .styles
                 .get(action)
-                .map(|list| {
+                .zip(part)
+                .map(|(list, part)| {
                     list.iter()
                         .map(|m| (m.name.clone(), (m.hmm.log_likelihood(part) / frames).into()))
                         .collect()
@@ -121,7 +134,9 @@ pub fn run(args: &SegmentArgs) -> anyhow::Result<()> {
             .map_err(|e| bad(&e))?;
         for (s, distance) in found {
             let action = &recognizer.actions[s.action - 1].name;
-            let style = s.style.map(|i| recognizer.styles[action][i].name.clone());
+            let style = s
+                .style
+                .map(|i| recognizer.style_classes()[action][i].name.clone());
             let (start, end) = (to_input(s.start_frame), to_input(s.end_frame));
             let line = json!({
                 "event": "segment", "action": action, "style": style,

@@ -188,6 +188,7 @@ pub fn evaluate_greedy(
     method: Method,
 ) -> Report {
     let started = std::time::Instant::now();
+    let recognizer = recognizer.part_for(method);
     let Some(knn) = &recognizer.knn else {
         return tally(
             method,

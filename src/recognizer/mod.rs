@@ -15,6 +15,7 @@ pub mod familiarity;
 pub mod file;
 mod info;
 pub mod params;
+pub mod part;
 mod preprocess;
 
 use std::collections::BTreeMap;
@@ -87,6 +88,9 @@ pub struct Recognizer {
     pub restyle: Vec<crate::restyle::additive::StyleDelta>,
     /// The ANN transfer networks, when trained.
     pub restyle_forest: Option<crate::restyle::forest::PoseForest>,
+    /// The style part ([`mod@part`]): a recogniser on features of its own whose style models
+    /// name the style once this one has named the action (None: this one's style models do).
+    pub style_part: Option<Box<Recognizer>>,
 }
 
 /// Which classifier decides.
@@ -179,6 +183,9 @@ pub struct Classification {
     pub style_familiarity: Option<f64>,
     /// Observation frames scored.
     pub frames: usize,
+    /// Why the style part could not name a style ([`mod@part`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub style_refused: Option<String>,
 }
 
 /// A class's score for a clip: `ln P(O | λ) / T` over its `frames` observation frames (the
@@ -262,6 +269,7 @@ impl Recognizer {
             familiarity,
             style_familiarity,
             frames,
+            style_refused: None,
         }
     }
 
@@ -317,6 +325,7 @@ impl Recognizer {
             familiarity,
             style_familiarity,
             frames,
+            style_refused: None,
         }
     }
 
@@ -327,7 +336,11 @@ impl Recognizer {
         maps: &CanonicalMaps,
     ) -> Result<Classification, PreprocessError> {
         let rows = self.feature_rows(clip, maps)?;
-        Ok(self.classify_observations(&self.encode(&rows)))
+        let mut c = self.classify_observations(&self.encode(&rows));
+        if let Some(part) = &self.style_part {
+            part.name_style(&mut c, clip, maps);
+        }
+        Ok(c)
     }
 
     /// The clip's feature rows, checked against the model's columns.
@@ -341,14 +354,17 @@ impl Recognizer {
         Ok(rows)
     }
 
-    /// The methods this model can classify with.
+    /// The methods this model (or its style part) can classify with.
     pub fn methods(&self) -> Vec<Method> {
         Method::ALL
             .into_iter()
-            .filter(|m| match m {
-                Method::Hmm | Method::HmmJoint => true,
-                Method::Forest => self.forest.is_some(),
-                _ => self.knn.is_some(),
+            .filter(|&m| {
+                let r = self.part_for(m);
+                match m {
+                    Method::Hmm | Method::HmmJoint => true,
+                    Method::Forest => r.forest.is_some(),
+                    _ => r.knn.is_some(),
+                }
             })
             .collect()
     }
@@ -385,6 +401,7 @@ impl Recognizer {
                     familiarity: None,
                     style_familiarity: None,
                     frames,
+                    style_refused: None,
                 })
             }
             nn => {
@@ -406,20 +423,30 @@ impl Recognizer {
                     familiarity: None,
                     style_familiarity: None,
                     frames,
+                    style_refused: None,
                 })
             }
         }
     }
 
-    /// Classifies a whole clip with `method`.
+    /// Classifies a whole clip with `method`: by the style part alone when only it has the
+    /// method's classifier, and otherwise with the style named by the style part, if any.
     pub fn classify_with(
         &self,
         method: Method,
         clip: &Clip,
         maps: &CanonicalMaps,
     ) -> Result<Classification, ClassifyError> {
+        let owner = self.part_for(method);
+        if !std::ptr::eq(owner, self) {
+            return owner.classify_with(method, clip, maps);
+        }
         let rows = self.feature_rows(clip, maps)?;
-        self.classify_rows(method, &rows)
+        let mut c = self.classify_rows(method, &rows)?;
+        if let Some(part) = &self.style_part {
+            part.name_style(&mut c, clip, maps);
+        }
+        Ok(c)
     }
 }
 
@@ -459,6 +486,7 @@ mod tests {
             forest: None,
             restyle: Vec::new(),
             restyle_forest: None,
+            style_part: None,
         }
         .classify_observations(&[0.0]);
         assert_eq!(c.familiarity, Some(0.75));

@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use super::decoder::Decoder;
 use super::online::OnlineScores;
+use super::part_stage::PartStage;
 use super::{InputCounts, SegmentError, Segmenter, SegmenterConfig};
 use crate::model::hmm::{Hmm, OnlineForward};
 use crate::recognizer::{PreprocessError, Recognizer};
@@ -198,6 +199,8 @@ impl Segmenter {
             previous: vec![f64::NAN; channels],
             obs_first: vec![0; capacity as usize],
             obs_last: vec![0; capacity as usize],
+            part: PartStage::new(recognizer, skeleton, maps, capacity),
+            own_styles: recognizer.style_part.is_none(),
             last_number: None,
             next_number: 0,
             max_gap: (config.bridge_gap_s.max(0.0) * pre.fps).round() as u64,

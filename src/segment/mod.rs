@@ -36,6 +36,8 @@ mod event;
 pub mod exhaustive;
 pub mod nearest;
 mod online;
+mod part;
+mod part_stage;
 mod settle;
 
 pub use config::{InputCounts, SegmenterConfig};
@@ -53,6 +55,7 @@ use crate::transforms::gap::GapBridge;
 use decoder::{Decoder, Span};
 use event::Pending;
 use online::{OnlineScores, Target};
+use part_stage::PartStage;
 
 /// The largest observation value the decoder takes: far beyond any feature of a bounded
 /// frame, and far enough below `f64::MAX` that its weighted square is finite.
@@ -98,6 +101,10 @@ pub struct Segmenter {
     forwards: Vec<OnlineForward>,
     /// A forward pass per style model, per action.
     style_forwards: Vec<Vec<OnlineForward>>,
+    /// The model's style part, which names the styles when the model has one (`own_styles`
+    /// false; `None` when its features refuse the skeleton: no style).
+    part: Option<PartStage>,
+    own_styles: bool,
     /// The same passes, run as the segment arrives (`None`: each decision scores at once).
     online: Option<OnlineScores>,
     /// Decisions that read the online scores, and those that scored their segment at once.
@@ -140,20 +147,10 @@ impl Segmenter {
         &self.names[action]
     }
 
-    /// The style name of an event's index under an action.
-    pub fn style_name(&self, action: usize, style: usize) -> &str {
-        &self.styles[action][style].0
-    }
-
     /// Per-frame log-likelihood of every action model (index 1..; 0 is the background) over
     /// the last decided segment.
     pub fn segment_scores(&self) -> &[f64] {
         &self.scores
-    }
-
-    /// Per-frame log-likelihood of the last segment's style models, in style order.
-    pub fn style_scores(&self, action: usize) -> &[f64] {
-        &self.style_scores[..self.styles[action].len()]
     }
 
     /// How many decisions read the scores run online ([`online`]: the first number), and how
@@ -185,6 +182,9 @@ impl Segmenter {
         self.previous.fill(f64::NAN);
         self.filter.reset();
         self.features.reset();
+        if let Some(part) = &mut self.part {
+            part.reset();
+        }
         self.decoder.reset();
         if let Some(online) = &mut self.online {
             online.reset();
@@ -244,6 +244,9 @@ impl Segmenter {
                 &self.style_familiar[span.action][best],
                 self.style_scores[best],
             );
+        }
+        if !self.own_styles {
+            (style, style_confidence, style_familiarity) = self.part_style(span);
         }
         Segment {
             action: span.action,
@@ -353,7 +356,12 @@ impl Segmenter {
         self.frames = number + 1;
         self.previous.copy_from_slice(frame);
         self.filter.process(frame, &mut self.filtered);
-        if !self.features.process(&self.filtered, &mut self.row) {
+        let ready = self.features.process(&self.filtered, &mut self.row);
+        let slot = (self.decoder.frame() % self.capacity) as usize;
+        if let Some(part) = &mut self.part {
+            part.process(&self.filtered, ready, slot);
+        }
+        if !ready {
             return;
         }
         self.obs.clear();

@@ -17,6 +17,7 @@ pub fn segment(
     clip: &Clip,
     maps: &CanonicalMaps,
 ) -> Result<Vec<(Segment, f64)>, ClassifyError> {
+    let recognizer = recognizer.part_for(crate::recognizer::Method::KnnAbs);
     let knn = recognizer
         .knn
         .as_ref()

@@ -38,7 +38,7 @@ pub fn classes(model: &crate::recognizer::Recognizer) -> Value {
         .iter()
         .map(|a| {
             let styles: Vec<&str> = model
-                .styles
+                .style_classes()
                 .get(&a.name)
                 .map(|l| l.iter().map(|m| m.name.as_str()).collect())
                 .unwrap_or_default();

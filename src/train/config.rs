@@ -34,6 +34,10 @@ pub struct DataConfig {
     /// --train`, never read from a file).
     #[serde(skip)]
     pub fold: Option<crate::dataset::selection::Holdout>,
+    /// The clips to train on instead of any selection, hold-out or distractors (a style part
+    /// trains on its model's training clips; never read from a file).
+    #[serde(skip)]
+    pub given: Option<Vec<crate::dataset::selection::Selected>>,
 }
 
 fn one() -> u64 {
@@ -188,13 +192,31 @@ pub struct TrainConfig {
     /// Augmented copies of the training clips (omit: none).
     #[serde(default)]
     pub augment: Option<super::augment::AugmentConfig>,
+    /// A style part on features of its own (omit: the style models are this config's).
+    #[serde(default)]
+    pub styles: Option<StylesConfig>,
+}
+
+/// `[styles]`: where the style part's settings are.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StylesConfig {
+    /// The part's training config (a relative path: from the current directory).
+    pub config: PathBuf,
+    /// That config, read with this one ([`TrainConfig::read`]; see `train/style_part.rs`).
+    #[serde(skip)]
+    pub part: Option<Box<TrainConfig>>,
 }
 
 impl TrainConfig {
     /// Reads and validates a config file.
     pub fn read(path: &std::path::Path) -> Result<TrainConfig, ConfigError> {
-        let config: TrainConfig = config::read_toml(path)?;
-        config.validate(&path.display().to_string())?;
+        let mut config: TrainConfig = config::read_toml(path)?;
+        let origin = path.display().to_string();
+        if let Some(styles) = &mut config.styles {
+            styles.read_part(&origin)?;
+        }
+        config.validate(&origin)?;
         Ok(config)
     }
 
@@ -244,6 +266,9 @@ impl TrainConfig {
         }
         if let Some(a) = &self.augment {
             problems.extend(a.problems(p.features.kind.is_positional()));
+        }
+        if let Some(s) = &self.styles {
+            problems.extend(s.problems(self));
         }
         config::problems_to_result(origin, problems)
     }

@@ -93,10 +93,18 @@ pub(super) fn load(
         actions: clips,
         distractors,
         cuts,
-    } = config_clips(config, schemes)?;
-    let holdout = |clips| match &config.data.fold {
-        Some(fold) => fold.split(clips, config.data.seed),
-        None => split(clips, config.data.holdout, config.data.seed),
+    } = match &config.data.given {
+        Some(given) => ConfigClips {
+            actions: given.clone(),
+            distractors: Vec::new(),
+            cuts: Cuts::read(&config.data.cuts)?,
+        },
+        None => config_clips(config, schemes)?,
+    };
+    let holdout = |clips| match (&config.data.fold, &config.data.given) {
+        (_, Some(_)) => (clips, Vec::new()),
+        (Some(fold), None) => fold.split(clips, config.data.seed),
+        (None, None) => split(clips, config.data.holdout, config.data.seed),
     };
     let (train, hold) = holdout(clips);
     let (distractor_train, distractor_hold) = holdout(distractors);

@@ -25,6 +25,9 @@ pub enum TrainError {
          style) cell needs two clips or more)"
     )]
     NoFolds,
+    /// The style part's config could not be read.
+    #[error("styles.config: {0}")]
+    StylePart(#[from] crate::config::ConfigError),
     /// A class has no training clips.
     #[error("no training clips for {0}")]
     Empty(String),

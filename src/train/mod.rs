@@ -31,6 +31,7 @@ mod initial;
 mod jitter;
 pub mod knn;
 pub mod restyle;
+pub mod style_part;
 
 use action_columns::ActionColumns;
 pub use config::TrainConfig;
@@ -102,6 +103,7 @@ pub fn train(
     let others = Others::fit(config, &set, &z, &names, maps, &|done, total| {
         progress(jobs.len() + done, jobs.len() + total)
     })?;
+    let part = style_part::train(config, &set.train, maps, schemes, progress)?;
     let parts = info::Parts {
         narrow_seen: narrow.as_ref().map(ActionColumns::seen),
         jitter: jitter_variance.is_some(),
@@ -110,7 +112,7 @@ pub fn train(
         restyle_seconds: others.seconds[2],
         restyle_deltas: others.restyle.deltas.len(),
     };
-    let recognizer = Recognizer {
+    let mut recognizer = Recognizer {
         info: info::model_info(config, &set, &sequences, dim, &parts),
         preprocess: pre.clone(),
         columns: names,
@@ -122,7 +124,16 @@ pub fn train(
         forest: others.forest,
         restyle: others.restyle.deltas,
         restyle_forest: others.restyle.forest,
+        style_part: None,
     };
+    if let Some(mut part) = part {
+        // Re-stylisation works on the clip's rotations, not on features: it is the model's.
+        if recognizer.restyle.is_empty() {
+            recognizer.restyle = std::mem::take(&mut part.restyle);
+            recognizer.restyle_forest = part.restyle_forest.take();
+        }
+        recognizer.style_part = Some(Box::new(part));
+    }
     Ok((recognizer, summaries))
 }
 

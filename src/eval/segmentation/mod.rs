@@ -316,7 +316,7 @@ fn trial(
         found_style: hit.and_then(|g| {
             let action = &recognizer.actions[g.action - 1].name;
             g.style
-                .and_then(|i| recognizer.styles.get(action)?.get(i))
+                .and_then(|i| recognizer.style_classes().get(action)?.get(i))
                 .map(|m| m.name.clone())
         }),
         familiarity: hit.and_then(|g| g.familiarity),

@@ -53,6 +53,10 @@ pub struct ModelDocument {
     /// Each class's training clips scored by its model (version 4; older files have none).
     #[serde(default, skip_serializing_if = "TrainingScores::is_empty")]
     pub training_scores: TrainingScores,
+    /// The style part, a recogniser on its own features (version 5; see
+    /// [`mod@crate::recognizer::part`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub style_part: Option<Box<ModelDocument>>,
 }
 
 impl Recognizer {
@@ -91,6 +95,7 @@ impl Recognizer {
             restyle: self.restyle.clone(),
             restyle_forest: self.restyle_forest.as_ref().map(|f| f.to_params()),
             training_scores: TrainingScores::of(&self.actions, &self.styles),
+            style_part: self.style_part.as_ref().map(|p| Box::new(p.document())),
         }
     }
 
@@ -167,6 +172,10 @@ impl Recognizer {
             .map(|f| f.to_pose_forest())
             .transpose()
             .map_err(invalid)?;
+        let style_part = doc
+            .style_part
+            .map(|part| style_part(*part, &actions))
+            .transpose()?;
         Ok(Recognizer {
             restyle: doc.restyle,
             restyle_forest,
@@ -179,8 +188,33 @@ impl Recognizer {
             actions,
             styles,
             background,
+            style_part,
         })
     }
+}
+
+/// A style part from its stored form: a recogniser of its own, without a part of its own, whose
+/// style models are of `actions`' classes.
+fn style_part(
+    doc: ModelDocument,
+    actions: &[ClassModel],
+) -> Result<Box<Recognizer>, ModelFileError> {
+    let part = Recognizer::from_document(doc)
+        .map_err(|e| ModelFileError::Invalid(format!("style part: {e}")))?;
+    let invalid = |e: String| Err(ModelFileError::Invalid(format!("style part: {e}")));
+    if part.style_part.is_some() {
+        return invalid("it has a style part of its own".into());
+    }
+    if let Some(unknown) = part
+        .styles
+        .keys()
+        .find(|a| !actions.iter().any(|m| &m.name == *a))
+    {
+        return invalid(format!(
+            "it has styles of {unknown}, which is not an action of the model"
+        ));
+    }
+    Ok(Box::new(part))
 }
 
 impl TrainingScores {

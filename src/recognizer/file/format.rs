@@ -3,8 +3,9 @@
 pub(super) const MAGIC: &[u8; 8] = b"MOTIFMDL";
 /// The model file format this build writes. Version 2 added the optional nearest-neighbour
 /// references and neural forest, version 3 the optional style transfer networks, version 4 the
-/// training clips' scores (familiarity); files of versions 1 to 3 still load.
-pub const FORMAT_VERSION: u32 = 4;
+/// training clips' scores (familiarity), version 5 the optional style part; files of versions
+/// 1 to 4 still load.
+pub const FORMAT_VERSION: u32 = 5;
 /// The most a model file's body may expand to (the shipped default's is 8 MiB).
 pub const MAX_BODY: u64 = 512 << 20;
 /// The oldest format this build reads.

@@ -148,7 +148,7 @@ pub fn read_document_within(bytes: &[u8], limit: u64) -> Result<ModelDocument, M
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use std::collections::BTreeMap;
 
     use super::*;
@@ -159,7 +159,7 @@ mod tests {
     use crate::recognizer::params::Encoder;
     use crate::recognizer::{ClassModel, ModelInfo, PreprocessConfig};
 
-    fn recognizer() -> Recognizer {
+    pub(crate) fn recognizer() -> Recognizer {
         let hmm = |m: f64| {
             Hmm::new(
                 &[0.5, 0.5],
@@ -235,6 +235,7 @@ mod tests {
             }),
             restyle: Vec::new(),
             restyle_forest: None,
+            style_part: None,
         }
     }
 

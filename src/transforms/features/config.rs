@@ -24,6 +24,16 @@ pub enum FeatureKind {
 }
 
 impl FeatureKind {
+    /// The name in a config (`thesis`).
+    pub fn name(self) -> &'static str {
+        match self {
+            FeatureKind::Thesis => "thesis",
+            FeatureKind::Rotvec => "rotvec",
+            FeatureKind::Position => "position",
+            FeatureKind::Velocity => "velocity",
+        }
+    }
+
     /// Whether the features come from joint positions (forward kinematics, leg lengths).
     pub fn is_positional(self) -> bool {
         matches!(self, FeatureKind::Position | FeatureKind::Velocity)

@@ -1,0 +1,166 @@
+//! A model with a style part (`[styles]` in its training config): the action named on velocity
+//! features that any rig gives, the style on the thesis's features of the Bandai rig. Trained
+//! here on Bandai dataset-2 (needs `../shared`).
+
+mod common;
+
+use motif::clip::Clip;
+use motif::recognizer::Recognizer;
+use motif::segment::{Event, Segmenter, SegmenterConfig};
+use motif::skeleton::canonical::CanonicalMaps;
+
+const OUTER: &str = r#"
+name = "two-parts"
+[data]
+folders = ["DATA"]
+holdout = 0.2
+seed = 7
+[classes]
+styles = ["feminine", "masculine", "tired", "energetic", "young", "old", "neutral"]
+distractors = ["wave-both-hands", "bow", "punch", "kick"]
+[classes.actions]
+walk = ["walk"]
+run = ["run", "dash"]
+[preprocess]
+fps = 30
+filter = { type = "none" }
+zero_phase = false
+features = { kind = "velocity", joints = { list = ["left_foot", "right_foot"] } }
+[model]
+states = 8
+iterations = 20
+emission = { type = "gaussian", variance_floor = 0.01 }
+outlier = { spread = 10.0 }
+[styles]
+config = "PART"
+"#;
+
+const PART: &str = r#"
+name = "styles"
+[data]
+folders = ["DATA"]
+[classes]
+styles = ["feminine", "masculine", "tired", "energetic", "young", "old", "neutral"]
+[classes.actions]
+walk = ["walk"]
+run = ["run", "dash"]
+[preprocess]
+fps = 30
+filter = { type = "none" }
+zero_phase = false
+features = { kind = "thesis", joints = "all", heading = "hips" }
+[model]
+states = 8
+iterations = 20
+emission = { type = "gaussian", variance_floor = 0.01 }
+"#;
+
+/// The composite model, trained into `dir`.
+fn train(shared: &std::path::Path, dir: &std::path::Path) -> Recognizer {
+    let data = shared.join(
+        "bandai-namco-research-motiondataset/dataset/Bandai-Namco-Research-Motiondataset-2/data",
+    );
+    let part = dir.join("part.toml");
+    std::fs::write(&part, PART.replace("DATA", data.to_str().unwrap())).unwrap();
+    let outer = OUTER
+        .replace("DATA", data.to_str().unwrap())
+        .replace("PART", part.to_str().unwrap());
+    let config = dir.join("two-parts.toml");
+    std::fs::write(&config, outer).unwrap();
+    let model = dir.join("two-parts.motif");
+    common::motif_stdout(&[
+        "train",
+        "--config",
+        config.to_str().unwrap(),
+        "-o",
+        model.to_str().unwrap(),
+    ]);
+    Recognizer::load(&model).unwrap()
+}
+
+#[test]
+fn the_part_names_the_style_of_the_action_the_model_names_and_none_on_a_rig_it_refuses() {
+    let Some(shared) = common::shared_data() else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let model = train(&shared, dir.path());
+    let part = model.style_part.as_deref().expect("a style part");
+    assert_eq!(part.preprocess.features.kind.name(), "thesis");
+    assert_eq!(model.preprocess.features.kind.name(), "velocity");
+    let maps = CanonicalMaps::builtin();
+
+    // Held-out Bandai takes: wherever the part alone names the same action as the model, the
+    // model's style is the part's own choice among that action's styles.
+    let data = shared.join(
+        "bandai-namco-research-motiondataset/dataset/Bandai-Namco-Research-Motiondataset-2/data",
+    );
+    let held: Vec<std::path::PathBuf> = model
+        .info
+        .validation_files
+        .iter()
+        .map(|f| data.join(f))
+        .collect();
+    assert!(held.len() >= 40, "{} held out", held.len());
+    let mut agreed = 0;
+    for path in held.iter().take(40) {
+        let clip = Clip::read(path).unwrap();
+        let c = model.classify(&clip, &maps).unwrap();
+        let own = part.classify(&clip, &maps).unwrap();
+        assert!(c.style.is_some() && c.style_refused.is_none(), "{path:?}");
+        if own.action == c.action {
+            agreed += 1;
+            assert_eq!(c.style, own.style, "{path:?}");
+            assert_eq!(c.style_scores, own.style_scores, "{path:?}");
+        }
+    }
+    assert!(agreed >= 30, "the part agreed on {agreed} of 40 actions");
+
+    // Xia's skeleton: the velocity features accept it, the thesis features do not (its Euler
+    // channels come in another order). The action is named; the style is not, and why is said.
+    let xia = shared.join("xia2015-style-cmu-skeleton");
+    let xia_files = common::bvh_files(&xia);
+    let clip = Clip::read(xia_files.first().unwrap()).unwrap();
+    assert!(part.classify(&clip, &maps).is_err(), "the part refuses Xia");
+    let c = model.classify(&clip, &maps).unwrap();
+    assert_eq!(c.style, None);
+    let why = c.style_refused.expect("the reason");
+    assert!(why.contains("columns"), "{why}");
+
+    // Live: on the Bandai rig the segments' styles are the part's; on Xia's there are none.
+    let walk = held
+        .iter()
+        .find(|p| p.to_string_lossy().contains("_walk_"))
+        .unwrap();
+    let bandai = Clip::read(walk).unwrap();
+    let mut segmenter =
+        Segmenter::new(&model, &bandai.skeleton, &maps, SegmenterConfig::default()).unwrap();
+    let names: Vec<&str> = part.styles["walk"]
+        .iter()
+        .map(|m| m.name.as_str())
+        .collect();
+    let walk_index = 1 + model.actions.iter().position(|a| a.name == "walk").unwrap();
+    assert_eq!(segmenter.style_scores(walk_index).len(), names.len());
+    let mut styles = Vec::new();
+    let mut take = |s: &Segmenter, e: Event| {
+        if let Event::Segment(seg) = e {
+            let style = seg.style.map(|i| s.style_name(seg.action, i).to_string());
+            styles.push((s.action_name(seg.action).to_string(), style));
+        }
+    };
+    for frame in bandai.motion.frames() {
+        segmenter.process(frame, &mut take);
+    }
+    segmenter.flush(&mut take);
+    assert!(!styles.is_empty(), "no segment in {walk:?}");
+    for (_, style) in &styles {
+        let style = style.as_deref().expect("a style");
+        assert!(names.contains(&style), "{style} is not one of {names:?}");
+    }
+    let segmenter =
+        Segmenter::new(&model, &clip.skeleton, &maps, SegmenterConfig::default()).unwrap();
+    assert!(
+        segmenter.style_scores(walk_index).is_empty(),
+        "no styles on Xia"
+    );
+}
