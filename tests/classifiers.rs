@@ -191,7 +191,7 @@ fn nearest_neighbour_segmentation_is_as_documented_and_ranks_as_in_the_thesis() 
 
 /// The marker model (position features, for `/motif/markers` performers) on the default model's
 /// 82 held-out takes, as `docs/RESULTS.md` states ("The marker model"): 97.56% action / 96.34%
-/// style; on the segmentation protocol 82/82 detected, start / end errors 1.89 / 1.30 frames
+/// style with the hierarchy (`--method hmm`); on the segmentation protocol 82/82 detected, start / end errors 1.89 / 1.30 frames
 /// (within 0.005), 0 false segments and 1 extra segment.
 #[test]
 fn marker_model_figures_are_as_documented() {
@@ -207,6 +207,8 @@ fn marker_model_figures_are_as_documented() {
         "--data",
         data.to_str().unwrap(),
         "--validation",
+        "--method",
+        "hmm",
         "--json",
     ]);
     let clips = classified["clips"].as_u64().unwrap() as usize;

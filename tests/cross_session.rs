@@ -50,6 +50,8 @@ fn train_and_score(config: &str, data: &Path) -> (u64, u64, u64, Value) {
         model,
         "--data",
         d1.to_str().unwrap(),
+        "--method",
+        "hmm",
         "--json",
     ]))
     .unwrap();

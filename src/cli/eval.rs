@@ -267,9 +267,9 @@ pub struct EvalArgs {
     /// The full report as JSON.
     #[arg(long)]
     json: bool,
-    /// The classifiers to evaluate, comma-separated (default: hmm); each gets its table, then
-    /// a comparison.
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "hmm")]
+    /// The classifiers to evaluate, comma-separated (default: hmm-joint); each gets its table,
+    /// then a comparison.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "hmm-joint")]
     method: Vec<MethodArg>,
     /// For the nearest-neighbour methods: the thesis's greedy extension (the nearest
     /// test-reference pair of all decided first, both set aside, and again).

@@ -90,8 +90,9 @@ pub struct ClassifyArgs {
     /// One JSON object per file.
     #[arg(long)]
     json: bool,
-    /// The classifier (the model must carry it: `motif model show` lists them).
-    #[arg(long, value_enum, default_value = "hmm")]
+    /// The classifier (the model must carry it: `motif model show` lists them). The default,
+    /// `hmm-joint`, names the action by the best of its own model and its style models.
+    #[arg(long, value_enum, default_value = "hmm-joint")]
     method: MethodArg,
     #[command(flatten)]
     extra: ConfigArgs,
