@@ -91,6 +91,9 @@ pub struct Recognizer {
     /// The style part ([`mod@part`]): a recogniser on features of its own whose style models
     /// name the style once this one has named the action (None: this one's style models do).
     pub style_part: Option<Box<Recognizer>>,
+    /// What the segmenter's enter, exit and switch log-probabilities are multiplied by for
+    /// this model (training config `model.penalty_scale`; 1 in files without it).
+    pub penalty_scale: f64,
 }
 
 /// Which classifier decides.
@@ -487,6 +490,7 @@ mod tests {
             restyle: Vec::new(),
             restyle_forest: None,
             style_part: None,
+            penalty_scale: 1.0,
         }
         .classify_observations(&[0.0]);
         assert_eq!(c.familiarity, Some(0.75));

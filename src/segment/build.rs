@@ -147,6 +147,7 @@ impl Segmenter {
         config: SegmenterConfig,
     ) -> Result<Segmenter, SegmentError> {
         let (background, features, filter) = Self::parts(recognizer, skeleton, maps)?;
+        let config = config.scaled(recognizer.penalty_scale);
         let pre = &recognizer.preprocess;
         let m = Models::of(recognizer, background, &config);
         let (paths, decoder) = m.decoder(&config, pre.fps);

@@ -57,6 +57,17 @@ fn bridge_default() -> f64 {
     0.25
 }
 
+impl SegmenterConfig {
+    /// These settings with the enter, exit and switch log-probabilities multiplied by `scale`
+    /// (a model's [`penalty_scale`](crate::recognizer::Recognizer::penalty_scale)).
+    pub fn scaled(mut self, scale: f64) -> SegmenterConfig {
+        self.enter_log_prob *= scale;
+        self.exit_log_prob *= scale;
+        self.switch_log_prob *= scale;
+        self
+    }
+}
+
 impl Default for SegmenterConfig {
     /// Entering costs e^-40 and leaving e^-150 (leaving dearer, so a slow walk is not cut into
     /// pieces at its pauses), chosen on the tuning streams of `tests/segment_stream.rs`;
@@ -187,5 +198,25 @@ impl std::ops::AddAssign for InputCounts {
         self.out_of_range += other.out_of_range;
         self.decoder_resets += other.decoder_resets;
         self.repeated += other.repeated;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scaling_changes_the_three_penalties_and_nothing_else() {
+        let d = SegmenterConfig::default();
+        let s = d.scaled(0.25);
+        assert_eq!(
+            (s.enter_log_prob, s.exit_log_prob, s.switch_log_prob),
+            (
+                d.enter_log_prob / 4.0,
+                d.exit_log_prob / 4.0,
+                d.switch_log_prob / 4.0
+            )
+        );
+        assert_eq!(s.scaled(4.0), d);
     }
 }

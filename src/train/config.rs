@@ -143,6 +143,33 @@ pub struct ModelConfig {
     /// ([`crate::model::hmm::Hmm::add_variance`], `train::jitter`).
     #[serde(default)]
     pub jitter: Option<f64>,
+    /// What the background model is trained on: `all` motion (the actions' clips and the
+    /// distractors, the thesis's normalising model) or the `distractors` alone, so that broad
+    /// action models (a high variance floor) are not out-scored on their own motion by a
+    /// background that has learnt it too.
+    #[serde(default)]
+    pub background_of: BackgroundOf,
+    /// What the segmenter's enter, exit and switch log-probabilities are multiplied by for
+    /// this model (stored in it; default 1). The defaults suit the default model's 71 feature
+    /// columns; a model over a few columns gains far fewer nats per frame from the right
+    /// action, so at full strength they keep its short actions in the background.
+    #[serde(default = "unit_scale")]
+    pub penalty_scale: f64,
+}
+
+fn unit_scale() -> f64 {
+    1.0
+}
+
+/// What the background model learns (`model.background_of`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BackgroundOf {
+    /// The actions' clips and the distractors.
+    #[default]
+    All,
+    /// The distractors alone.
+    Distractors,
 }
 
 /// The background model's outlier state ([`crate::model::hmm::Hmm::with_outlier_state`]): it
@@ -294,6 +321,10 @@ impl ModelConfig {
         };
         let m = self;
         check(m.states >= 1, "model.states must be at least 1");
+        check(
+            m.penalty_scale > 0.0 && m.penalty_scale.is_finite(),
+            "model.penalty_scale must be positive",
+        );
         check(m.iterations >= 1, "model.iterations must be at least 1");
         if let Some(o) = m.outlier {
             check(

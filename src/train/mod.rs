@@ -91,7 +91,11 @@ pub fn train(
     let background = if set.distractor_rows.is_empty() {
         None
     } else {
-        let data: Vec<Vec<f64>> = sequences
+        let actions = match config.model.background_of {
+            config::BackgroundOf::All => sequences.as_slice(),
+            config::BackgroundOf::Distractors => &[],
+        };
+        let data: Vec<Vec<f64>> = actions
             .iter()
             .map(|(_, _, seq)| seq.clone())
             .chain(set.distractor_rows.iter().map(|(_, r, _)| encode(r)))
@@ -125,6 +129,7 @@ pub fn train(
         restyle: others.restyle.deltas,
         restyle_forest: others.restyle.forest,
         style_part: None,
+        penalty_scale: config.model.penalty_scale,
     };
     if let Some(mut part) = part {
         // Re-stylisation works on the clip's rotations, not on features: it is the model's.

@@ -57,6 +57,17 @@ pub struct ModelDocument {
     /// [`mod@crate::recognizer::part`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub style_part: Option<Box<ModelDocument>>,
+    /// The segmenter's penalty scale ([`Recognizer::penalty_scale`]; version 5, 1 if absent).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub penalty_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
 }
 
 impl Recognizer {
@@ -96,6 +107,7 @@ impl Recognizer {
             restyle_forest: self.restyle_forest.as_ref().map(|f| f.to_params()),
             training_scores: TrainingScores::of(&self.actions, &self.styles),
             style_part: self.style_part.as_ref().map(|p| Box::new(p.document())),
+            penalty_scale: self.penalty_scale,
         }
     }
 
@@ -172,6 +184,12 @@ impl Recognizer {
             .map(|f| f.to_pose_forest())
             .transpose()
             .map_err(invalid)?;
+        if !(doc.penalty_scale > 0.0 && doc.penalty_scale.is_finite()) {
+            return Err(invalid(format!(
+                "penalty_scale {} is not a positive number",
+                doc.penalty_scale
+            )));
+        }
         let style_part = doc
             .style_part
             .map(|part| style_part(*part, &actions))
@@ -189,6 +207,7 @@ impl Recognizer {
             styles,
             background,
             style_part,
+            penalty_scale: doc.penalty_scale,
         })
     }
 }

@@ -236,6 +236,7 @@ pub(crate) mod tests {
             restyle: Vec::new(),
             restyle_forest: None,
             style_part: None,
+            penalty_scale: 1.0,
         }
     }
 
@@ -260,6 +261,23 @@ pub(crate) mod tests {
         out.extend(crc32fast::hash(&body).to_le_bytes());
         out.extend(body);
         out
+    }
+
+    #[test]
+    fn the_penalty_scale_is_kept_and_checked() {
+        let mut r = recognizer();
+        r.penalty_scale = 0.25;
+        let back = Recognizer::read_from(&bytes(&r)).unwrap();
+        assert_eq!(back.penalty_scale, 0.25);
+        let json = serde_json::to_value(recognizer().document()).unwrap();
+        assert!(json.get("penalty_scale").is_none(), "1 is not written");
+        for bad in [0.0, -1.0] {
+            let mut doc = serde_json::to_value(r.document()).unwrap();
+            doc["penalty_scale"] = bad.into();
+            let body = serde_json::to_vec(&doc).unwrap();
+            let err = Recognizer::read_from(&framed_as(FORMAT_VERSION, &body)).unwrap_err();
+            assert!(err.to_string().contains("penalty_scale"), "{err}");
+        }
     }
 
     #[test]
