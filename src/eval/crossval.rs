@@ -128,12 +128,23 @@ pub fn cross_validate(
     let mut base = config.clone();
     // Classification needs neither the background nor the style differences.
     base.classes.distractors.clear();
-    base.restyle = None;
-    if !methods.iter().any(|m| m.metric().is_some()) {
-        base.knn = None;
-    }
-    if !methods.contains(&Method::Forest) {
-        base.forest = None;
+    let (knn, forest) = (
+        methods.iter().any(|m| m.metric().is_some()),
+        methods.contains(&Method::Forest),
+    );
+    let trim = |c: &mut TrainConfig| {
+        c.restyle = None;
+        if !knn {
+            c.knn = None;
+        }
+        if !forest {
+            c.forest = None;
+        }
+    };
+    trim(&mut base);
+    // A style part the same: it holds the classifiers of its features.
+    if let Some(part) = base.styles.as_mut().and_then(|s| s.part.as_deref_mut()) {
+        trim(part);
     }
     let clips = crate::train::config_clips(&base, schemes)?.actions;
     let mut folds = Vec::new();

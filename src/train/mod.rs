@@ -8,7 +8,9 @@
 //!
 //! With `model.action_joints` the action models are trained on those joints' columns only
 //! and then widened to every column (`train/action_columns.rs`); the style and background models
-//! always see every column.
+//! always see every column. The background learns every clip, or with `model.background_of =
+//! "distractors"` the distractors alone. With `[styles]` a style part is trained after the rest,
+//! on its own features, from the training clips in its styles (`style_part`).
 
 //!
 //! `train` is the orchestration: the clips (`data`) → the encoder (`encoder`) → each part

@@ -81,6 +81,9 @@ pub fn cross_validate(
     let mut base = config.clone();
     // Online segmentation needs the HMMs and the background only.
     (base.knn, base.forest, base.restyle) = (None, None, None);
+    if let Some(part) = base.styles.as_mut().and_then(|s| s.part.as_deref_mut()) {
+        (part.knn, part.forest, part.restyle) = (None, None, None);
+    }
     if base.classes.distractors.is_empty() {
         return Err(TrainError::Empty(
             "distractors in the config (segmentation needs a background model)".into(),
