@@ -68,13 +68,20 @@ fn train(shared: &std::path::Path, dir: &std::path::Path) -> Recognizer {
     let config = dir.join("two-parts.toml");
     std::fs::write(&config, outer).unwrap();
     let model = dir.join("two-parts.motif");
-    common::motif_stdout(&[
+    let out = common::motif_stdout(&[
         "train",
         "--config",
         config.to_str().unwrap(),
         "-o",
         model.to_str().unwrap(),
     ]);
+    // The part's models are listed with the model's, and counted.
+    let out = String::from_utf8(out).unwrap();
+    assert!(out.contains("\npart:walk/tired "), "{out}");
+    assert!(
+        out.contains("33 models from"),
+        "2 actions, 14 styles, the background, the part's 16: {out}"
+    );
     Recognizer::load(&model).unwrap()
 }
 

@@ -20,7 +20,7 @@ use crate::recognizer::{ClassModel, per_frame_score};
 /// A model's training outcome, for the summary table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelSummary {
-    /// `walk` or `walk/tired`.
+    /// `walk` or `walk/tired` (`part:walk/tired` for a style part's).
     pub name: String,
     /// Training sequences.
     pub sequences: usize,

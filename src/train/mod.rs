@@ -133,7 +133,8 @@ pub fn train(
         style_part: None,
         penalty_scale: config.model.penalty_scale,
     };
-    if let Some(mut part) = part {
+    if let Some((mut part, part_summaries)) = part {
+        summaries.extend(part_summaries);
         // Re-stylisation works on the clip's rotations, not on features: it is the model's.
         if recognizer.restyle.is_empty() {
             recognizer.restyle = std::mem::take(&mut part.restyle);

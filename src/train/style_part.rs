@@ -65,15 +65,15 @@ impl StylesConfig {
     }
 }
 
-/// The style part of `config`, trained on the clips of `train` in the part's styles; `None`
-/// when the config has no `[styles]`.
+/// The style part of `config`, trained on the clips of `train` in the part's styles, with its
+/// models' summaries (named `part:walk/tired`); `None` when the config has no `[styles]`.
 pub(super) fn train(
     config: &TrainConfig,
     train: &[Selected],
     maps: &CanonicalMaps,
     schemes: &LabelSchemes,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Option<Recognizer>, TrainError> {
+) -> Result<Option<(Recognizer, Vec<super::ModelSummary>)>, TrainError> {
     let Some(styles) = &config.styles else {
         return Ok(None);
     };
@@ -93,8 +93,11 @@ pub(super) fn train(
         .retain(|action, _| clips.iter().any(|s| &s.action == action));
     part.classes.distractors.clear();
     part.data.given = Some(clips);
-    let (recognizer, _) = super::train(&part, maps, schemes, progress)?;
-    Ok(Some(recognizer))
+    let (recognizer, mut summaries) = super::train(&part, maps, schemes, progress)?;
+    for s in &mut summaries {
+        s.name = format!("part:{}", s.name);
+    }
+    Ok(Some((recognizer, summaries)))
 }
 
 #[cfg(test)]
