@@ -149,6 +149,32 @@ fn per_frame_paths_allocate_nothing_after_build() {
         counts.bridged > 0 && counts.gaps > 0 && counts.out_of_order > 0,
         "{counts:?}"
     );
+    // A model with a style part (here the default model as its own part): the part's features
+    // and ring per frame, its styles at each decision.
+    let mut two_parts = model.clone();
+    two_parts.style_part = Some(Box::new(model.clone()));
+    let mut segmenter = motif::segment::Segmenter::new(
+        &two_parts,
+        &clip.skeleton,
+        &CanonicalMaps::builtin(),
+        config,
+    )
+    .unwrap();
+    let mut styled = 0;
+    let n = allocations(|| {
+        for _ in 0..2 {
+            for frame in clip.motion.frames() {
+                segmenter.process(frame, |_, e| {
+                    styled += usize::from(
+                        matches!(e, motif::segment::Event::Segment(s) if s.style.is_some()),
+                    );
+                });
+            }
+        }
+        segmenter.flush(|_, _| {});
+    });
+    assert_eq!(n, 0, "segmenter with a style part");
+    assert!(styled >= 1, "no styled segment");
 
     let fk = ForwardKinematics::new(&clip.skeleton);
     let mut pose = fk.new_pose();
