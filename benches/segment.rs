@@ -40,6 +40,24 @@ fn segment(c: &mut Criterion) {
             }
         })
     });
+    // The cost of a style part: the default model as its own part, so every frame's features
+    // are computed twice and each decision's styles are scored on the part's ring.
+    let mut two_parts = model.clone();
+    two_parts.style_part = Some(Box::new(model.clone()));
+    let mut with_part = Segmenter::new(
+        &two_parts,
+        &clip.skeleton,
+        &maps,
+        SegmenterConfig::default(),
+    )
+    .unwrap();
+    group.bench_function("online_segmenter_with_style_part", |b| {
+        b.iter(|| {
+            for frame in clip.motion.frames() {
+                with_part.process(black_box(frame), |_, _| events += 1);
+            }
+        })
+    });
     let mut action_only = Segmenter::new(
         &model,
         &clip.skeleton,
