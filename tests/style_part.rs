@@ -133,6 +133,18 @@ fn the_part_names_the_style_of_the_action_the_model_names_and_none_on_a_rig_it_r
     assert_eq!(c.style, None);
     let why = c.style_refused.expect("the reason");
     assert!(why.contains("columns"), "{why}");
+    let file = dir.path().join("two-parts.motif");
+    let text = common::motif_stdout(&[
+        "classify",
+        "--model",
+        file.to_str().unwrap(),
+        xia_files[0].to_str().unwrap(),
+    ]);
+    let text = String::from_utf8(text).unwrap();
+    assert!(
+        text.contains("no style: the style part's features"),
+        "{text}"
+    );
 
     // Live: on the Bandai rig the segments' styles are the part's; on Xia's there are none.
     let walk = held

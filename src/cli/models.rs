@@ -124,14 +124,22 @@ pub fn classify(args: &ClassifyArgs) -> anyhow::Result<bool> {
                     .map(|o| o.insert("file".into(), shown.clone().into()));
                 println!("{}", serde_json::to_string(&value)?);
             }
-            Ok(c) => println!(
-                "{shown}: {} ({:.0}%), style {} ({:.0}%){}",
-                c.action,
-                100.0 * c.confidence,
-                c.style.as_deref().unwrap_or("-"),
-                100.0 * c.style_confidence.unwrap_or(0.0),
-                familiarity_note(&c)
-            ),
+            Ok(c) => match &c.style_refused {
+                Some(why) => println!(
+                    "{shown}: {} ({:.0}%), no style: {why}{}",
+                    c.action,
+                    100.0 * c.confidence,
+                    familiarity_note(&c)
+                ),
+                None => println!(
+                    "{shown}: {} ({:.0}%), style {} ({:.0}%){}",
+                    c.action,
+                    100.0 * c.confidence,
+                    c.style.as_deref().unwrap_or("-"),
+                    100.0 * c.style_confidence.unwrap_or(0.0),
+                    familiarity_note(&c)
+                ),
+            },
         }
     }
     Ok(all_ok)
