@@ -361,14 +361,7 @@ impl Recognizer {
     pub fn methods(&self) -> Vec<Method> {
         Method::ALL
             .into_iter()
-            .filter(|&m| {
-                let r = self.part_for(m);
-                match m {
-                    Method::Hmm | Method::HmmJoint => true,
-                    Method::Forest => r.forest.is_some(),
-                    _ => r.knn.is_some(),
-                }
-            })
+            .filter(|&m| self.part_for(m).holds(m))
             .collect()
     }
 

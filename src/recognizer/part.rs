@@ -32,14 +32,18 @@ impl Recognizer {
     /// The recogniser that holds `method`'s classifier: this one, or its style part when only
     /// the part has it (nearest neighbour and the forest of a model with a style part).
     pub fn part_for(&self, method: Method) -> &Recognizer {
-        let has = |r: &Recognizer| match method {
-            Method::Hmm | Method::HmmJoint => true,
-            Method::Forest => r.forest.is_some(),
-            _ => r.knn.is_some(),
-        };
         match &self.style_part {
-            Some(part) if !has(self) && has(part) => part,
+            Some(part) if !self.holds(method) && part.holds(method) => part,
             _ => self,
+        }
+    }
+
+    /// Whether this recogniser itself holds `method`'s classifier.
+    pub(super) fn holds(&self, method: Method) -> bool {
+        match method {
+            Method::Hmm | Method::HmmJoint => true,
+            Method::Forest => self.forest.is_some(),
+            _ => self.knn.is_some(),
         }
     }
 
