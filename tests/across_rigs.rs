@@ -14,9 +14,9 @@ use motif::dataset::labels::LabelSchemes;
 use motif::dataset::selection::{NO_STYLE, select};
 use motif::skeleton::canonical::CanonicalMaps;
 use motif::transforms::features::{FeatureConfig, FeatureExtractor, FeatureKind, JointSelection};
-use serde_json::Value;
 
 use common::features::{feature_rows, replay};
+use common::verdicts::{joint_report, per_action};
 
 /// Every cut of `config/cuts/cmu-jumps.csv` is a jump: the hips rise more than 0.15 leg
 /// lengths above where the cut starts, and come down again as far.
@@ -76,39 +76,6 @@ fn the_cmu_jump_cuts_are_ten_jumps_of_take_001_01() {
             "{}: rise {rise:.2}, fall {end:.2}",
             s.name()
         );
-    }
-}
-
-fn per_action(report: &Value) -> BTreeMap<String, (usize, usize)> {
-    let mut out: BTreeMap<String, (usize, usize)> = BTreeMap::new();
-    for v in report["verdicts"].as_array().unwrap() {
-        let e = out
-            .entry(v["action"].as_str().unwrap().to_string())
-            .or_default();
-        e.1 += 1;
-        e.0 += usize::from(v["action"] == v["predicted_action"]);
-    }
-    out
-}
-
-fn joint_report(model: &str, data: &str, extra: &[&str]) -> Value {
-    let mut args = vec![
-        "eval",
-        "classify",
-        "--model",
-        model,
-        "--data",
-        data,
-        "--method",
-        "hmm-joint",
-        "--json",
-    ];
-    args.extend(extra);
-    let out = common::motif_stdout(&args);
-    let value: Value = serde_json::from_slice(&out).unwrap();
-    match value {
-        Value::Array(mut reports) => reports.remove(0),
-        report => report,
     }
 }
 

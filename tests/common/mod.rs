@@ -12,6 +12,7 @@ pub mod engine;
 pub mod features;
 pub mod figures;
 pub mod target;
+pub mod verdicts;
 
 use std::path::{Path, PathBuf};
 
