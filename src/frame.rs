@@ -71,6 +71,15 @@ impl Motion {
         })
     }
 
+    /// No frames of `channels` channels, at 120 fps.
+    pub fn empty(channels: usize) -> Motion {
+        Motion {
+            frame_time: 1.0 / 120.0,
+            channels,
+            values: Vec::new(),
+        }
+    }
+
     /// Seconds between frames.
     pub fn frame_time(&self) -> f64 {
         self.frame_time

@@ -179,6 +179,10 @@ pub struct ReplayArgs {
     /// The engine config for an in-process replay.
     #[arg(long, value_name = "FILE", default_value = DEFAULT_CONFIG)]
     config: PathBuf,
+    /// Send the file's hierarchy (`/motif/skeleton`, as BVH text) before the first frame and
+    /// again every second, for an engine whose config does not name this skeleton.
+    #[arg(long)]
+    send_skeleton: bool,
 }
 
 /// The frames to play, at `fps` (or the file's rate).
@@ -207,7 +211,15 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
         return replay_recording(args, &sidecar);
     }
     let (motion, fps) = frames(&args.file, Some(args.fps.unwrap_or(120.0)))?;
-    let markers = motif::engine::markers::is_marker_skeleton(&Clip::read(&args.file)?.skeleton);
+    let skeleton = Clip::read(&args.file)?.skeleton;
+    let markers = motif::engine::markers::is_marker_skeleton(&skeleton);
+    // The hierarchy's datagram, and every how many frames it goes again.
+    let hierarchy = args.send_skeleton.then(|| {
+        let text = motif::clip::hierarchy::bvh_text(&skeleton);
+        let every = fps.round().max(1.0) as u64;
+        (osc::encode_skeleton(&args.performer, &text), every)
+    });
+    let due = |n: u64| hierarchy.as_ref().filter(|(_, every)| n % every == 0);
     match args.to {
         Some(to) => {
             let bind = if to.ip().is_loopback() {
@@ -216,7 +228,12 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
                 "0.0.0.0:0"
             };
             let socket = UdpSocket::bind(bind)?;
+            let mut count = 0;
             let (sent, late) = play(&motion, fps, args.speed, args.repeat, &mut |n, f, t| {
+                if let Some((datagram, _)) = due(count) {
+                    socket.send_to(datagram, to)?;
+                }
+                count += 1;
                 let bytes = if markers {
                     osc::encode_markers(&args.performer, n, f, Some(t))
                 } else {
@@ -230,15 +247,15 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
             );
             Ok(())
         }
-        None => in_process(
-            &args.config,
-            &motion,
-            fps,
-            args.speed,
-            args.repeat,
-            &args.performer,
-            markers,
-        ),
+        None => {
+            let config = load_config(&args.config)?;
+            let mut engine = engine(&config)?;
+            if let Some((datagram, _)) = &hierarchy {
+                engine.datagram(datagram);
+            }
+            let replay = (fps, args.speed, args.repeat);
+            in_process(engine, &motion, replay, &args.performer, markers)
+        }
     }
 }
 
@@ -318,17 +335,14 @@ fn replay_recording(args: &ReplayArgs, sidecar: &Path) -> anyhow::Result<()> {
 }
 
 /// Replays into an engine in this process; events go to the config's sink as they happen.
+/// Plays `motion` into an engine in this process at `(fps, speed, repeat)`.
 fn in_process(
-    config: &Path,
+    mut engine: Engine,
     motion: &Motion,
-    fps: f64,
-    speed: f64,
-    repeat: bool,
+    (fps, speed, repeat): (f64, f64, bool),
     performer: &str,
     markers: bool,
 ) -> anyhow::Result<()> {
-    let config = load_config(config)?;
-    let mut engine = engine(&config)?;
     play(motion, fps, speed, repeat, &mut |number, frame, t| {
         engine.push(FrameRef::decoded(
             performer,

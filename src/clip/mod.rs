@@ -7,6 +7,7 @@
 
 pub mod acclaim;
 mod error;
+pub mod hierarchy;
 mod span;
 mod text;
 

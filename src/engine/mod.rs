@@ -31,6 +31,8 @@ mod plan;
 pub mod pool;
 mod retire;
 pub mod run;
+mod skeletons;
+mod vicon_in;
 mod worker;
 
 use std::collections::{BTreeMap, HashMap};
@@ -47,7 +49,6 @@ use crate::segment::SegmenterConfig;
 use crate::sinks::recording::Recordings;
 use crate::sinks::{record, restyled, start, ws};
 use crate::skeleton::canonical::CanonicalMaps;
-use crate::sources::vicon;
 use config::EngineConfig;
 use crossbeam_channel::{Sender, bounded};
 pub use error::EngineError;
@@ -69,16 +70,6 @@ struct Handle {
     last: f64,
 }
 
-/// The Vicon source as the engine reads it.
-struct ViconSource {
-    mapper: vicon::ViconMapper,
-    performer: String,
-    /// Whether the performer takes markers.
-    markers: bool,
-    /// The frame being mapped (reused).
-    frame: Vec<f64>,
-}
-
 /// What the engine saw, reported at the end.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Report {
@@ -94,6 +85,8 @@ pub struct Report {
     pub source_errors: u64,
     /// Performers retired after `limits.performer_idle_s` without a frame.
     pub retired: u64,
+    /// Skeletons taken over the wire that changed a performer's.
+    pub skeletons: u64,
 }
 
 /// The engine: routes frames to performer pipelines and their events to the sink.
@@ -119,7 +112,9 @@ pub struct Engine {
     /// The WebSocket subscribers, when configured.
     hub: Option<Arc<ws::Hub>>,
     /// The Vicon source's mapper, performer and scratch frame.
-    vicon: Option<ViconSource>,
+    vicon: Option<vicon_in::ViconSource>,
+    /// Skeletons performers sent over the wire ([`skeletons`]), by performer.
+    wire_skeletons: HashMap<String, crate::skeleton::Skeleton>,
     /// Where style requests go.
     controls: Arc<controls::Controls>,
     /// The recordings' file stems given out so far.
@@ -163,24 +158,11 @@ impl Engine {
             metrics: started.metrics,
             hub: started.hub,
             vicon: None,
+            wire_skeletons: HashMap::new(),
             controls,
             stems: record::Stems::default(),
         };
-        if let Some(v) = engine.config.vicon.clone() {
-            let plan = engine.plans.of(&v.performer);
-            let (skeleton, maps, is_markers) = (&plan.skeleton, &plan.maps, plan.markers);
-            let mapper = vicon::ViconMapper::new(skeleton, &v.objects, v.units_per_mm, maps)
-                .map_err(|message| EngineError::Pipeline {
-                    performer: v.performer.clone(),
-                    message,
-                })?;
-            engine.vicon = Some(ViconSource {
-                mapper,
-                performer: v.performer.clone(),
-                markers: is_markers,
-                frame: Vec::new(),
-            });
-        }
+        engine.vicon = vicon_in::ViconSource::of(&engine.config, &engine.plans)?;
         let declared: Vec<String> = engine
             .config
             .performers
@@ -203,7 +185,10 @@ impl Engine {
             performer: name.to_string(),
             message,
         };
-        let plan = self.plans.of(name).clone();
+        let mut plan = self.plans.of(name).clone();
+        if let Some(s) = self.wire_skeletons.get(name) {
+            plan.skeleton = s.clone();
+        }
         let (skeleton, is_markers) = (plan.skeleton.clone(), plan.markers);
         let model_fps = plan.model.preprocess.fps;
         let mut pipeline = Pipeline::new(
@@ -392,6 +377,7 @@ impl Engine {
         osc::decode_with(bytes, self.config.limits.max_datagram, |part| match part {
             Part::Rejected(r) => self.reject(r),
             Part::Frame(f) => self.push(f),
+            Part::Skeleton(s) => self.wire_skeleton(s),
             Part::Style(s) => {
                 if let Err(e) = self.controls.send(s) {
                     tracing::warn!("style request: {e}");
@@ -413,21 +399,9 @@ impl Engine {
         let Some(mut source) = self.vicon.take() else {
             return;
         };
-        match crate::codec::vicon::decode(bytes) {
-            Err(e) => self.count_rejection(e.name()),
-            Ok(packet) => {
-                if source.mapper.frame(&packet, &mut source.frame) == 0 {
-                    self.count_rejection("vicon_no_mapped_object");
-                } else {
-                    self.push(FrameRef::decoded(
-                        &source.performer,
-                        u64::from(packet.frame_number),
-                        &source.frame,
-                        None,
-                        source.markers,
-                    ));
-                }
-            }
+        match source.read(bytes) {
+            Err(reason) => self.count_rejection(reason),
+            Ok(frame) => self.push(frame),
         }
         self.vicon = Some(source);
     }
@@ -480,6 +454,7 @@ impl Engine {
                 rejected: r.rejected.clone(),
                 source_errors: r.source_errors,
                 retired: r.retired,
+                skeletons: r.skeletons,
             }));
         }
         if let Some(sink) = self.sink.take() {

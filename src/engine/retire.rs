@@ -19,17 +19,24 @@ impl Engine {
             .map(|(name, _)| name.clone())
             .collect();
         for name in gone {
-            let Some(handle) = self.performers.remove(&name) else {
-                continue;
-            };
-            self.controls.unregister(&name);
-            // Returns once its worker has taken every queued frame and finished it.
-            handle.waker.close();
-            if let Ok(mut metrics) = self.metrics.performers.lock() {
-                metrics.remove(&name);
+            if self.retire(&name) {
+                self.report.retired += 1;
+                tracing::info!(performer = %name, "retired after {idle} s without a frame");
             }
-            self.report.retired += 1;
-            tracing::info!(performer = %name, "retired after {idle} s without a frame");
         }
+    }
+
+    /// Finishes `name` as at shutdown and frees its slot; false if it was not running. Returns
+    /// once its worker has taken every queued frame and finished it (its `counters` event sent).
+    pub(super) fn retire(&mut self, name: &str) -> bool {
+        let Some(handle) = self.performers.remove(name) else {
+            return false;
+        };
+        self.controls.unregister(name);
+        handle.waker.close();
+        if let Ok(mut metrics) = self.metrics.performers.lock() {
+            metrics.remove(name);
+        }
+        true
     }
 }

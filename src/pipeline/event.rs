@@ -174,6 +174,8 @@ pub struct SourceReport {
     pub source_errors: u64,
     /// Performers retired after `limits.performer_idle_s` without a frame.
     pub retired: u64,
+    /// Skeletons taken over the wire (`/motif/skeleton`) that changed a performer's.
+    pub skeletons: u64,
 }
 
 /// One event.
@@ -345,7 +347,8 @@ impl Event {
                 map.serialize_entry("frames", &e.frames)?;
                 map.serialize_entry("rejected", &e.rejected)?;
                 map.serialize_entry("source_errors", &e.source_errors)?;
-                map.serialize_entry("retired", &e.retired)
+                map.serialize_entry("retired", &e.retired)?;
+                map.serialize_entry("skeletons", &e.skeletons)
             }
             Event::Counters(_) => Ok(()),
         }

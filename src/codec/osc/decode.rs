@@ -16,6 +16,8 @@ pub const FRAME_ADDRESS: &str = "/motif/frame";
 pub const MARKERS_ADDRESS: &str = "/motif/markers";
 /// The address of style requests: performer, from, to, weight.
 pub const STYLE_ADDRESS: &str = "/motif/style";
+/// The address of a performer's skeleton: performer, then its hierarchy as BVH or ASF text.
+pub const SKELETON_ADDRESS: &str = "/motif/skeleton";
 
 /// One joint frame as received.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,6 +32,15 @@ pub struct FrameMessage {
     pub capture_time: Option<f64>,
     /// A `/motif/markers` frame (x, y, z per marker) rather than joint channels.
     pub markers: bool,
+}
+
+/// A performer's skeleton as received: the text of a BVH hierarchy or an ASF file, not yet read.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkeletonMessage {
+    /// Whose it is.
+    pub performer: String,
+    /// The hierarchy's text.
+    pub text: String,
 }
 
 /// Why a datagram or message was not taken.
@@ -54,6 +65,8 @@ pub enum Rejection {
     NegativeNumber,
     /// `/motif/style` that is not `s performer s from s to f weight`.
     BadStyle,
+    /// `/motif/skeleton` that is not `s performer` then `s text` (or `b` UTF-8 text).
+    BadSkeleton,
 }
 
 impl Rejection {
@@ -69,6 +82,7 @@ impl Rejection {
             Rejection::BadValue => "bad_value",
             Rejection::NegativeNumber => "negative_frame_number",
             Rejection::BadStyle => "bad_style_request",
+            Rejection::BadSkeleton => "bad_skeleton_message",
         }
     }
 }
@@ -101,6 +115,8 @@ pub struct Decoded {
     pub frames: Vec<FrameMessage>,
     /// Style requests, in order.
     pub styles: Vec<StyleCommand>,
+    /// Skeletons, in order.
+    pub skeletons: Vec<SkeletonMessage>,
     /// A rejection for each part that was not taken.
     pub rejected: Vec<Rejection>,
 }
@@ -125,6 +141,10 @@ fn walk(packet: &OscPacket, time: Option<f64>, out: &mut Decoded) {
         OscPacket::Message(m) if m.addr == STYLE_ADDRESS => match style(m) {
             Some(s) => out.styles.push(s),
             None => out.rejected.push(Rejection::BadStyle),
+        },
+        OscPacket::Message(m) if m.addr == SKELETON_ADDRESS => match skeleton(m) {
+            Some(s) => out.skeletons.push(s),
+            None => out.rejected.push(Rejection::BadSkeleton),
         },
         OscPacket::Message(m) => match message(m, time) {
             Ok(f) => out.frames.push(f),
@@ -157,6 +177,22 @@ fn style(m: &OscMessage) -> Option<StyleCommand> {
         from: text(1)?,
         to: text(2)?,
         weight,
+    })
+}
+
+/// `/motif/skeleton ,ss` (or `,sb`): performer, then the hierarchy's text.
+fn skeleton(m: &OscMessage) -> Option<SkeletonMessage> {
+    let [OscType::String(performer), text] = m.args.as_slice() else {
+        return None;
+    };
+    let text = match text {
+        OscType::String(t) => t.clone(),
+        OscType::Blob(b) => String::from_utf8(b.clone()).ok()?,
+        _ => return None,
+    };
+    (!performer.is_empty() && !text.trim().is_empty()).then(|| SkeletonMessage {
+        performer: performer.clone(),
+        text,
     })
 }
 

@@ -6,7 +6,9 @@
 //! packet, which costs a `String` and a `Vec` of arguments per frame; the tests check the bytes
 //! against `rosc`'s encoder.
 
-use super::decode::{FRAME_ADDRESS, MARKERS_ADDRESS, STYLE_ADDRESS, seconds_timetag};
+use super::decode::{
+    FRAME_ADDRESS, MARKERS_ADDRESS, SKELETON_ADDRESS, STYLE_ADDRESS, seconds_timetag,
+};
 use super::style::StyleCommand;
 
 /// Appends an OSC string: its bytes, a NUL, and NULs to a multiple of 4.
@@ -94,6 +96,16 @@ pub fn encode_style_into(out: &mut Vec<u8>, command: &StyleCommand) {
         string(out, s);
     }
     out.extend_from_slice(&(command.weight as f32).to_be_bytes());
+}
+
+/// A performer's skeleton message: its name, then the hierarchy's text (`/motif/skeleton ,ss`).
+pub fn encode_skeleton(performer: &str, text: &str) -> Vec<u8> {
+    let mut out = Vec::new();
+    string(&mut out, SKELETON_ADDRESS);
+    type_tags(&mut out, b"ss", 0, 0);
+    string(&mut out, performer);
+    string(&mut out, text);
+    out
 }
 
 /// One frame's datagram ([`encode_frame_into`] into a new buffer).

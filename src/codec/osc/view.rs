@@ -17,7 +17,8 @@
 use rosc::OscTime;
 
 use super::decode::{
-    FRAME_ADDRESS, FrameMessage, MARKERS_ADDRESS, Rejection, decode, timetag_seconds,
+    FRAME_ADDRESS, FrameMessage, MARKERS_ADDRESS, Rejection, SkeletonMessage, decode,
+    timetag_seconds,
 };
 use super::style::StyleCommand;
 
@@ -134,12 +135,15 @@ pub enum Part<'a> {
     Frame(FrameRef<'a>),
     /// A style request.
     Style(StyleCommand),
+    /// A performer's skeleton.
+    Skeleton(SkeletonMessage),
     /// A part that was not taken, and why.
     Rejected(Rejection),
 }
 
-/// Decodes one datagram, giving each part to `each`: its rejections first, then its frames in
-/// order, then its style requests (the order [`decode`] lists them in).
+/// Decodes one datagram, giving each part to `each`: its rejections first, then its skeletons
+/// (so frames beside a skeleton in one bundle are read with it), then its frames in order, then
+/// its style requests.
 pub fn decode_with(bytes: &[u8], max_datagram: usize, mut each: impl FnMut(Part<'_>)) {
     // Checked whole first, so a datagram that must go through rosc has given nothing yet.
     if bytes.len() <= max_datagram && read(bytes, Check::Values, &mut |_| {}) {
@@ -149,6 +153,9 @@ pub fn decode_with(bytes: &[u8], max_datagram: usize, mut each: impl FnMut(Part<
     let decoded = decode(bytes, max_datagram);
     for r in decoded.rejected {
         each(Part::Rejected(r));
+    }
+    for s in decoded.skeletons {
+        each(Part::Skeleton(s));
     }
     for f in &decoded.frames {
         each(Part::Frame(FrameRef::of(f)));

@@ -3,16 +3,18 @@ use rosc::{OscBundle, OscMessage, OscPacket, OscTime, OscType};
 
 use super::*;
 use crate::codec::osc::{
-    STYLE_ADDRESS, encode_frame, encode_markers, encode_style, seconds_timetag,
+    SKELETON_ADDRESS, STYLE_ADDRESS, encode_frame, encode_markers, encode_skeleton, encode_style,
+    seconds_timetag,
 };
 
-/// What a datagram gave, in order: rejections, frames (owned), style requests.
+/// What a datagram gave, in order: rejections, skeletons, frames (owned), style requests.
 fn parts(bytes: &[u8], max: usize) -> Vec<String> {
     let mut out = Vec::new();
     decode_with(bytes, max, |p| {
         out.push(match p {
             Part::Frame(f) => format!("{:?}", f.to_message()),
             Part::Style(s) => format!("{s:?}"),
+            Part::Skeleton(s) => format!("{s:?}"),
             Part::Rejected(r) => format!("{r:?}"),
         })
     });
@@ -23,6 +25,7 @@ fn parts(bytes: &[u8], max: usize) -> Vec<String> {
 fn reference(bytes: &[u8], max: usize) -> Vec<String> {
     let d = decode(bytes, max);
     let mut out: Vec<String> = d.rejected.iter().map(|r| format!("{r:?}")).collect();
+    out.extend(d.skeletons.iter().map(|s| format!("{s:?}")));
     out.extend(d.frames.iter().map(|f| format!("{f:?}")));
     out.extend(d.styles.iter().map(|s| format!("{s:?}")));
     out
@@ -228,4 +231,55 @@ proptest! {
         }
         prop_assert_eq!(parts(&bytes, 65_507), reference(&bytes, 65_507));
     }
+}
+
+/// A skeleton in a bundle comes before the frames beside it, so they are read with it; a blob
+/// of UTF-8 is taken as text; anything else at the address is a counted rejection.
+#[test]
+fn skeletons_come_before_their_bundle_s_frames_and_bad_ones_are_rejected() {
+    let text = "HIERARCHY\nROOT Hips\n{\n}\n";
+    let skeleton = |args: Vec<OscType>| {
+        OscPacket::Message(OscMessage {
+            addr: SKELETON_ADDRESS.into(),
+            args,
+        })
+    };
+    let frame = rosc::decoder::decode_udp(&encode_frame("alice", 1, &[0.5], None))
+        .unwrap()
+        .1;
+    let bundle = OscPacket::Bundle(OscBundle {
+        timetag: OscTime {
+            seconds: 0,
+            fractional: 1,
+        },
+        content: vec![
+            frame,
+            skeleton(vec![
+                OscType::String("alice".into()),
+                OscType::Blob(text.as_bytes().to_vec()),
+            ]),
+            skeleton(vec![OscType::String("alice".into()), OscType::Int(1)]),
+            skeleton(vec![
+                OscType::String("".into()),
+                OscType::String(text.into()),
+            ]),
+            skeleton(vec![OscType::String("alice".into())]),
+        ],
+    });
+    let bytes = rosc::encoder::encode(&bundle).unwrap();
+    let got = parts(&bytes, 65_507);
+    assert_eq!(got, reference(&bytes, 65_507));
+    assert_eq!(got.len(), 5, "{got:?}");
+    assert!(got[..3].iter().all(|p| p == "BadSkeleton"), "{got:?}");
+    assert!(got[3].starts_with("SkeletonMessage"), "{got:?}");
+    assert!(got[3].contains("ROOT Hips"), "{got:?}");
+    assert!(got[4].contains("alice"), "{got:?}");
+    let plain = encode_skeleton("bob", text);
+    assert_eq!(
+        decode(&plain, 65_507).skeletons,
+        vec![SkeletonMessage {
+            performer: "bob".into(),
+            text: text.into()
+        }]
+    );
 }
