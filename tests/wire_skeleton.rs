@@ -2,7 +2,8 @@
 //! sockets: a rig the config does not name (CMU's Character Creator rig as BVH text, HDM05's as
 //! ASF text) is segmented with no file and no joint map on the engine's side; the same skeleton
 //! again changes nothing; a skeleton the model cannot read, or text that is no skeleton, is a
-//! counted rejection and the performer keeps the skeleton it had.
+//! counted rejection and the performer keeps the skeleton it had. An ASF named in the config
+//! works as a BVH file does.
 
 mod common;
 
@@ -16,12 +17,16 @@ use serde_json::Value;
 const CMU_WALK: &str = "replay/cmu/007_01.bvh.gz";
 
 /// An engine whose performers `names` run the shipped actions model; everyone else the default
-/// model, on the Bandai skeleton of the config's defaults.
-fn engine_with_actions_performers(names: &[&str]) -> Running {
+/// model, on the Bandai skeleton of the config's defaults. A performer with a skeleton file has
+/// it in its config entry.
+fn engine_with_actions_performers(names: &[(&str, Option<&Path>)]) -> Running {
     let model = common::repo().join("models/actions.motif");
     let performers: String = names
         .iter()
-        .map(|n| format!("[[performers]]\nname = {n:?}\nmodel = {model:?}\n"))
+        .map(|(n, skeleton)| {
+            let skeleton = skeleton.map_or(String::new(), |s| format!("skeleton = {s:?}\n"));
+            format!("[[performers]]\nname = {n:?}\nmodel = {model:?}\n{skeleton}")
+        })
         .collect();
     start(&performers)
 }
@@ -47,7 +52,7 @@ fn spans(segments: &[&Value]) -> Vec<(String, u64, u64)> {
 
 #[test]
 fn a_cmu_rig_sent_over_the_wire_is_segmented_and_a_refused_one_keeps_the_old() {
-    let engine = engine_with_actions_performers(&["cmu"]);
+    let engine = engine_with_actions_performers(&[("cmu", None)]);
     let walk = common::repo().join(CMU_WALK);
     let fast = ["--speed", "4", "--performer"];
     // Without its skeleton every frame has the wrong channel count for the Bandai default.
@@ -107,28 +112,36 @@ fn a_cmu_rig_sent_over_the_wire_is_segmented_and_a_refused_one_keeps_the_old() {
 }
 
 /// HDM05's ASF as text, then AMC clips' frames: the live segments are the offline ones of the
-/// same files.
+/// same files. The last performer has the ASF named in the config instead.
 #[test]
-fn an_asf_sent_over_the_wire_segments_amc_frames_as_offline() {
+fn an_asf_sent_over_the_wire_or_named_in_the_config_segments_amc_frames_as_offline() {
     let Some(shared) = common::shared_data() else {
         return;
     };
     let dir = shared.join("hdm05-cut-clips/dg");
+    let asf_file = dir.join("HDM_dg.asf.gz");
     let clips = [
-        "HDM_dg_hopBothLegs1hops_022_120.amc.gz",
-        "HDM_dg_kickLFront1Reps_013_120.amc.gz",
-        "HDM_dg_jogLeftCircle4StepsRstart_008_120.amc.gz",
+        ("hop", "HDM_dg_hopBothLegs1hops_022_120.amc.gz"),
+        ("kick", "HDM_dg_kickLFront1Reps_013_120.amc.gz"),
+        ("jog", "HDM_dg_jogLeftCircle4StepsRstart_008_120.amc.gz"),
+        ("squat", "HDM_dg_squat1Reps_025_120.amc.gz"),
     ];
-    let names = ["hop", "kick", "jog"];
-    let engine = engine_with_actions_performers(&names);
-    let asf = gunzip(&dir.join("HDM_dg.asf.gz"));
-    for (clip, name) in clips.iter().zip(names) {
-        send(engine.port, &encode_skeleton(name, &asf));
+    let wire = &clips[..3];
+    let performers: Vec<(&str, Option<&Path>)> = clips
+        .iter()
+        .map(|(name, _)| (*name, (*name == "squat").then_some(asf_file.as_path())))
+        .collect();
+    let engine = engine_with_actions_performers(&performers);
+    let asf = gunzip(&asf_file);
+    for (name, clip) in clips {
+        if wire.iter().any(|(n, _)| *n == name) {
+            send(engine.port, &encode_skeleton(name, &asf));
+        }
         let path = dir.join(clip);
         replay(engine.port, &path, &["--speed", "4", "--performer", name]);
     }
     let events = engine.stop();
-    for (clip, name) in clips.iter().zip(names) {
+    for (name, clip) in clips {
         let path = dir.join(clip);
         let offline = common::motif_json_lines(&[
             "segment",
@@ -142,7 +155,7 @@ fn an_asf_sent_over_the_wire_segments_amc_frames_as_offline() {
         println!("{clip}: live {live:?}, offline {offline:?}");
         assert!(!live.is_empty(), "{clip}: no live segment");
         assert_eq!(live.len(), offline.len(), "{clip}: {live:?} {offline:?}");
-        // The live segment open at the stream's end is settled at the last frame scored, a few
+        // The live segment open at the stream's end is settled at the last frame scored, 4
         // input frames (one frame at the model's 30 fps) before the file's last, as for any replay.
         for (l, o) in live.iter().zip(&offline) {
             assert_eq!(l.0, o.0, "{clip}");
@@ -154,6 +167,8 @@ fn an_asf_sent_over_the_wire_segments_amc_frames_as_offline() {
         let c = of(&events, "counters", name);
         assert_eq!(c.last().unwrap()["wrong_channels"], 0, "{c:?}");
     }
+    let source = events.iter().find(|e| e["event"] == "source").unwrap();
+    assert_eq!(source["skeletons"], 3, "{source}");
 }
 
 fn gunzip(path: &Path) -> String {
