@@ -151,7 +151,11 @@ pub fn fit(
         .iter()
         .filter_map(|s| s.read().ok().map(|c| (*s, c)))
         .collect();
-    let Some((_, first)) = read.first() else {
+    let pairs = config.directed_pairs();
+    // The skeleton Γ is built on: the first clip in a style of the pairs. Clips without those
+    // styles (CMU's or HDM05's beside Bandai's in one config) may be on another rig.
+    let styled = |s: &Selected| pairs.iter().any(|(a, b)| s.style == *a || s.style == *b);
+    let Some((_, first)) = read.iter().find(|(s, _)| styled(s)) else {
         return Ok(Restyle::default());
     };
     let skeleton = first.skeleton.clone();
@@ -172,7 +176,6 @@ pub fn fit(
         cutoff_hz: config.cutoff_hz,
         max_pairs: config.max_pairs,
     };
-    let pairs = config.directed_pairs();
     let mut actions: Vec<&str> = read.iter().map(|(s, _)| s.action.as_str()).collect();
     actions.sort();
     actions.dedup();
