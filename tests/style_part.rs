@@ -1,6 +1,7 @@
 //! A model with a style part (`[styles]` in its training config): the action named on velocity
 //! features that any rig gives, the style on the thesis's features of the Bandai rig. Trained
-//! here on Bandai dataset-2 (needs `../shared`).
+//! here on Bandai dataset-2 (needs `../shared`); nearest-neighbour segmentation through a part on
+//! the shipped models.
 
 mod common;
 
@@ -182,4 +183,34 @@ fn the_part_names_the_style_of_the_action_the_model_names_and_none_on_a_rig_it_r
         segmenter.style_scores(walk_index).is_empty(),
         "no styles on Xia"
     );
+}
+
+/// Nearest-neighbour segmentation runs on the part's references, and its segments are numbered
+/// as the model's own actions and styles: a model of twelve actions (the shipped actions
+/// model) with the default model as its part names the walk the default model's references
+/// find. Before, the part's action numbers were read as the model's (the walk as another action).
+#[test]
+fn nearest_neighbour_segments_of_a_part_are_named_as_the_model_names_them() {
+    let repo = common::repo();
+    let part = Recognizer::load(&repo.join("models/default.motif")).unwrap();
+    let mut model = Recognizer::load(&repo.join("models/actions.motif")).unwrap();
+    model.knn = None;
+    model.style_part = Some(Box::new(part.clone()));
+    let maps = CanonicalMaps::builtin();
+    let clip = Clip::read(repo.join("replay/bandai/dataset-2_walk_masculine_002.bvh.gz")).unwrap();
+    let metric = motif::model::knn::Metric::Abs;
+    let named = |r: &Recognizer| -> Vec<(String, Option<String>, u64, u64)> {
+        motif::segment::nearest::segment(r, metric, &clip, &maps)
+            .unwrap()
+            .into_iter()
+            .map(|(s, _)| {
+                let action = r.actions[s.action - 1].name.clone();
+                let style = s.style.map(|i| r.style_classes()[&action][i].name.clone());
+                (action, style, s.start_frame, s.end_frame)
+            })
+            .collect()
+    };
+    let own = named(&part);
+    assert!(own.iter().any(|(a, ..)| a == "walk"), "{own:?}");
+    assert_eq!(named(&model), own);
 }

@@ -2,6 +2,7 @@
 //! offline: see [`crate::model::knn`] for how references are placed and chosen. Each segment's
 //! action and style are those of the reference that matched; its confidence is how far below
 //! the method's threshold the match is (`1 − distance / threshold`).
+//! With a style part ([`crate::recognizer::part`]) the references are the part's.
 
 use super::Segment;
 use crate::clip::Clip;
@@ -17,6 +18,9 @@ pub fn segment(
     clip: &Clip,
     maps: &CanonicalMaps,
 ) -> Result<Vec<(Segment, f64)>, ClassifyError> {
+    // The references may be the style part's; the segments' action and style are numbered as
+    // the model's own (its actions, and the styles it names, `style_classes`).
+    let model = recognizer;
     let recognizer = recognizer.part_for(crate::recognizer::Method::KnnAbs);
     let knn = recognizer
         .knn
@@ -30,9 +34,9 @@ pub fn segment(
         .into_iter()
         .filter_map(|f| {
             let r = &knn.references[f.reference];
-            let action = recognizer.actions.iter().position(|a| a.name == r.action)?;
-            let style = recognizer
-                .styles
+            let action = model.actions.iter().position(|a| a.name == r.action)?;
+            let style = model
+                .style_classes()
                 .get(&r.action)
                 .and_then(|list| list.iter().position(|m| m.name == r.style));
             let confidence = (1.0 - f.distance / limit).clamp(0.0, 1.0);
