@@ -66,6 +66,29 @@ enum Command {
     CheckConfig(cli::engine::CheckConfigArgs),
 }
 
+impl Command {
+    /// Whether the command writes to standard output and files only (no sockets): then a
+    /// closed pipe (`motif eval ... | head`) ends it quietly, as it ends `cat`.
+    fn writes_only_files(&self) -> bool {
+        !matches!(
+            self,
+            Command::Run(_) | Command::Record(_) | Command::Replay(_) | Command::Demo(_)
+        )
+    }
+}
+
+/// Restores the default action of SIGPIPE, which Rust's runtime ignores: writing to a closed
+/// pipe then ends the process, where `println!` would panic on the error. Not for the engine's
+/// commands: a subscriber that goes away must not end the engine.
+fn quiet_on_closed_pipe() {
+    #[cfg(unix)]
+    // SAFETY: called once at start-up, before any thread is spawned; SIG_DFL is a valid
+    // disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 /// Exit status for bad input (a malformed file, a bad config or option): 2, as for usage errors.
 const BAD_INPUT: u8 = 2;
 
@@ -81,6 +104,9 @@ fn main() -> ExitCode {
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
     let cli = Cli::parse();
+    if cli.command.writes_only_files() {
+        quiet_on_closed_pipe();
+    }
     motif::clip::acclaim::use_acclaim(motif::clip::acclaim::AcclaimOptions {
         asf: cli.asf.clone(),
         frame_time: Some(1.0 / cli.amc_fps),

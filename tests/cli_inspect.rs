@@ -194,3 +194,29 @@ fn bad_input_prints_file_line_col_and_exits_2() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).starts_with("no/such/file.bvh: "));
 }
+
+/// A reader that stops early (`motif features FILE | head`) ends the command as it ends `cat`:
+/// no panic on the closed pipe. The 108 KB of feature rows are more than a pipe holds, so the
+/// command is still writing when the pipe closes.
+#[test]
+fn a_closed_pipe_ends_an_offline_command_quietly() {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
+        .args([
+            "features",
+            "replay/bandai/dataset-2_walk_masculine_002.bvh.gz",
+        ])
+        .current_dir(common::repo())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    let mut stdout = child.stdout.take().unwrap();
+    std::io::Read::read_exact(&mut stdout, &mut first).unwrap();
+    drop(stdout);
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let by_signal = std::os::unix::process::ExitStatusExt::signal(&out.status);
+    assert_eq!(by_signal, Some(libc::SIGPIPE), "{:?}: {stderr}", out.status);
+}
