@@ -171,6 +171,44 @@ fn an_asf_sent_over_the_wire_or_named_in_the_config_segments_amc_frames_as_offli
     assert_eq!(source["skeletons"], 3, "{source}");
 }
 
+/// A performer on a wire skeleton is recorded on that skeleton, and its recording replayed with
+/// `--send-skeleton` into an engine that does not know the rig gives the same decisions.
+#[test]
+fn a_wire_skeleton_is_recorded_and_its_recording_replays_with_it() {
+    let rec = tempfile::tempdir().unwrap();
+    let model = common::repo().join("models/actions.motif");
+    let declared = format!("[[performers]]\nname = \"cmu\"\nmodel = {model:?}\n");
+    let engine = start(&format!("{declared}[record]\ndir = {:?}\n", rec.path()));
+    let walk = common::repo().join(CMU_WALK);
+    let args = ["--speed", "4", "--performer", "cmu", "--send-skeleton"];
+    replay(engine.port, &walk, &args);
+    let live = engine.stop();
+    // The declared performer's first pipeline (on the config's skeleton, no frames) recorded
+    // to `cmu.bvh`; the one on the wire skeleton to `cmu-2.bvh`.
+    let recording = rec.path().join("cmu-2.bvh");
+    let clip = motif::clip::Clip::read(&recording).unwrap();
+    assert_eq!(clip.skeleton.channel_count(), 306);
+    assert_eq!(clip.motion.len(), 313);
+    let replayed = engine_with_actions_performers(&[("cmu", None)]);
+    replay(replayed.port, &recording, &args);
+    let replayed = replayed.stop();
+    let decisions = |events: &[Value]| -> Vec<Value> {
+        let mut out: Vec<Value> = of(events, "segment", "cmu")
+            .into_iter()
+            .chain(of(events, "onset", "cmu"))
+            .cloned()
+            .collect();
+        // Latencies and decision times are the run's own.
+        for e in &mut out {
+            e.as_object_mut().unwrap().remove("latency_s");
+        }
+        out
+    };
+    let (a, b) = (decisions(&live), decisions(&replayed));
+    assert!(!a.is_empty(), "{live:?}");
+    assert_eq!(a, b);
+}
+
 fn gunzip(path: &Path) -> String {
     let mut text = String::new();
     let file = std::fs::File::open(path).unwrap();

@@ -302,11 +302,25 @@ fn replay_recording(args: &ReplayArgs, sidecar: &Path) -> anyhow::Result<()> {
     };
     let t0 = stamps.first().map_or(0.0, time);
     let start = Instant::now();
-    for (s, frame) in stamps.iter().zip(clip.motion.frames()) {
+    // With --send-skeleton, the hierarchy before the first frame and then once a second.
+    let hierarchy = args.send_skeleton.then(|| {
+        let text = motif::clip::hierarchy::bvh_text(&clip.skeleton);
+        osc::encode_skeleton(&args.performer, &text)
+    });
+    let every = clip.motion.fps().round().max(1.0) as usize;
+    for (i, (s, frame)) in stamps.iter().zip(clip.motion.frames()).enumerate() {
         let due = start + Duration::from_secs_f64(((time(s) - t0) / args.speed).max(0.0));
         let now = Instant::now();
         if due > now {
             std::thread::sleep(due - now);
+        }
+        if let Some(datagram) = hierarchy.as_ref().filter(|_| i % every == 0) {
+            match &mut target {
+                Target::Socket(socket, to) => {
+                    socket.send_to(datagram, *to)?;
+                }
+                Target::Engine(engine) => engine.datagram(datagram),
+            }
         }
         match &mut target {
             Target::Socket(socket, to) => {
