@@ -209,6 +209,44 @@ fn a_wire_skeleton_is_recorded_and_its_recording_replays_with_it() {
     assert_eq!(a, b);
 }
 
+/// A third-party sender: `examples/python/send_bvh.py` (python-osc) sends the CMU clip's
+/// hierarchy and frames; every frame is read on that skeleton and the walk is found.
+#[test]
+fn the_python_example_sends_a_rig_of_its_own() {
+    let Some(python) = common::reference_python() else {
+        return;
+    };
+    let model = common::repo().join("models/actions.motif");
+    // Plain messages carry no capture times: the rate is declared.
+    let engine = start(&format!(
+        "[[performers]]\nname = \"py\"\nmodel = {model:?}\nfps = 60\n"
+    ));
+    let out = std::process::Command::new(python)
+        .arg(common::repo().join("examples/python/send_bvh.py"))
+        .arg(common::repo().join(CMU_WALK))
+        .args(["--performer", "py", "--speed", "4", "--port"])
+        .arg(engine.port.to_string())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let sent: u64 = String::from_utf8_lossy(&out.stdout).trim().parse().unwrap();
+    assert_eq!(sent, 157);
+    let events = engine.stop();
+    let c = of(&events, "counters", "py");
+    let last = c.last().unwrap();
+    assert_eq!(
+        (last["received"].as_u64(), last["wrong_channels"].as_u64()),
+        (Some(sent), Some(0)),
+        "{c:?}"
+    );
+    let segments = spans(&of(&events, "segment", "py"));
+    assert_eq!(segments.len(), 1, "{segments:?}");
+    assert_eq!(segments[0].0, "walk");
+    let source = events.iter().find(|e| e["event"] == "source").unwrap();
+    assert_eq!(source["skeletons"], 1, "{source}");
+}
+
 fn gunzip(path: &Path) -> String {
     let mut text = String::new();
     let file = std::fs::File::open(path).unwrap();
