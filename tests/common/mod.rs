@@ -11,6 +11,7 @@ pub mod broker;
 pub mod engine;
 pub mod features;
 pub mod figures;
+pub mod held_out;
 pub mod target;
 pub mod verdicts;
 
@@ -172,4 +173,10 @@ pub fn jittered(motion: &motif::frame::Motion, sigma: f64, seed: u64) -> motif::
         }
     }
     motif::frame::Motion::new(motion.frame_time(), channels, values).unwrap()
+}
+
+/// The median of `v` (sorted in place); NaN when empty.
+pub fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
