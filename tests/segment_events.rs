@@ -24,25 +24,17 @@ fn eval_segment_prints_the_table_and_its_figures_are_as_documented() {
     let Some(data) = common::shared_data() else {
         return;
     };
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_motif"))
-        .args([
-            "eval",
-            "segment",
-            "--model",
-            "models/default.motif",
-            "--json",
-            "--data",
-        ])
-        .arg(data.join("bandai-namco-research-motiondataset"))
-        .current_dir(common::repo())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let bandai = data.join("bandai-namco-research-motiondataset");
+    let out = common::motif_stdout(&[
+        "eval",
+        "segment",
+        "--model",
+        "models/default.motif",
+        "--json",
+        "--data",
+        bandai.to_str().unwrap(),
+    ]);
+    let report: serde_json::Value = serde_json::from_slice(&out).unwrap();
     let trials = report["trials"].as_array().unwrap();
     let hits: Vec<&serde_json::Value> = trials.iter().filter(|t| t["detected"] == true).collect();
     common::figures::share("eval segment, detected", hits.len(), trials.len(), "82/82");

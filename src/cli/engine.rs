@@ -15,6 +15,7 @@ use motif::engine::config::EngineConfig;
 use motif::engine::{Engine, Report};
 use motif::frame::Motion;
 use motif::sinks::record::Stamp;
+use motif::skeleton::Skeleton;
 
 /// The shipped engine config and demo session, relative to the repository root.
 pub(super) const DEFAULT_CONFIG: &str = "config/default.toml";
@@ -213,13 +214,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     let (motion, fps) = frames(&args.file, Some(args.fps.unwrap_or(120.0)))?;
     let skeleton = Clip::read(&args.file)?.skeleton;
     let markers = motif::engine::markers::is_marker_skeleton(&skeleton);
-    // The hierarchy's datagram, and every how many frames it goes again.
-    let hierarchy = args.send_skeleton.then(|| {
-        let text = motif::clip::hierarchy::bvh_text(&skeleton);
-        let every = fps.round().max(1.0) as u64;
-        (osc::encode_skeleton(&args.performer, &text), every)
-    });
-    let due = |n: u64| hierarchy.as_ref().filter(|(_, every)| n % every == 0);
+    let hierarchy = Hierarchy::of(args, &skeleton, fps);
     match args.to {
         Some(to) => {
             let bind = if to.ip().is_loopback() {
@@ -230,7 +225,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
             let socket = UdpSocket::bind(bind)?;
             let mut count = 0;
             let (sent, late) = play(&motion, fps, args.speed, args.repeat, &mut |n, f, t| {
-                if let Some((datagram, _)) = due(count) {
+                if let Some(datagram) = hierarchy.as_ref().and_then(|h| h.due(count)) {
                     socket.send_to(datagram, to)?;
                 }
                 count += 1;
@@ -250,12 +245,38 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
         None => {
             let config = load_config(&args.config)?;
             let mut engine = engine(&config)?;
-            if let Some((datagram, _)) = &hierarchy {
-                engine.datagram(datagram);
+            if let Some(h) = &hierarchy {
+                engine.datagram(&h.datagram);
             }
             let replay = (fps, args.speed, args.repeat);
             in_process(engine, &motion, replay, &args.performer, markers)
         }
+    }
+}
+
+/// `--send-skeleton`'s datagram: the file's hierarchy as `/motif/skeleton` (BVH text), sent
+/// before the first frame and then once a second of frames.
+struct Hierarchy {
+    datagram: Vec<u8>,
+    /// Frames in a second.
+    every: u64,
+}
+
+impl Hierarchy {
+    /// The datagram of `skeleton` for `args.performer`, when `--send-skeleton` asks for it.
+    fn of(args: &ReplayArgs, skeleton: &Skeleton, fps: f64) -> Option<Hierarchy> {
+        args.send_skeleton.then(|| Hierarchy {
+            datagram: osc::encode_skeleton(
+                &args.performer,
+                &motif::clip::hierarchy::bvh_text(skeleton),
+            ),
+            every: fps.round().max(1.0) as u64,
+        })
+    }
+
+    /// The datagram, when frame `i` (counted from 0) is due to be preceded by it.
+    fn due(&self, i: u64) -> Option<&[u8]> {
+        (i % self.every == 0).then_some(self.datagram.as_slice())
     }
 }
 
@@ -302,19 +323,14 @@ fn replay_recording(args: &ReplayArgs, sidecar: &Path) -> anyhow::Result<()> {
     };
     let t0 = stamps.first().map_or(0.0, time);
     let start = Instant::now();
-    // With --send-skeleton, the hierarchy before the first frame and then once a second.
-    let hierarchy = args.send_skeleton.then(|| {
-        let text = motif::clip::hierarchy::bvh_text(&clip.skeleton);
-        osc::encode_skeleton(&args.performer, &text)
-    });
-    let every = clip.motion.fps().round().max(1.0) as usize;
+    let hierarchy = Hierarchy::of(args, &clip.skeleton, clip.motion.fps());
     for (i, (s, frame)) in stamps.iter().zip(clip.motion.frames()).enumerate() {
         let due = start + Duration::from_secs_f64(((time(s) - t0) / args.speed).max(0.0));
         let now = Instant::now();
         if due > now {
             std::thread::sleep(due - now);
         }
-        if let Some(datagram) = hierarchy.as_ref().filter(|_| i % every == 0) {
+        if let Some(datagram) = hierarchy.as_ref().and_then(|h| h.due(i as u64)) {
             match &mut target {
                 Target::Socket(socket, to) => {
                     socket.send_to(datagram, *to)?;

@@ -263,7 +263,7 @@ impl Engine {
             .ok_or_else(|| failed("the engine is stopping".into()))?;
         let waker = pool.add(task, shared);
         self.controls.register(name, control_tx, waker.clone());
-        let declared = self.config.performers.iter().any(|p| p.name == name);
+        let declared = self.plans.declares(name);
         let last = self.now();
         self.performers.insert(
             name.to_string(),

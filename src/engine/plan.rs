@@ -64,6 +64,11 @@ impl Plans {
     pub fn of(&self, name: &str) -> &Plan {
         self.declared.get(name).unwrap_or(&self.defaults)
     }
+
+    /// Whether the config declares a performer called `name`.
+    pub fn declares(&self, name: &str) -> bool {
+        self.declared.contains_key(name)
+    }
 }
 
 /// What plans are built from.

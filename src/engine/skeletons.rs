@@ -62,7 +62,7 @@ impl Engine {
         );
         self.wire_skeletons.insert(name.to_string(), skeleton);
         self.report.skeletons += 1;
-        let declared = self.config.performers.iter().any(|p| p.name == name);
+        let declared = self.plans.declares(name);
         // A performer not running yet starts on its first frame; one running starts again now
         // (a declared one is always running).
         if (self.retire(name) || declared)
